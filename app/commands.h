@@ -1,0 +1,12 @@
+// Each `occ` subcommand lives in its own cmd_<name>.cpp and adds itself to the CLI here.
+// A command's callback throws occ::Error on bad input; main() prints it and exits non-zero.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace occ::app {
+
+void add_generate_command(CLI::App& app);
+void add_info_command(CLI::App& app);
+
+}  // namespace occ::app

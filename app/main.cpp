@@ -1,0 +1,32 @@
+// occ: the OccLLaMA studio's command line. Data flows scenes -> model/forecast -> analysis ->
+// render/exports; each subcommand is one step of that flow (see `occ --help`).
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "app/commands.h"
+#include "scenes/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"occ: OccLLaMA world model, offscreen occupancy renderer and analysis studio"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "occ 0.1.0");
+
+  // Data: generate and inspect datasets.
+  occ::app::add_generate_command(app);
+  occ::app::add_info_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const occ::Error& e) {
+    std::fprintf(stderr, "occ: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "occ: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,53 @@
+#include "scenes/grid.h"
+
+#include <cmath>
+#include <string>
+
+#include "scenes/error.h"
+
+namespace occ {
+
+std::optional<Eigen::Vector3i> GridSpec::locate(const Eigen::Vector3f& p) const {
+  Eigen::Vector3f rel = (p - origin) / voxel_size;
+  int i = int(std::floor(rel.x())), j = int(std::floor(rel.y())), k = int(std::floor(rel.z()));
+  if (!contains(i, j, k)) return std::nullopt;
+  return Eigen::Vector3i(i, j, k);
+}
+
+OccupancyGrid OccupancyGrid::empty(const GridSpec& spec) {
+  OccupancyGrid g;
+  g.spec = spec;
+  g.semantics.assign(spec.count(), kFree);
+  return g;
+}
+
+ClassHistogram OccupancyGrid::histogram() const {
+  ClassHistogram h{};
+  for (uint8_t v : semantics)
+    if (v < kNumClasses) ++h[v];
+  return h;
+}
+
+size_t OccupancyGrid::occupied_count() const {
+  size_t n = 0;
+  for (uint8_t v : semantics) n += v != kFree;
+  return n;
+}
+
+void OccupancyGrid::validate(const std::string& where) const {
+  if (spec.nx <= 0 || spec.ny <= 0 || spec.nz <= 0 || !(spec.voxel_size > 0))
+    throw Error(where, "invalid grid dimensions");
+  if (semantics.size() != spec.count())
+    throw Error(where, "semantics has " + std::to_string(semantics.size()) + " voxels, grid needs " +
+                           std::to_string(spec.count()));
+  if (!mask_lidar.empty() && mask_lidar.size() != spec.count())
+    throw Error(where, "mask_lidar size does not match the grid");
+  if (!mask_camera.empty() && mask_camera.size() != spec.count())
+    throw Error(where, "mask_camera size does not match the grid");
+  for (size_t n = 0; n < semantics.size(); ++n)
+    if (semantics[n] >= kNumClasses)
+      throw Error(where, "label " + std::to_string(int(semantics[n])) + " > 17 at flat index " +
+                             std::to_string(n));
+}
+
+}  // namespace occ

@@ -1,0 +1,31 @@
+// Occ3D frames (labels.npz with semantics, mask_lidar, mask_camera) and datasets on disk:
+// gts/<scene>/<token>/labels.npz plus one JSON info file (schema in docs/DATA.md).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "scenes/grid.h"
+#include "scenes/scene.h"
+
+namespace occ {
+
+// Reads an Occ3D labels.npz. Masks missing from the file stay empty; semantics is required.
+// Errors name the file: not a zip, truncated, missing member, wrong dtype or shape, label > 17.
+OccupancyGrid read_labels_npz(const std::filesystem::path& path,
+                              const GridSpec& spec = GridSpec::occ3d());
+// Writes semantics (and the masks that are present) as numpy.savez_compressed would; atomic.
+void write_labels_npz(const std::filesystem::path& path, const OccupancyGrid& grid);
+
+// File name of the dataset's info JSON inside its root.
+constexpr const char* kDatasetInfoFile = "occ_infos.json";
+
+// Reads root/occ_infos.json and checks it (NaN poses, missing frames on disk, ...).
+Dataset read_dataset(const std::filesystem::path& root);
+// Writes root/occ_infos.json atomically (frames' labels.npz are written separately).
+void write_dataset_info(const Dataset& dataset, const std::filesystem::path& root);
+// root/gts/<scene>/<token>/labels.npz
+std::filesystem::path frame_labels_path(const std::filesystem::path& root, const Scene& scene,
+                                        const Frame& frame);
+
+}  // namespace occ

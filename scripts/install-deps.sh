@@ -11,7 +11,7 @@ packages=(
   # renderer
   libembree-dev libosmesa6-dev libimgui-dev libassimp-dev libeigen3-dev libstb-dev libpng-dev
   # exports
-  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libcairo2-dev ffmpeg
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libcairo2-dev fonts-dejavu-core ffmpeg
   # IO, CLI, serving
   nlohmann-json3-dev libcli11-dev libzip-dev zlib1g-dev libcpp-httplib-dev
   # tests and benchmarks

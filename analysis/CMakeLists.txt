@@ -1,0 +1,9 @@
+# occ_analysis: forecasts on disk, baseline forecasters, and the field's metrics and reports.
+add_library(occ_analysis STATIC
+  forecast_io.cpp
+  occupancy_metrics.cpp
+)
+target_include_directories(occ_analysis PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_analysis
+  PUBLIC occ_scenes
+  PRIVATE Threads::Threads occ_warnings)

@@ -5,6 +5,7 @@ add_library(occ_scenes STATIC
   classes.cpp
   grid.cpp
   scene.cpp
+  voxel_mesh.cpp
 )
 target_include_directories(occ_scenes PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_scenes

@@ -1,0 +1,11 @@
+# Writers for what people look at and share: PNG images (here), videos, figures and meshes
+# (their engineers add their sources to this target).
+find_package(PNG REQUIRED)
+
+add_library(occ_exports STATIC
+  png.cpp
+)
+target_include_directories(occ_exports PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_exports
+  PUBLIC occ_scenes
+  PRIVATE PNG::PNG occ_warnings)

@@ -1,0 +1,53 @@
+#include "render/renderer.h"
+
+#include "render/backend_factories.h"
+#include "scenes/error.h"
+
+namespace occ {
+
+std::string_view backend_name(Backend b) { return b == Backend::Embree ? "embree" : "gl"; }
+
+std::optional<Backend> parse_backend(std::string_view name) {
+  if (name == "embree") return Backend::Embree;
+  if (name == "gl" || name == "osmesa") return Backend::GL;
+  return std::nullopt;
+}
+
+bool backend_available(Backend backend) {
+  switch (backend) {
+    case Backend::Embree:
+#ifdef OCC_WITH_EMBREE
+      return true;
+#else
+      return false;
+#endif
+    case Backend::GL:
+#ifdef OCC_WITH_GL
+      return true;
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+std::unique_ptr<Renderer> create_renderer(Backend backend) {
+  switch (backend) {
+    case Backend::Embree:
+#ifdef OCC_WITH_EMBREE
+      return create_embree_renderer();
+#else
+      break;
+#endif
+    case Backend::GL:
+#ifdef OCC_WITH_GL
+      return create_gl_renderer();
+#else
+      break;
+#endif
+  }
+  throw Error("renderer", "the " + std::string(backend_name(backend)) +
+                              " backend is not built into this binary");
+}
+
+}  // namespace occ

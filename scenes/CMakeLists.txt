@@ -3,7 +3,11 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 add_library(occ_scenes STATIC
   atomic_file.cpp
   classes.cpp
+  dataset_json.cpp
   grid.cpp
+  npy.cpp
+  npz.cpp
+  occ3d_io.cpp
   scene.cpp
   voxel_mesh.cpp
 )

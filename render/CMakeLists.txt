@@ -8,6 +8,8 @@ add_library(occ_render STATIC
   camera.cpp
   render_scene.cpp
   renderer.cpp
+  scene_geometry.cpp
+  shading.cpp
 )
 target_include_directories(occ_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_render

@@ -1,7 +1,11 @@
 # occ_analysis: forecasts on disk, baseline forecasters, and the field's metrics and reports.
 add_library(occ_analysis STATIC
+  baselines.cpp
   forecast_io.cpp
   occupancy_metrics.cpp
+  planning_metrics.cpp
+  protocol.cpp
+  qa_metrics.cpp
 )
 target_include_directories(occ_analysis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_analysis

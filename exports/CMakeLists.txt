@@ -9,3 +9,12 @@ target_include_directories(occ_exports PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_exports
   PUBLIC occ_scenes
   PRIVATE PNG::PNG occ_warnings)
+
+# Meshes (assimp): assimp types stay in mesh_export.cpp and assimp_memory_io.cpp.
+find_package(assimp REQUIRED)
+target_sources(occ_exports PRIVATE
+  assimp_memory_io.cpp
+  mesh_export.cpp
+  mesh_geometry.cpp
+)
+target_link_libraries(occ_exports PRIVATE assimp::assimp)

@@ -1,11 +1,13 @@
 # occ_analysis: forecasts on disk, baseline forecasters, and the field's metrics and reports.
 add_library(occ_analysis STATIC
   baselines.cpp
+  evaluate.cpp
   forecast_io.cpp
   occupancy_metrics.cpp
   planning_metrics.cpp
   protocol.cpp
   qa_metrics.cpp
+  report.cpp
 )
 target_include_directories(occ_analysis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_analysis

@@ -1,0 +1,181 @@
+#include "analysis/evaluate.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "scenes/error.h"
+#include "scenes/occ3d_io.h"
+
+namespace occ {
+namespace {
+
+// Runs body(scene_index, worker) for every scene on `threads` workers; the first exception stops
+// the others and is rethrown.
+void for_each_scene(size_t count, int threads, const std::function<void(size_t, int)>& body) {
+  const int n = std::max(1, std::min<int>(threads, int(count)));
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&](int worker) {
+    for (;;) {
+      const size_t i = next.fetch_add(1);
+      if (i >= count || failed.load()) return;
+      try {
+        body(i, worker);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+        return;
+      }
+    }
+  };
+  if (n == 1) {
+    work(0);
+  } else {
+    std::vector<std::thread> pool;
+    for (int w = 0; w < n; ++w) pool.emplace_back(work, w);
+    for (auto& t : pool) t.join();
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+class Progress {
+ public:
+  Progress(const ProgressFn& fn, size_t total) : fn_(fn), total_(total) {}
+  void tick(const std::string& label) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++done_;
+    if (fn_) fn_(done_, total_, label);
+  }
+
+ private:
+  const ProgressFn& fn_;
+  size_t total_, done_ = 0;
+  std::mutex mutex_;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+ForecastEvaluation evaluate_forecasts(const Dataset& dataset, const std::filesystem::path& forecast_dir,
+                                      const EvalOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ForecastEvaluation result;
+  result.manifest = read_forecast_manifest(forecast_dir);
+  result.split = options.split;
+  const ForecastManifest& m = result.manifest;
+  const ForecastProtocol protocol{m.history_frames, m.horizon};
+  const std::vector<const Scene*> scenes = dataset.split(options.split);
+
+  size_t total = 0;
+  for (const Scene* s : scenes) total += scene_samples(*s, protocol).size();
+  if (total == 0)
+    throw Error(dataset.root, "split \"" + options.split + "\" has no scene long enough for " +
+                                  std::to_string(m.history_frames) + " observed + " +
+                                  std::to_string(m.horizon) + " future frames");
+
+  const int workers = std::max(1, options.threads);
+  std::vector<OccupancyMetrics> occ(size_t(workers), OccupancyMetrics(m.horizon, options.convention));
+  std::vector<PlanningMetrics> plan(size_t(workers), PlanningMetrics(m.horizon));
+  Progress progress(options.progress, total);
+  const BevGrid bev_prototype;
+
+  for_each_scene(scenes.size(), workers, [&](size_t si, int w) {
+    const Scene& scene = *scenes[si];
+    const auto samples = scene_samples(scene, protocol);
+    std::map<int, OccupancyGrid> gt_cache;  // frame index -> labels, each read once per scene
+    auto gt = [&](int f) -> const OccupancyGrid& {
+      auto it = gt_cache.find(f);
+      if (it == gt_cache.end()) {
+        const auto path = frame_labels_path(dataset.root, scene, scene.frames[size_t(f)]);
+        it = gt_cache.emplace(f, read_labels_npz(path, m.grid)).first;
+      }
+      return it->second;
+    };
+    for (const SampleRef& s : samples) {
+      const Forecast fc = read_forecast(forecast_dir, scene.name, s.current().token, m.horizon, m.grid);
+      const std::string where = forecast_sample_path(forecast_dir, scene.name, s.current().token).string();
+      for (int t = 0; t < m.horizon; ++t) occ[size_t(w)].add(t, fc.steps[size_t(t)], gt(s.frame + t + 1), where);
+      if (options.planning)
+        plan[size_t(w)].add(fc.ego_trajectory, s.current().ego_future,
+                            future_obstacles(scene, s.frame, m.horizon, bev_prototype), where);
+      // Frames no later sample of this scene needs are dropped to keep memory flat.
+      gt_cache.erase(gt_cache.begin(), gt_cache.lower_bound(s.frame + 2));
+      progress.tick(s.label());
+    }
+  });
+
+  result.occupancy = OccupancyMetrics(m.horizon, options.convention);
+  result.planning = PlanningMetrics(m.horizon);
+  for (const auto& o : occ) result.occupancy.merge(o);
+  for (const auto& p : plan) result.planning.merge(p);
+  result.has_planning = options.planning;
+  result.samples = total;
+  result.seconds = seconds_since(t0);
+  return result;
+}
+
+std::filesystem::path reconstruction_path(const std::filesystem::path& recon_dir,
+                                          const std::string& scene, const std::string& token) {
+  const std::filesystem::path direct = recon_dir / scene / token / "labels.npz";
+  if (std::filesystem::exists(direct)) return direct;
+  const std::filesystem::path nested = recon_dir / "gts" / scene / token / "labels.npz";
+  if (std::filesystem::exists(nested)) return nested;
+  return direct;
+}
+
+ReconstructionEvaluation evaluate_reconstruction(const Dataset& dataset,
+                                                 const std::filesystem::path& recon_dir,
+                                                 const EvalOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!std::filesystem::is_directory(recon_dir))
+    throw Error(recon_dir.string(), "reconstruction folder does not exist");
+  const std::vector<const Scene*> scenes = dataset.split(options.split);
+  size_t total = 0;
+  for (const Scene* s : scenes) total += s->frames.size();
+
+  const int workers = std::max(1, options.threads);
+  std::vector<OccupancyMetrics> occ(size_t(workers), OccupancyMetrics::reconstruction(options.convention));
+  std::vector<size_t> scored(size_t(workers), 0), missing(size_t(workers), 0);
+  Progress progress(options.progress, total);
+  for_each_scene(scenes.size(), workers, [&](size_t si, int w) {
+    const Scene& scene = *scenes[si];
+    for (const Frame& f : scene.frames) {
+      const auto path = reconstruction_path(recon_dir, scene.name, f.token);
+      if (!std::filesystem::exists(path)) {
+        missing[size_t(w)]++;
+      } else {
+        const OccupancyGrid pred = read_labels_npz(path);
+        const OccupancyGrid truth = read_labels_npz(frame_labels_path(dataset.root, scene, f));
+        occ[size_t(w)].add(0, pred, truth, path.string());
+        scored[size_t(w)]++;
+      }
+      progress.tick(scene.name + "/" + f.token);
+    }
+  });
+  ReconstructionEvaluation r;
+  r.occupancy = OccupancyMetrics::reconstruction(options.convention);
+  for (int w = 0; w < workers; ++w) {
+    r.occupancy.merge(occ[size_t(w)]);
+    r.frames += scored[size_t(w)];
+    r.missing += missing[size_t(w)];
+  }
+  if (r.frames == 0)
+    throw Error(recon_dir.string(), "no reconstruction of any frame of split \"" + options.split +
+                                        "\" (expected <scene>/<token>/labels.npz)");
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+}  // namespace occ

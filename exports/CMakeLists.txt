@@ -5,6 +5,18 @@ find_package(PNG REQUIRED)
 add_library(occ_exports STATIC
   png.cpp
 )
+
+# Canvas (Cairo) and video writers (FFmpeg): third-party types stay in these .cpp files.
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
+target_sources(occ_exports PRIVATE
+  canvas.cpp
+  ffmpeg_sink.cpp
+  gif_palette.cpp
+  png_sequence_sink.cpp
+  video_writer.cpp
+)
+target_link_libraries(occ_exports PRIVATE PkgConfig::CAIRO PkgConfig::FFMPEG)
 target_include_directories(occ_exports PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_exports
   PUBLIC occ_scenes

@@ -42,9 +42,11 @@ double wrap_angle(double a) {
 }
 
 // Rounds stored lengths to 0.1 mm and angles to 1e-5 rad: the info file stays compact and
-// nothing physical is lost.
-double round_to(double v, double step) { return std::round(v / step) * step; }
-double round_m(double v) { return round_to(v, 1e-4); }
+// nothing physical is lost. Dividing by the integer scale gives the shortest decimal (0.7, not
+// 0.7000000000000001). Quaternions keep 12 decimals, so that reading and rewriting a file
+// reproduces it byte for byte.
+double round_to(double v, double scale) { return std::round(v * scale) / scale; }
+double round_m(double v) { return round_to(v, 1e4); }
 
 // Where in the info file a value sits, for error messages.
 struct Context {
@@ -218,7 +220,7 @@ json write_agent(const AgentBox& b, const std::string& where) {
             {"status", std::string(status_name(b.status))},
             {"center", {round_m(b.center_ego.x()), round_m(b.center_ego.y()), round_m(b.center_ego.z())}},
             {"size", {round_m(b.size.x()), round_m(b.size.y()), round_m(b.size.z())}},
-            {"yaw", round_to(wrap_angle(b.yaw_ego), 1e-5)},
+            {"yaw", round_to(wrap_angle(b.yaw_ego), 1e5)},
             {"velocity", {round_m(b.velocity_ego.x()), round_m(b.velocity_ego.y())}}};
   if (!b.future.points.empty()) a["future"] = write_trajectory(b.future, where);
   return a;
@@ -570,10 +572,10 @@ void write_dataset_info(const Dataset& dataset, const fs::path& root) {
       json agents = json::array();
       for (const auto& a : f.agents) agents.push_back(write_agent(a, where));
       json frame = {{"token", f.token},
-                    {"timestamp", round_to(f.timestamp, 1e-6)},
+                    {"timestamp", round_to(f.timestamp, 1e6)},
                     {"ego_to_global",
                      {{"translation", {t.x(), t.y(), t.z()}},
-                      {"rotation", {q.w(), q.x(), q.y(), q.z()}}}},
+                      {"rotation", {round_to(q.w(), 1e12), round_to(q.x(), 1e12), round_to(q.y(), 1e12), round_to(q.z(), 1e12)}}}},
                     {"ego_speed", round_m(f.ego_speed)},
                     {"command", std::string(command_name(f.command))}};
       if (!f.ego_future.points.empty()) frame["ego_future"] = write_trajectory(f.ego_future, where);

@@ -1,0 +1,4 @@
+# Scenes: data types, Occ3D IO, dataset info files, and (python-labelled) numpy interop.
+occ_add_test(test_scenes_io
+  SOURCES test_npy.cpp test_occ3d_io.cpp test_dataset_json.cpp
+  LIBS occ_scenes TIMEOUT 60)

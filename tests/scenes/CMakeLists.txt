@@ -2,3 +2,7 @@
 occ_add_test(test_scenes_io
   SOURCES test_npy.cpp test_occ3d_io.cpp test_dataset_json.cpp
   LIBS occ_scenes TIMEOUT 60)
+# Needs Debian's python3-numpy; skips itself when /usr/bin/python3 or numpy is absent.
+occ_add_test(test_scenes_numpy
+  SOURCES test_numpy_interop.cpp
+  LIBS occ_scenes LABEL python TIMEOUT 120)

@@ -30,3 +30,9 @@ target_sources(occ_exports PRIVATE
   mesh_geometry.cpp
 )
 target_link_libraries(occ_exports PRIVATE assimp::assimp)
+
+# Paper figures and metric plots (drawn on the Cairo canvas).
+target_sources(occ_exports PRIVATE
+  page.cpp
+  plots.cpp
+)

@@ -16,7 +16,24 @@ packages=(
   nlohmann-json3-dev libcli11-dev libzip-dev zlib1g-dev libcpp-httplib-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
+  # figure and mesh tests: SVG parsed as XML (expat), PDFs probed and rasterised (poppler),
+  # glTF checked by the Khronos validator (npm package, see tests/exports_fig/)
+  libexpat1-dev poppler-utils nodejs
 )
+
+# The Khronos glTF validator is an npm package, not a Debian one: installed into the test folder
+# (git-ignored) when npm is present; the mesh tests skip the validation without it.
+install_gltf_validator() {
+  local prefix
+  prefix="$(cd "$(dirname "$0")/.." && pwd)/tests/exports_fig/node"
+  if [ -d "$prefix/node_modules/gltf-validator" ]; then return 0; fi
+  if ! command -v npm >/dev/null 2>&1; then
+    echo "install-deps: npm not found; glTF validation tests will be skipped"
+    return 0
+  fi
+  npm install --silent --no-audit --no-fund --prefix "$prefix" gltf-validator@2.0.0-dev.3.10 ||
+    echo "install-deps: could not install gltf-validator; glTF validation tests will be skipped"
+}
 
 missing=()
 for p in "${packages[@]}"; do
@@ -27,6 +44,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
+  install_gltf_validator
   exit 0
 fi
 
@@ -36,4 +54,5 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_gltf_validator
 echo "install-deps: done"

@@ -14,6 +14,7 @@ target_sources(occ_exports PRIVATE
   ffmpeg_sink.cpp
   gif_palette.cpp
   png_sequence_sink.cpp
+  video_compositor.cpp
   video_writer.cpp
 )
 target_link_libraries(occ_exports PRIVATE PkgConfig::CAIRO PkgConfig::FFMPEG)

@@ -236,7 +236,8 @@ struct Canvas::Impl {
     const double limit = style.max_width > 0 ? style.max_width - 2 * style.padding : 1e30;
     double x = 0, y = 0, widest = 0;
     for (size_t n = 0; n < items.size(); ++n) {
-      const double item_w = style.swatch + style.gap + measure(items[n].label, ts).w;
+      const double swatch_w = items[n].line ? 2 * style.swatch : style.swatch;
+      const double item_w = swatch_w + style.gap + measure(items[n].label, ts).w;
       const bool new_row = n > 0 && (style.vertical || x + style.item_spacing + item_w > limit);
       if (new_row) {
         x = 0;
@@ -438,11 +439,18 @@ Rect Canvas::legend(const std::vector<LegendItem>& items, Point2 top_left,
     const double x = box.x + layout.item_origin[n].x;
     const double row_top = box.y + layout.item_origin[n].y;
     const double mid = row_top + layout.row_h / 2;
-    const Rect sw{x, mid - style.swatch / 2, style.swatch, style.swatch};
-    fill_rect(sw, items[n].color, style.swatch * 0.18);
-    if (style.swatch_border.a > 0)
-      stroke_rect(sw, LineStyle{0.75, style.swatch_border, {}}, style.swatch * 0.18);
-    text(items[n].label, {x + style.swatch + style.gap, mid}, ts);
+    const double sw_w = items[n].line ? 2 * style.swatch : style.swatch;
+    if (items[n].line) {
+      LineStyle stroke{style.swatch * 0.3, items[n].color, {}};
+      if (items[n].dashed) stroke.dashes = {style.swatch * 0.45, style.swatch * 0.45};
+      line({x + stroke.width / 2, mid}, {x + sw_w - stroke.width / 2, mid}, stroke);
+    } else {
+      const Rect sw{x, mid - style.swatch / 2, style.swatch, style.swatch};
+      fill_rect(sw, items[n].color, style.swatch * 0.18);
+      if (style.swatch_border.a > 0)
+        stroke_rect(sw, LineStyle{0.75, style.swatch_border, {}}, style.swatch * 0.18);
+    }
+    text(items[n].label, {x + sw_w + style.gap, mid}, ts);
   }
   return box;
 }

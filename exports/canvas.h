@@ -81,10 +81,13 @@ struct LegendStyle {
   bool pretty_names = true;  // "driveable_surface" -> "driveable surface"
 };
 
-// One legend item: a swatch colour and its label.
+// One legend item: a swatch colour and its label. line = a short stroke instead of a square
+// (trajectories), dashed for dashed strokes.
 struct LegendItem {
   Color color;
   std::string label;
+  bool line = false;
+  bool dashed = false;
 };
 
 // Legend items for the given class ids (in the order given) in one palette.

@@ -1,9 +1,11 @@
 # occ_analysis: forecasts on disk, baseline forecasters, and the field's metrics and reports.
 add_library(occ_analysis STATIC
+  baseline_runner.cpp
   baselines.cpp
   evaluate.cpp
   forecast_io.cpp
   occupancy_metrics.cpp
+  parallel.cpp
   planning_metrics.cpp
   protocol.cpp
   qa_metrics.cpp

@@ -9,58 +9,12 @@
 #include <thread>
 #include <vector>
 
+#include "analysis/parallel.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
 
 namespace occ {
 namespace {
-
-// Runs body(scene_index, worker) for every scene on `threads` workers; the first exception stops
-// the others and is rethrown.
-void for_each_scene(size_t count, int threads, const std::function<void(size_t, int)>& body) {
-  const int n = std::max(1, std::min<int>(threads, int(count)));
-  std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto work = [&](int worker) {
-    for (;;) {
-      const size_t i = next.fetch_add(1);
-      if (i >= count || failed.load()) return;
-      try {
-        body(i, worker);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-        return;
-      }
-    }
-  };
-  if (n == 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> pool;
-    for (int w = 0; w < n; ++w) pool.emplace_back(work, w);
-    for (auto& t : pool) t.join();
-  }
-  if (error) std::rethrow_exception(error);
-}
-
-class Progress {
- public:
-  Progress(const ProgressFn& fn, size_t total) : fn_(fn), total_(total) {}
-  void tick(const std::string& label) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++done_;
-    if (fn_) fn_(done_, total_, label);
-  }
-
- private:
-  const ProgressFn& fn_;
-  size_t total_, done_ = 0;
-  std::mutex mutex_;
-};
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -88,10 +42,10 @@ ForecastEvaluation evaluate_forecasts(const Dataset& dataset, const std::filesys
   const int workers = std::max(1, options.threads);
   std::vector<OccupancyMetrics> occ(size_t(workers), OccupancyMetrics(m.horizon, options.convention));
   std::vector<PlanningMetrics> plan(size_t(workers), PlanningMetrics(m.horizon));
-  Progress progress(options.progress, total);
+  ProgressCounter progress(options.progress, total);
   const BevGrid bev_prototype;
 
-  for_each_scene(scenes.size(), workers, [&](size_t si, int w) {
+  parallel_for(scenes.size(), workers, [&](size_t si, int w) {
     const Scene& scene = *scenes[si];
     const auto samples = scene_samples(scene, protocol);
     std::map<int, OccupancyGrid> gt_cache;  // frame index -> labels, each read once per scene
@@ -148,8 +102,8 @@ ReconstructionEvaluation evaluate_reconstruction(const Dataset& dataset,
   const int workers = std::max(1, options.threads);
   std::vector<OccupancyMetrics> occ(size_t(workers), OccupancyMetrics::reconstruction(options.convention));
   std::vector<size_t> scored(size_t(workers), 0), missing(size_t(workers), 0);
-  Progress progress(options.progress, total);
-  for_each_scene(scenes.size(), workers, [&](size_t si, int w) {
+  ProgressCounter progress(options.progress, total);
+  parallel_for(scenes.size(), workers, [&](size_t si, int w) {
     const Scene& scene = *scenes[si];
     for (const Frame& f : scene.frames) {
       const auto path = reconstruction_path(recon_dir, scene.name, f.token);

@@ -1,0 +1,102 @@
+// occ forecast: baseline forecasts (copy, warp) for every sample of a split, written as a
+// forecast folder (docs/DATA.md, "Forecasts on disk") that `occ eval` and `occ video` read.
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include "analysis/baseline_runner.h"
+#include "app/commands.h"
+#include "scenes/error.h"
+#include "scenes/occ3d_io.h"
+
+namespace occ::app {
+namespace {
+
+struct ForecastArgs {
+  std::string method;
+  std::string data;
+  std::string split = "val";
+  std::string out;
+  std::string ego_motion = "cv";
+  std::string agents = "cv";
+  int history = 5;
+  int threads = 2;
+  bool quiet = false;
+};
+
+// One status line rewritten in place on a terminal; a line per 10 % otherwise (logs, CI).
+ProgressFn progress_printer(const char* verb, bool quiet) {
+  if (quiet) return {};
+  const bool tty = isatty(fileno(stderr));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_decile = std::make_shared<size_t>(0);
+  return [=](size_t done, size_t total, const std::string& label) {
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta = done ? el / done * double(total - done) : 0;
+    const size_t decile = done * 10 / total;
+    if (!tty && decile == *last_decile && done != total) return;
+    *last_decile = decile;
+    std::fprintf(stderr, "%s%s %zu/%zu (%3.0f%%) %.1f s, ~%.0f s left  %s%s", tty ? "\r\033[K" : "",
+                 verb, done, total, 100.0 * double(done) / double(total), el, eta, label.c_str(),
+                 tty && done != total ? "" : "\n");
+  };
+}
+
+void run_forecast(const ForecastArgs& a) {
+  BaselineOptions o;
+  const auto method = parse_baseline_method(a.method);
+  if (!method) throw Error("--method", "unknown method '" + a.method + "' (copy or warp)");
+  o.method = *method;
+  const auto ego = parse_ego_motion(a.ego_motion);
+  if (!ego) throw Error("--ego-motion", "unknown value '" + a.ego_motion + "' (gt or cv)");
+  o.ego_motion = *ego;
+  const auto agents = parse_agent_motion(a.agents);
+  if (!agents) throw Error("--agents", "unknown value '" + a.agents + "' (static or cv)");
+  o.agents = *agents;
+  if (a.history < 1) throw Error("--history", "must be at least 1");
+
+  const Dataset dataset = read_dataset(a.data);
+  std::fprintf(stderr, "occ forecast: %s on split %s of %s -> %s\n", describe(o).c_str(),
+               a.split.c_str(), a.data.c_str(), a.out.c_str());
+  const BaselineRunStats st =
+      run_baseline(dataset, a.split, a.out, o, a.history, a.threads, progress_printer("forecast", a.quiet));
+  std::printf("wrote %zu forecasts to %s in %.1f s (manifest %s/%s)\n", st.samples, a.out.c_str(),
+              st.seconds, a.out.c_str(), kForecastManifestFile);
+}
+
+}  // namespace
+
+void add_forecast_command(CLI::App& app) {
+  auto args = std::make_shared<ForecastArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "forecast",
+      "Write baseline occupancy + trajectory forecasts for every sample of a split.\n"
+      "A sample is a frame with (--history - 1) earlier and 6 later frames in its scene. Output:\n"
+      "OUT/forecast.json and OUT/<scene>/<token>/forecast.npz (semantics (6,200,200,16) uint8,\n"
+      "ego_traj (6,2) float32), see docs/DATA.md. Methods:\n"
+      "  copy  repeat the last observed frame at every future step\n"
+      "  warp  move the last observed frame by the ego motion into each future ego frame;\n"
+      "        agents' voxels stay fixed in the world or move at their boxes' velocity\n"
+      "Both use a constant-velocity ego planner for the trajectory.");
+  cmd->add_option("--method", args->method, "copy | warp")->required();
+  cmd->add_option("--data", args->data, "dataset root (holds occ_infos.json and gts/)")->required();
+  cmd->add_option("--split", args->split, "split to forecast")->capture_default_str();
+  cmd->add_option("--out,-o", args->out, "forecast folder to write")->required();
+  cmd->add_option("--ego-motion", args->ego_motion,
+                  "warp: gt = ground-truth future poses (oracle), cv = constant velocity from the "
+                  "last two poses")->capture_default_str();
+  cmd->add_option("--agents", args->agents,
+                  "warp: static = agents fixed in the world, cv = agents move at their box "
+                  "velocity")->capture_default_str();
+  cmd->add_option("--history", args->history, "observed frames incl. the current one (2 s = 5)")
+      ->capture_default_str();
+  cmd->add_option("--threads,-j", args->threads, "worker threads")->capture_default_str();
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress line");
+  cmd->callback([args] { run_forecast(*args); });
+}
+
+}  // namespace occ::app

@@ -1,0 +1,7 @@
+# Analysis: metrics (hand-computed and property tests), forecast files, baselines, eval reports.
+add_library(occ_analysis_test_world STATIC synthetic_world.cpp)
+target_include_directories(occ_analysis_test_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(occ_analysis_test_world PUBLIC occ_scenes PRIVATE occ_warnings)
+
+occ_add_test(test_analysis_occupancy SOURCES test_occupancy_metrics.cpp LIBS occ_analysis TIMEOUT 60)
+occ_add_test(test_analysis_planning SOURCES test_planning_metrics.cpp LIBS occ_analysis TIMEOUT 60)

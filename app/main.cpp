@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
   occ::app::add_generate_command(app);
   occ::app::add_info_command(app);
 
+  // Rendering: frames, forecasts and diffs to images.
+  occ::app::add_render_command(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -5,6 +5,7 @@ find_package(embree 3 REQUIRED)
 find_package(assimp REQUIRED)
 
 add_library(occ_render STATIC
+  bev.cpp
   camera.cpp
   render_scene.cpp
   renderer.cpp
@@ -17,7 +18,7 @@ target_link_libraries(occ_render
   PRIVATE embree assimp::assimp Threads::Threads occ_warnings)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/embree/embree_renderer.cpp)
-  target_sources(occ_render PRIVATE embree/embree_renderer.cpp)
+  target_sources(occ_render PRIVATE embree/embree_renderer.cpp embree/embree_scene.cpp)
   target_compile_definitions(occ_render PRIVATE OCC_WITH_EMBREE=1)
 endif()
 

@@ -1,5 +1,6 @@
 #include "render/camera.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 

@@ -70,6 +70,8 @@ struct QualityOptions {
   int ao_samples = 8;               // AO rays per sample
   float ao_radius = 1.6f;           // metres
   bool fast_bev = true;             // top-down ortho cameras use the exact per-column path
+  bool voxel_edges = true;          // faint lines on voxel boundaries (fade with distance)
+  bool soft_shadows = true;         // with supersampling: each sample sees a jittered sun disk
 };
 
 enum class BackgroundKind { Sky, Solid, Transparent };

@@ -1,5 +1,6 @@
 #include "render/scene_geometry.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>

@@ -1,0 +1,329 @@
+// occ render: one occupancy frame (or a forecast diffed against its ground truth) to a PNG, with
+// the Embree or GL backend, any camera preset, trajectories, and a golden-image compare mode.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "app/commands.h"
+#include "exports/png.h"
+#include "render/camera.h"
+#include "render/renderer.h"
+#include "render/scene_geometry.h"
+#include "scenes/error.h"
+#include "scenes/occ3d_io.h"
+
+namespace occ::app {
+namespace {
+namespace fs = std::filesystem;
+
+struct RenderArgs {
+  std::string input, output, diff, backend = "embree", view = "chase", size = "1920x1080";
+  std::string palette = "occworld", mask = "show", diff_mode = "all", trajectory = "auto";
+  std::string background = "sky", ego_model, eye, target, up = "0,0,1";
+  float yaw = 0, pitch = 30, distance = 0, fov = 0;
+  float sun_azimuth = 135, sun_elevation = 50, sun = 1.0f, ambient = 0.45f;
+  bool no_shadows = false, ao = false, no_ego = false, no_ground = false, no_edges = false;
+  int ssaa = 1, ao_samples = 8;
+  std::string quality;
+  std::string compare;
+  long threshold = 0;
+  int tolerance = 2;
+  bool update = false;
+};
+
+// A frame named on the command line: its grid and, when it comes from a dataset, the frame
+// record (for the ego's future trajectory).
+struct LoadedFrame {
+  OccupancyGrid grid;
+  std::optional<Frame> frame;
+  std::string name;
+};
+
+// "DATASET_DIR:SCENE:INDEX_OR_TOKEN", a labels.npz, or a folder holding one. A labels.npz
+// inside a dataset (ROOT/gts/SCENE/TOKEN/labels.npz) finds its frame record by itself.
+LoadedFrame load_frame(const std::string& arg) {
+  LoadedFrame out;
+  out.name = arg;
+  std::error_code ec;
+  fs::path path(arg);
+  if (fs::is_directory(path, ec) && fs::is_regular_file(path / "labels.npz", ec))
+    path /= "labels.npz";
+  if (fs::is_regular_file(path, ec)) {
+    out.grid = read_labels_npz(path);
+    const fs::path token_dir = fs::absolute(path).parent_path();
+    const fs::path root = token_dir.parent_path().parent_path().parent_path();
+    if (fs::is_regular_file(root / kDatasetInfoFile, ec)) {
+      const Dataset ds = read_dataset(root);
+      if (const Scene* scene = ds.find_scene(token_dir.parent_path().filename().string()))
+        for (const Frame& f : scene->frames)
+          if (f.token == token_dir.filename().string()) out.frame = f;
+    }
+    return out;
+  }
+  // DATASET:SCENE:FRAME, split from the right so a root path may contain ':'.
+  const size_t c2 = arg.rfind(':');
+  const size_t c1 = c2 == std::string::npos || c2 == 0 ? std::string::npos : arg.rfind(':', c2 - 1);
+  if (c1 == std::string::npos)
+    throw Error(arg, "no such file; expected a labels.npz, a folder holding one, or "
+                     "DATASET_DIR:SCENE:FRAME_INDEX");
+  const std::string root = arg.substr(0, c1), scene_name = arg.substr(c1 + 1, c2 - c1 - 1),
+                    key = arg.substr(c2 + 1);
+  const Dataset ds = read_dataset(root);
+  const Scene* scene = ds.find_scene(scene_name);
+  if (!scene) throw Error(root, "dataset has no scene '" + scene_name + "'");
+  const Frame* frame = nullptr;
+  for (const Frame& f : scene->frames)
+    if (f.token == key) frame = &f;
+  if (!frame && !key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
+    const size_t index = std::stoul(key);
+    if (index >= scene->frames.size())
+      throw Error(root, "scene '" + scene_name + "' has " + std::to_string(scene->frames.size()) +
+                            " frames; index " + key + " is out of range");
+    frame = &scene->frames[index];
+  }
+  if (!frame) throw Error(root, "scene '" + scene_name + "' has no frame '" + key + "'");
+  out.grid = read_labels_npz(frame_labels_path(root, *scene, *frame));
+  out.frame = *frame;
+  return out;
+}
+
+Eigen::Vector3f parse_vec3(const std::string& s, const char* what) {
+  std::stringstream ss(s);
+  Eigen::Vector3f v;
+  char c1 = 0, c2 = 0;
+  if (!(ss >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || !v.allFinite())
+    throw Error(std::string("--") + what, "expected X,Y,Z in metres, got '" + s + "'");
+  return v;
+}
+
+std::pair<int, int> parse_size(const std::string& s) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
+      w < 1 || h < 1 || w > 16384 || h > 16384)
+    throw Error("--size", "expected WIDTHxHEIGHT (1..16384), got '" + s + "'");
+  return {w, h};
+}
+
+std::optional<Rgb> parse_hex_color(const std::string& s) {
+  if (s.size() != 7 || s[0] != '#') return std::nullopt;
+  unsigned v = 0;
+  if (std::sscanf(s.c_str() + 1, "%06x", &v) != 1) return std::nullopt;
+  return Rgb{uint8_t(v >> 16), uint8_t(v >> 8), uint8_t(v)};
+}
+
+TrajectoryOverlay ego_future_overlay(const Trajectory& t, Rgb color, TrajectoryStyle style,
+                                     const std::string& label) {
+  TrajectoryOverlay o;
+  for (size_t i = 0; i < t.points.size(); ++i)
+    if (i >= t.valid.size() || t.valid[i]) o.points.emplace_back(float(t.points[i].x()), float(t.points[i].y()));
+  o.color = color;
+  o.style = style;
+  o.label = label;
+  return o;
+}
+
+void run_render(const RenderArgs& a) {
+  // Step 1: the scene.
+  RenderScene scene;
+  LoadedFrame main = load_frame(a.input);
+  scene.grid = std::move(main.grid);
+  std::optional<LoadedFrame> truth;
+  if (!a.diff.empty()) {
+    truth = load_frame(a.diff);
+    scene.truth = truth->grid;
+    const auto dm = parse_diff_mode(a.diff_mode);
+    if (!dm) throw Error("--diff-mode", "expected all or errors, got '" + a.diff_mode + "'");
+    scene.diff_mode = *dm;
+  }
+  const auto palette = parse_palette(a.palette);
+  if (!palette) throw Error("--palette", "expected occworld or nuscenes, got '" + a.palette + "'");
+  scene.palette = *palette;
+  const auto mask = parse_mask_mode(a.mask);
+  if (!mask) throw Error("--mask", "expected show, dim or hide, got '" + a.mask + "'");
+  scene.mask_mode = *mask;
+
+  // Trajectories: the dataset's ego future (ground truth); in diff mode the truth frame's.
+  const std::optional<Frame>& traj_frame = truth && truth->frame ? truth->frame : main.frame;
+  if (a.trajectory != "auto" && a.trajectory != "gt" && a.trajectory != "none")
+    throw Error("--trajectory", "expected auto, gt or none, got '" + a.trajectory + "'");
+  if (a.trajectory == "gt" && !traj_frame)
+    throw Error(a.input, "--trajectory gt needs a dataset frame (DATASET_DIR:SCENE:INDEX or a "
+                         "labels.npz inside a dataset)");
+  if (a.trajectory != "none" && traj_frame && !traj_frame->ego_future.points.empty())
+    scene.trajectories.push_back(ego_future_overlay(traj_frame->ego_future, Rgb{230, 25, 75},
+                                                    TrajectoryStyle::Solid, "ground truth"));
+
+  scene.ego.visible = !a.no_ego;
+  scene.ego.model_path = a.ego_model;
+  scene.light.sun_azimuth_deg = a.sun_azimuth;
+  scene.light.sun_elevation_deg = a.sun_elevation;
+  scene.light.sun_intensity = a.sun;
+  scene.light.ambient_intensity = a.ambient;
+  scene.light.shadows = !a.no_shadows;
+  scene.quality.supersample = a.ssaa;
+  scene.quality.ambient_occlusion = a.ao;
+  scene.quality.ao_samples = a.ao_samples;
+  scene.quality.voxel_edges = !a.no_edges;
+  if (!a.quality.empty()) {
+    if (a.quality == "fast") {
+      scene.quality.supersample = 1;
+      scene.quality.ambient_occlusion = false;
+    } else if (a.quality == "high") {
+      scene.quality.supersample = 2;
+      scene.quality.ambient_occlusion = true;
+      scene.quality.ao_samples = 6;
+    } else if (a.quality == "paper") {
+      scene.quality.supersample = 3;
+      scene.quality.ambient_occlusion = true;
+      scene.quality.ao_samples = 12;
+    } else {
+      throw Error("--quality", "expected fast, high or paper, got '" + a.quality + "'");
+    }
+  }
+  scene.background.ground_plane = !a.no_ground;
+  if (a.background == "sky") {
+    scene.background.kind = BackgroundKind::Sky;
+  } else if (a.background == "transparent") {
+    scene.background.kind = BackgroundKind::Transparent;
+  } else if (a.background == "white") {
+    scene.background.kind = BackgroundKind::Solid;
+    scene.background.color = Rgb{255, 255, 255};
+  } else if (auto c = parse_hex_color(a.background)) {
+    scene.background.kind = BackgroundKind::Solid;
+    scene.background.color = *c;
+  } else {
+    throw Error("--background", "expected sky, white, transparent or #RRGGBB, got '" + a.background + "'");
+  }
+
+  // Step 2: the camera.
+  const auto [w, h] = parse_size(a.size);
+  Camera camera;
+  if (a.view == "custom") {
+    if (a.eye.empty() || a.target.empty())
+      throw Error("--view custom", "needs --eye X,Y,Z and --target X,Y,Z");
+    camera = custom_camera(parse_vec3(a.eye, "eye"), parse_vec3(a.target, "target"),
+                           parse_vec3(a.up, "up"), a.fov > 0 ? a.fov : 55.0f, w, h);
+  } else {
+    PresetOptions po;
+    po.yaw_deg = a.yaw;
+    po.pitch_deg = a.pitch;
+    po.distance = a.distance;
+    po.fov_y_deg = a.fov;
+    po.ego_height = estimate_ego_ground(scene.truth ? *scene.truth : scene.grid);
+    camera = camera_preset(a.view, scene.grid.spec, w, h, po);
+  }
+
+  // Step 3: render.
+  const auto backend = parse_backend(a.backend);
+  if (!backend) throw Error("--backend", "expected embree or gl, got '" + a.backend + "'");
+  auto renderer = create_renderer(*backend);
+  const RenderOutput out = renderer->render(scene, camera);
+  std::fprintf(stderr, "occ render: %s %dx%d %s in %.1f ms (%s)\n", a.view.c_str(), w, h,
+               scene.truth ? "diff" : "frame", out.milliseconds, renderer->description().c_str());
+
+  // Step 4: write and/or compare.
+  if (!a.output.empty()) {
+    write_png(a.output, out.color);
+    std::fprintf(stderr, "occ render: wrote %s\n", a.output.c_str());
+  }
+  if (!a.compare.empty()) {
+    std::error_code ec;
+    if (a.update || !fs::exists(a.compare, ec)) {
+      if (!a.update) throw Error(a.compare, "reference image does not exist (use --update to create it)");
+      write_png(a.compare, out.color);
+      std::fprintf(stderr, "occ render: updated reference %s\n", a.compare.c_str());
+      return;
+    }
+    const ImageRGBA ref = read_png(a.compare);
+    const ImageCompare cmp = compare_images(out.color, ref, a.tolerance);
+    if (!cmp.same_size)
+      throw Error(a.compare, "reference is " + std::to_string(ref.width) + "x" +
+                                 std::to_string(ref.height) + ", render is " + std::to_string(w) +
+                                 "x" + std::to_string(h));
+    std::fprintf(stderr, "occ render: %lld pixels differ from %s (threshold %ld, tolerance %d)\n",
+                 (long long)cmp.differing_pixels, a.compare.c_str(), a.threshold, a.tolerance);
+    if (!cmp.within(a.threshold)) {
+      const fs::path diff_path = fs::path(a.compare).replace_extension(".diff.png");
+      write_png(diff_path, difference_image(out.color, ref, a.tolerance));
+      throw Error(a.compare, std::to_string(cmp.differing_pixels) + " pixels differ (threshold " +
+                                 std::to_string(a.threshold) + "); difference image: " +
+                                 diff_path.string());
+    }
+  } else if (a.output.empty()) {
+    throw Error("occ render", "nothing to do: give -o OUT.png and/or --compare REF.png");
+  }
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "render", "Render one occupancy frame (or a forecast diffed against truth) to a PNG");
+  cmd->add_option("frame", args->input,
+                  "labels.npz, a folder holding one, or DATASET_DIR:SCENE:FRAME_INDEX (or token)")
+      ->required();
+  cmd->add_option("-o,--output", args->output, "output PNG (written atomically)");
+  cmd->add_option("--view", args->view, "camera: bev, chase, front, orbit, overview or custom")
+      ->capture_default_str();
+  cmd->add_option("--backend", args->backend, "embree (ray tracing) or gl (OSMesa)")
+      ->capture_default_str();
+  cmd->add_option("--size", args->size, "image size WIDTHxHEIGHT")->capture_default_str();
+  cmd->add_option("--palette", args->palette, "occworld or nuscenes")->capture_default_str();
+  cmd->add_option("--mask", args->mask, "voxels outside mask_camera: show, dim or hide")
+      ->capture_default_str();
+  cmd->add_option("--diff", args->diff,
+                  "ground truth to diff against (same forms as FRAME); FRAME is the forecast");
+  cmd->add_option("--diff-mode", args->diff_mode, "all (correct voxels too) or errors")
+      ->capture_default_str();
+  cmd->add_option("--trajectory", args->trajectory,
+                  "ego future from the dataset: auto (when known), gt (required) or none")
+      ->capture_default_str();
+  cmd->add_option("--yaw", args->yaw, "orbit: azimuth in degrees (0 = from behind)")->capture_default_str();
+  cmd->add_option("--pitch", args->pitch, "orbit: elevation in degrees")->capture_default_str();
+  cmd->add_option("--distance", args->distance, "chase/orbit/overview: metres from the target (0 = preset)");
+  cmd->add_option("--fov", args->fov, "vertical field of view in degrees (0 = preset)");
+  cmd->add_option("--eye", args->eye, "custom view: camera position X,Y,Z (ego frame, metres)");
+  cmd->add_option("--target", args->target, "custom view: look-at point X,Y,Z");
+  cmd->add_option("--up", args->up, "custom view: up vector")->capture_default_str();
+  cmd->add_option("--sun-azimuth", args->sun_azimuth, "sun azimuth in degrees from +x towards +y")
+      ->capture_default_str();
+  cmd->add_option("--sun-elevation", args->sun_elevation, "sun elevation in degrees (0..90)")
+      ->capture_default_str();
+  cmd->add_option("--sun", args->sun, "direct light intensity")->capture_default_str();
+  cmd->add_option("--ambient", args->ambient, "sky light intensity")->capture_default_str();
+  cmd->add_flag("--no-shadows", args->no_shadows, "no sun shadows");
+  cmd->add_flag("--ao", args->ao, "ray-traced ambient occlusion (Embree)");
+  cmd->add_option("--ao-samples", args->ao_samples, "AO rays per sample (1..64)")->capture_default_str();
+  cmd->add_option("--ssaa", args->ssaa, "supersampling per axis (1..4; 2 = 4 samples per pixel)")
+      ->capture_default_str();
+  cmd->add_option("--quality", args->quality,
+                  "preset: fast (1 spp), high (4 spp + AO), paper (9 spp + 12 AO rays); overrides "
+                  "--ssaa/--ao");
+  cmd->add_option("--background", args->background, "sky, white, transparent or #RRGGBB")
+      ->capture_default_str();
+  cmd->add_flag("--no-ground", args->no_ground, "no ground plane around the grid");
+  cmd->add_flag("--no-edges", args->no_edges, "no voxel edge lines");
+  cmd->add_flag("--no-ego", args->no_ego, "do not draw the ego vehicle");
+  cmd->add_option("--ego-model", args->ego_model,
+                  "ego vehicle model file (any format assimp reads; +x forward, +z up)");
+  cmd->add_option("--compare", args->compare,
+                  "golden mode: compare with this reference PNG, fail above --threshold pixels");
+  cmd->add_option("--threshold", args->threshold, "golden mode: differing pixels allowed")
+      ->capture_default_str();
+  cmd->add_option("--tolerance", args->tolerance,
+                  "golden mode: per-channel difference that still counts as equal")
+      ->capture_default_str();
+  cmd->add_flag("--update", args->update, "golden mode: rewrite the reference instead of comparing");
+  cmd->callback([args]() { run_render(*args); });
+}
+
+}  // namespace occ::app

@@ -10,8 +10,20 @@ add_library(occ_scenes STATIC
   occ3d_io.cpp
   scene.cpp
   voxel_mesh.cpp
+  # The procedural world generator (generator.h).
+  gen/geometry.cpp
+  gen/road_network.cpp
+  gen/static_world.cpp
+  gen/world_map.cpp
+  gen/traffic.cpp
+  gen/voxelize.cpp
+  gen/sensors.cpp
+  gen/scene_builder.cpp
+  gen/generator.cpp
 )
 target_include_directories(occ_scenes PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_scenes
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::LIBZIP occ_warnings)
+# std::thread in the generator.
+target_link_libraries(occ_scenes PUBLIC Threads::Threads)

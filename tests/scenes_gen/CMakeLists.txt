@@ -1,0 +1,4 @@
+# World generator: determinism, physical plausibility, masks, commands and statuses.
+# gen_preview is a developer tool (PNG previews of a scene), not a test.
+add_executable(gen_preview gen_preview.cpp)
+target_link_libraries(gen_preview PRIVATE occ_scenes occ_warnings)

@@ -1,4 +1,5 @@
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 add_library(occ_scenes STATIC
   atomic_file.cpp
@@ -24,6 +25,6 @@ add_library(occ_scenes STATIC
 target_include_directories(occ_scenes PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_scenes
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::LIBZIP occ_warnings)
+  PRIVATE PkgConfig::LIBZIP PkgConfig::LIBDEFLATE occ_warnings)
 # std::thread in the generator.
 target_link_libraries(occ_scenes PUBLIC Threads::Threads)

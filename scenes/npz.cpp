@@ -1,8 +1,13 @@
 // .npz archives: a zip of "<name>.npy" members (numpy.savez stores, savez_compressed deflates).
-// libzip does the zip work; the handles live in small RAII wrappers.
+// libzip does the zip work (directory, headers, CRCs); deflate itself goes through libdeflate,
+// which inflates Occ3D frames about 5x faster than zlib: libzip hands us the raw deflate stream of
+// a member (ZIP_FL_COMPRESSED) and, when writing, takes our pre-deflated bytes through a source
+// whose stat says "already deflated", so it copies them as they are.
+#include <algorithm>
 #include <cstring>
 #include <memory>
 
+#include <libdeflate.h>
 #include <zip.h>
 
 #include "scenes/atomic_file.h"
@@ -21,6 +26,13 @@ struct MemberCloser {
   void operator()(zip_file_t* f) const { zip_fclose(f); }
 };
 using Member = std::unique_ptr<zip_file_t, MemberCloser>;
+
+struct DecompressorFree {
+  void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+};
+struct CompressorFree {
+  void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
+};
 
 std::string zip_error_text(int code) {
   zip_error_t e;
@@ -47,12 +59,62 @@ bool ends_with(const std::string& s, const char* suffix) {
   return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
 }
 
+// A libzip source of bytes that are already deflated: its stat reports the deflate method, CRC
+// and both sizes, so zip_close copies the bytes instead of compressing them again.
+struct Predeflated {
+  std::vector<uint8_t> data;  // raw deflate stream
+  zip_uint64_t size = 0;      // uncompressed size
+  zip_uint32_t crc = 0;
+  zip_uint64_t offset = 0;
+  zip_error_t error;
+};
+
+zip_int64_t predeflated_callback(void* user, void* data, zip_uint64_t len, zip_source_cmd_t cmd) {
+  auto* p = static_cast<Predeflated*>(user);
+  switch (cmd) {
+    case ZIP_SOURCE_OPEN:
+      p->offset = 0;
+      return 0;
+    case ZIP_SOURCE_READ: {
+      zip_uint64_t n = std::min<zip_uint64_t>(len, p->data.size() - p->offset);
+      std::memcpy(data, p->data.data() + p->offset, size_t(n));
+      p->offset += n;
+      return zip_int64_t(n);
+    }
+    case ZIP_SOURCE_CLOSE:
+      return 0;
+    case ZIP_SOURCE_STAT: {
+      auto* st = ZIP_SOURCE_GET_ARGS(zip_stat_t, data, len, &p->error);
+      if (!st) return -1;
+      zip_stat_init(st);
+      st->valid = ZIP_STAT_SIZE | ZIP_STAT_COMP_SIZE | ZIP_STAT_CRC | ZIP_STAT_COMP_METHOD;
+      st->size = p->size;
+      st->comp_size = p->data.size();
+      st->crc = p->crc;
+      st->comp_method = ZIP_CM_DEFLATE;
+      return sizeof(*st);
+    }
+    case ZIP_SOURCE_ERROR:
+      return zip_error_to_data(&p->error, data, len);
+    case ZIP_SOURCE_FREE:
+      return 0;  // owned by write_npz
+    case ZIP_SOURCE_SUPPORTS:
+      return zip_source_make_command_bitmap(ZIP_SOURCE_OPEN, ZIP_SOURCE_READ, ZIP_SOURCE_CLOSE,
+                                            ZIP_SOURCE_STAT, ZIP_SOURCE_ERROR, ZIP_SOURCE_FREE, -1);
+    default:
+      zip_error_set(&p->error, ZIP_ER_OPNOTSUPP, 0);
+      return -1;
+  }
+}
+
 // DOS date of 1980-01-01 00:00: archives do not depend on when (or in which time zone) they
 // were written, so the same arrays always give the same bytes.
 constexpr zip_uint16_t kDosDate = (0 << 9) | (1 << 5) | 1;
 constexpr zip_uint16_t kDosTime = 0;
-// zlib's default level, which numpy's zipfile uses for savez_compressed.
-constexpr zip_uint32_t kDeflateLevel = 6;
+// libdeflate level 4: on the real Occ3D frame it writes the three members in ~15 ms (level 6,
+// numpy's zlib default, takes ~24 ms) for a file 8 % larger (77 vs 71 kB). Writing speed matters:
+// the generator writes every frame of a nuScenes-sized set.
+constexpr int kDeflateLevel = 4;
 
 }  // namespace
 
@@ -69,7 +131,8 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
   }
   std::map<std::string, NpyArray> out;
   zip_int64_t n = zip_get_num_entries(za.get(), 0);
-  std::vector<uint8_t> buffer;
+  std::vector<uint8_t> buffer, compressed;
+  std::unique_ptr<libdeflate_decompressor, DecompressorFree> inflater;
   for (zip_int64_t i = 0; i < n; ++i) {
     zip_stat_t st;
     zip_stat_init(&st);
@@ -80,16 +143,43 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
     if (!ends_with(name, ".npy")) continue;
     const std::string member_where = where + " (member " + name + ")";
     if (!(st.valid & ZIP_STAT_SIZE)) throw Error(member_where, "zip entry has no size");
-    Member f(zip_fopen_index(za.get(), zip_uint64_t(i), 0));
-    if (!f) throw Error(member_where, "cannot open: " + archive_error(za.get()));
+    const bool deflated = (st.valid & ZIP_STAT_COMP_METHOD) && st.comp_method == ZIP_CM_DEFLATE &&
+                          (st.valid & ZIP_STAT_COMP_SIZE) && (st.valid & ZIP_STAT_CRC);
+    // Deflate expands at most ~1032:1; a larger declared size is a damaged (or hostile) header.
+    const zip_uint64_t max_size = deflated ? st.comp_size * 1032 + 1024 : st.comp_size;
+    if ((st.valid & ZIP_STAT_COMP_SIZE) && (deflated || st.comp_method == ZIP_CM_STORE) && st.size > max_size)
+      throw Error(member_where, "damaged zip entry: it declares " + std::to_string(st.size) +
+                                    " bytes from " + std::to_string(st.comp_size) + " compressed");
     buffer.resize(size_t(st.size));
-    zip_int64_t got = st.size ? zip_fread(f.get(), buffer.data(), st.size) : 0;
-    if (got < 0)
-      throw Error(member_where, std::string("damaged or truncated: ") +
-                                    zip_error_strerror(zip_file_get_error(f.get())));
-    if (zip_uint64_t(got) != st.size)
-      throw Error(member_where, "truncated: read " + std::to_string(got) + " of " +
-                                    std::to_string(st.size) + " bytes");
+    if (deflated) {
+      // Raw deflate stream -> libdeflate -> CRC check against the central directory.
+      Member f(zip_fopen_index(za.get(), zip_uint64_t(i), ZIP_FL_COMPRESSED));
+      if (!f) throw Error(member_where, "cannot open: " + archive_error(za.get()));
+      compressed.resize(size_t(st.comp_size));
+      zip_int64_t got = st.comp_size ? zip_fread(f.get(), compressed.data(), st.comp_size) : 0;
+      if (got < 0 || zip_uint64_t(got) != st.comp_size)
+        throw Error(member_where, "truncated: the archive ends inside this member");
+      if (!inflater) inflater.reset(libdeflate_alloc_decompressor());
+      if (!inflater) throw Error(member_where, "out of memory");
+      size_t actual = 0;
+      libdeflate_result r = libdeflate_deflate_decompress(inflater.get(), compressed.data(), compressed.size(),
+                                                          buffer.data(), buffer.size(), &actual);
+      if (r != LIBDEFLATE_SUCCESS || actual != buffer.size())
+        throw Error(member_where, "damaged or truncated deflate data");
+      if (uint32_t(libdeflate_crc32(0, buffer.data(), buffer.size())) != st.crc)
+        throw Error(member_where, "CRC mismatch: the member is damaged");
+    } else {
+      // Stored (numpy.savez) or another method: libzip decodes and checks it.
+      Member f(zip_fopen_index(za.get(), zip_uint64_t(i), 0));
+      if (!f) throw Error(member_where, "cannot open: " + archive_error(za.get()));
+      zip_int64_t got = st.size ? zip_fread(f.get(), buffer.data(), st.size) : 0;
+      if (got < 0)
+        throw Error(member_where, std::string("damaged or truncated: ") +
+                                      zip_error_strerror(zip_file_get_error(f.get())));
+      if (zip_uint64_t(got) != st.size)
+        throw Error(member_where, "truncated: read " + std::to_string(got) + " of " +
+                                      std::to_string(st.size) + " bytes");
+    }
     out[name.substr(0, name.size() - 4)] = parse_npy(buffer.data(), buffer.size(), member_where);
   }
   return out;
@@ -112,14 +202,39 @@ void write_npz(const std::filesystem::path& path, const std::map<std::string, Np
     write_file_atomic(path, kEmptyZip, sizeof kEmptyZip);
     return;
   }
+  // Deflate the members before libzip sees them (see Predeflated).
+  std::vector<Predeflated> deflated(compress ? images.size() : 0);
+  if (compress) {
+    std::unique_ptr<libdeflate_compressor, CompressorFree> deflater(libdeflate_alloc_compressor(kDeflateLevel));
+    if (!deflater) throw Error(where, "out of memory");
+    for (size_t k = 0; k < images.size(); ++k) {
+      Predeflated& p = deflated[k];
+      zip_error_init(&p.error);
+      p.size = images[k].size();
+      p.crc = uint32_t(libdeflate_crc32(0, images[k].data(), images[k].size()));
+      p.data.resize(libdeflate_deflate_compress_bound(deflater.get(), images[k].size()));
+      size_t n = libdeflate_deflate_compress(deflater.get(), images[k].data(), images[k].size(),
+                                             p.data.data(), p.data.size());
+      if (n == 0) throw Error(where, "deflate failed");
+      p.data.resize(n);
+    }
+  }
+  struct ErrorsFini {
+    std::vector<Predeflated>& v;
+    ~ErrorsFini() {
+      for (auto& p : v) zip_error_fini(&p.error);
+    }
+  } errors_fini{deflated};
+
   AtomicFile file(path);
   int code = 0;
   Archive za(zip_open(file.temp_path().c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code));
   if (!za) throw Error(where, "cannot create zip archive: " + zip_error_text(code));
   size_t k = 0;
   for (const auto& [name, array] : members) {
-    const auto& image = images[k++];
-    zip_source_t* src = zip_source_buffer(za.get(), image.data(), image.size(), 0);
+    const size_t index = k++;
+    zip_source_t* src = compress ? zip_source_function(za.get(), predeflated_callback, &deflated[index])
+                                 : zip_source_buffer(za.get(), images[index].data(), images[index].size(), 0);
     if (!src) throw Error(where, "cannot add member " + name + ": " + archive_error(za.get()));
     zip_int64_t idx = zip_file_add(za.get(), (name + ".npy").c_str(), src, ZIP_FL_ENC_UTF_8);
     if (idx < 0) {
@@ -127,8 +242,7 @@ void write_npz(const std::filesystem::path& path, const std::map<std::string, Np
       throw Error(where, "cannot add member " + name + ": " + archive_error(za.get()));
     }
     auto ui = zip_uint64_t(idx);
-    if (zip_set_file_compression(za.get(), ui, compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE,
-                                 compress ? kDeflateLevel : 0) != 0 ||
+    if (zip_set_file_compression(za.get(), ui, compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0) != 0 ||
         zip_file_set_dostime(za.get(), ui, kDosTime, kDosDate, 0) != 0)
       throw Error(where, "cannot set up member " + name + ": " + archive_error(za.get()));
   }

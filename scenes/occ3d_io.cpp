@@ -45,6 +45,11 @@ std::vector<uint8_t> take_member(std::map<std::string, NpyArray>& members, const
                            shape_text(expected));
   if (a.fortran_order) fortran_to_c_order(a.data, spec);
   const uint8_t limit = is_mask ? 1 : kFree;
+  // A branch-free max vectorises (this check is most of a frame's read time otherwise); the
+  // offending voxel is only searched for when there is one.
+  uint8_t largest = 0;
+  for (uint8_t v : a.data) largest = v > largest ? v : largest;
+  if (largest <= limit) return std::move(a.data);
   for (size_t n = 0; n < a.data.size(); ++n) {
     if (a.data[n] > limit) {
       size_t k = n % size_t(spec.nz), j = (n / size_t(spec.nz)) % size_t(spec.ny),

@@ -13,7 +13,7 @@ packages=(
   # exports
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libcairo2-dev fonts-dejavu-core ffmpeg
   # IO, CLI, serving
-  nlohmann-json3-dev libcli11-dev libzip-dev zlib1g-dev libcpp-httplib-dev
+  nlohmann-json3-dev libcli11-dev libzip-dev libdeflate-dev zlib1g-dev libcpp-httplib-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
   # figure and mesh tests: SVG parsed as XML (expat), PDFs probed and rasterised (poppler),

@@ -172,7 +172,13 @@ TEST(Npz, SameArraysGiveSameBytes) {
   m["semantics"] = make_u8_array({8, 8, 4}, std::vector<uint8_t>(256, 3));
   write_npz(dir.path() / "a.npz", m);
   write_npz(dir.path() / "b.npz", m);
-  EXPECT_EQ(read_file(dir.path() / "a.npz"), read_file(dir.path() / "b.npz"));
+  std::string a = read_file(dir.path() / "a.npz");
+  EXPECT_EQ(a, read_file(dir.path() / "b.npz"));
+  // The members' DOS time and date are fixed at 1980-01-01 00:00 (local header bytes 10..13),
+  // so the bytes do not depend on when or where the file was written.
+  ASSERT_GT(a.size(), 14u);
+  EXPECT_EQ(a.substr(0, 4), std::string("PK\x03\x04"));
+  EXPECT_EQ(a.substr(10, 4), std::string("\x00\x00\x21\x00", 4));
 }
 
 void expect_npz_error(const std::filesystem::path& path, const std::string& fragment) {

@@ -79,6 +79,8 @@ for name, want in [('semantics', (i * 7 + j * 3 + k) % 18), ('mask_lidar', (i + 
     assert np.array_equal(a, want.astype(np.uint8)), name
 info = zipfile.ZipFile(d + '/labels.npz').infolist()
 assert all(m.compress_type == zipfile.ZIP_DEFLATED for m in info)
+assert all(m.date_time == (1980, 1, 1, 0, 0, 0) for m in info), [m.date_time for m in info]
+assert zipfile.ZipFile(d + '/labels.npz').testzip() is None  # every CRC checks out
 assert zipfile.ZipFile(d + '/stored.npz').infolist()[0].compress_type == zipfile.ZIP_STORED
 assert np.load(d + '/stored.npz')['a'].tolist() == [7, 8, 9]
 a = np.load(d + '/f8.npy')

@@ -1,0 +1,5 @@
+# Scenes benchmarks (Google Benchmark; never part of the test suite).
+get_filename_component(OCC_BENCH_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+add_executable(bench_scenes_io bench_io.cpp)
+target_link_libraries(bench_scenes_io PRIVATE occ_scenes benchmark::benchmark occ_warnings)
+target_compile_definitions(bench_scenes_io PRIVATE OCC_SHARED_DIR="${OCC_BENCH_SHARED_DIR}")

@@ -9,5 +9,6 @@ namespace occ::app {
 void add_generate_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_render_command(CLI::App& app);
+void add_export_mesh_command(CLI::App& app);
 
 }  // namespace occ::app

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
   // Rendering: frames, forecasts and diffs to images.
   occ::app::add_render_command(app);
 
+  // Exports: meshes, figures and plots.
+  occ::app::add_export_mesh_command(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

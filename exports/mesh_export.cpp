@@ -144,7 +144,9 @@ const char* assimp_format_id(MeshFormat f) {
   switch (f) {
     case MeshFormat::Glb: return "glb2";
     case MeshFormat::Gltf: return "gltf2";
-    case MeshFormat::Ply: return "plyb";
+    // ASCII: assimp 5.2.5's binary PLY writer declares uchar colours but writes floats, which
+    // MeshLab (and assimp itself) then read as garbage.
+    case MeshFormat::Ply: return "ply";
     case MeshFormat::Obj: return "obj";
   }
   return "";
@@ -166,6 +168,8 @@ std::string_view mesh_format_name(MeshFormat format) {
   switch (format) {
     case MeshFormat::Glb: return "glb";
     case MeshFormat::Gltf: return "gltf";
+    // ASCII: assimp 5.2.5's binary PLY writer declares uchar colours but writes floats, which
+    // MeshLab (and assimp itself) then read as garbage.
     case MeshFormat::Ply: return "ply";
     case MeshFormat::Obj: return "obj";
   }
@@ -191,7 +195,8 @@ MeshExportResult export_mesh(const fs::path& path, const VoxelMesh& mesh,
     ego.name = ego.material = "ego_vehicle";
     ego.color = {235, 235, 240};
     ego.roughness = 0.4f;
-    ego.mesh = detail::box_mesh({0.5f - 2.042f, -0.925f, 0.0f}, {0.5f + 2.042f, 0.925f, 1.6f});
+    float z0 = options.ego_ground_z;
+    ego.mesh = detail::box_mesh({0.5f - 2.042f, -0.925f, z0}, {0.5f + 2.042f, 0.925f, z0 + 1.6f});
     parts.push_back(std::move(ego));
   }
   // PLY has no line elements MeshLab shows, so trajectories there are always tubes.

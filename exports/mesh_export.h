@@ -20,7 +20,7 @@ namespace occ {
 enum class MeshFormat {
   Glb,   // binary glTF 2.0, one self-contained file
   Gltf,  // glTF 2.0 JSON plus a .bin sidecar of the same stem
-  Ply,   // binary PLY with per-vertex colours (MeshLab's native format)
+  Ply,   // ASCII PLY with per-vertex colours (MeshLab's native format)
   Obj,   // Wavefront OBJ plus a .mtl sidecar with one material per class
 };
 
@@ -47,6 +47,7 @@ struct MeshExportOptions {
   float tube_radius = 0.15f;  // metres
   int tube_sides = 12;
   bool ego_vehicle = true;  // a 4.084 x 1.85 x 1.6 m box at the origin, as the ST-P3 footprint
+  float ego_ground_z = 0.0f;  // z of the ego box's bottom (the ground under the ego), metres
 };
 
 struct MeshExportResult {

@@ -2,6 +2,7 @@
 // dialects: ours (ego frame, cumulative trajectories) and the VAD/OccWorld info fields (LiDAR
 // frame, per-step offsets), which are converted to the ego frame here so that real nuScenes
 // infos read like generated ones.
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
@@ -183,6 +184,9 @@ json write_trajectory(const Trajectory& tr, const std::string& where) {
     pts.push_back({round_m(tr.points[t].x()), round_m(tr.points[t].y())});
     valid.push_back(bool(tr.valid[t]));
   }
+  // "valid" is left out when every waypoint is valid (the common case; readers default to it).
+  bool all_valid = std::all_of(tr.valid.begin(), tr.valid.end(), [](bool v) { return v; });
+  if (all_valid) return json{{"points", pts}};
   return json{{"points", pts}, {"valid", valid}};
 }
 

@@ -170,7 +170,7 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
        "center has 2 values, expected 3"},
       {"five waypoints", [](json& d) { d["scenes"][0]["frames"][0]["ego_future"]["points"].erase(5); },
        "trajectory has 5 points, expected 6"},
-      {"valid size", [](json& d) { d["scenes"][0]["frames"][0]["ego_future"]["valid"].erase(0); },
+      {"valid size", [](json& d) { d["scenes"][0]["frames"][2]["ego_future"]["valid"].erase(0); },
        "valid has 5 entries"},
       {"negative size", [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["size"][1] = -1; },
        "size must be positive"},

@@ -8,6 +8,8 @@ namespace occ::app {
 
 void add_generate_command(CLI::App& app);
 void add_info_command(CLI::App& app);
+void add_forecast_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_export_mesh_command(CLI::App& app);
 

@@ -17,6 +17,10 @@ int main(int argc, char** argv) {
   occ::app::add_generate_command(app);
   occ::app::add_info_command(app);
 
+  // Forecasts and their evaluation.
+  occ::app::add_forecast_command(app);
+  occ::app::add_eval_command(app);
+
   // Rendering: frames, forecasts and diffs to images.
   occ::app::add_render_command(app);
 

@@ -169,6 +169,36 @@ TEST(Occ3dIo, NotAZipAndTruncatedFile) {
   expect_labels_error(dir.path() / "cut.npz", "truncated");
 }
 
+// Every truncation is an error naming the file; corrupted bytes are an error or (in fields that
+// carry no data, such as timestamps) harmless, never a crash.
+TEST(Occ3dIo, TruncatedOrCorruptedAnywhere) {
+  auto sample = test::real_sample();
+  if (!std::filesystem::exists(sample)) GTEST_SKIP() << "real sample not found";
+  test::TempDir dir;
+  const std::string bytes = read_file(sample);
+  const auto path = dir.path() / "labels.npz";
+  for (int n = 0; n < 48; ++n) {
+    size_t cut = bytes.size() * size_t(n) / 48;
+    write_text_atomic(path, bytes.substr(0, cut));
+    EXPECT_THROW(read_labels_npz(path), Error) << "cut at " << cut;
+  }
+  size_t errors = 0;
+  for (int n = 0; n < 48; ++n) {
+    std::string bad = bytes;
+    size_t at = (bytes.size() * size_t(n)) / 48 + 7;
+    bad[at] = char(bad[at] ^ 0xA5);
+    write_text_atomic(path, bad);
+    try {
+      OccupancyGrid g = read_labels_npz(path);
+      EXPECT_EQ(g.semantics.size(), 640000u);
+    } catch (const Error& e) {
+      ++errors;
+      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GT(errors, 40u) << "most corruptions must be detected (CRC, inflate, headers)";
+}
+
 TEST(GridSpec, VoxelMetricConversions) {
   GridSpec s = GridSpec::occ3d();
   // FACTS.md: voxel (i, j, k) has its centre at (-40 + 0.4 (i + 0.5), ...).

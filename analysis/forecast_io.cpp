@@ -1,5 +1,6 @@
 #include "analysis/forecast_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -171,7 +172,10 @@ Forecast read_forecast_file(const std::filesystem::path& path, int horizon, cons
     g.spec = grid;
     g.semantics.assign(sem.data.begin() + ptrdiff_t(size_t(t) * count),
                        sem.data.begin() + ptrdiff_t(size_t(t + 1) * count));
-    g.validate(where + " (semantics step " + std::to_string(t) + ")");
+    // A vectorisable max first; the exact voxel is located only when something is wrong.
+    uint8_t top = 0;
+    for (uint8_t v : g.semantics) top = std::max(top, v);
+    if (top > kFree) g.validate(where + " (semantics step " + std::to_string(t) + ")");
   }
   f.ego_trajectory.frame = CoordFrame::Ego;
   const bool f64 = traj.descr == "<f8";

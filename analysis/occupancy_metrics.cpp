@@ -1,6 +1,8 @@
 #include "analysis/occupancy_metrics.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "scenes/error.h"
@@ -19,29 +21,55 @@ constexpr size_t kBlock = size_t(1) << 20;
 
 inline uint32_t clamp_label(uint8_t v) { return v > kFree ? uint32_t(K) : uint32_t(v); }
 
-// Four interleaved partial histograms: consecutive voxels usually share a bin (long free runs),
-// and one histogram would serialise on the store-to-load dependency of that bin.
+constexpr uint64_t kFreeWord = 0x1111111111111111ull;  // eight voxels labelled 17
+constexpr uint64_t kOnesWord = 0x0101010101010101ull;  // eight mask bytes equal to 1
+
+inline uint64_t load8(const uint8_t* p) {
+  uint64_t v;
+  std::memcpy(&v, p, 8);
+  return v;
+}
+
+// Counting works on 8-voxel words (a column half in the Occ3D layout). Most words are free in
+// both grids (the upper halves of columns) or identical (correct predictions): those take one
+// add or a 1-D histogram; only words where the grids differ need the 2-D (gt, pred) histogram.
+// Four interleaved partial histograms keep runs of one bin from serialising on a single counter.
 void count_block(const uint8_t* gt, const uint8_t* pred, const uint8_t* mask, size_t n,
-                 uint32_t (*hist)[kBins]) {
+                 uint32_t (*hist)[kBins], uint64_t& free_pairs, uint64_t& masked) {
+  auto pairs = [&](size_t i, size_t len) {
+    for (size_t l = 0; l < len; ++l) {
+      const uint32_t bin = clamp_label(gt[i + l]) * kLabelBins + clamp_label(pred[i + l]);
+      hist[l & 3][mask && !mask[i + l] ? uint32_t(kMaskedBin) : bin]++;
+    }
+  };
   size_t i = 0;
-  if (mask) {
-    for (; i + 4 <= n; i += 4) {
-      for (int l = 0; l < 4; ++l) {
-        const uint32_t bin = clamp_label(gt[i + l]) * kLabelBins + clamp_label(pred[i + l]);
-        hist[l][mask[i + l] ? bin : uint32_t(kMaskedBin)]++;
+  for (; i + 8 <= n; i += 8) {
+    if (mask) {
+      const uint64_t m = load8(mask + i);
+      if (m == 0) {
+        masked += 8;
+        continue;
+      }
+      if (m != kOnesWord) {
+        pairs(i, 8);
+        continue;
       }
     }
-    for (; i < n; ++i) {
-      const uint32_t bin = clamp_label(gt[i]) * kLabelBins + clamp_label(pred[i]);
-      hist[0][mask[i] ? bin : uint32_t(kMaskedBin)]++;
+    const uint64_t g = load8(gt + i), p = load8(pred + i);
+    if (g == p) {
+      if (g == kFreeWord) {
+        free_pairs += 8;
+        continue;
+      }
+      for (size_t l = 0; l < 8; ++l) {
+        const uint32_t c = clamp_label(gt[i + l]);
+        hist[l & 3][c * kLabelBins + c]++;
+      }
+      continue;
     }
-  } else {
-    for (; i + 4 <= n; i += 4) {
-      for (int l = 0; l < 4; ++l)
-        hist[l][clamp_label(gt[i + l]) * kLabelBins + clamp_label(pred[i + l])]++;
-    }
-    for (; i < n; ++i) hist[0][clamp_label(gt[i]) * kLabelBins + clamp_label(pred[i])]++;
+    pairs(i, 8);
   }
+  pairs(i, n - i);
 }
 
 double iou_from_counts(uint64_t seen, uint64_t positive, uint64_t correct, MetricConvention conv) {
@@ -100,8 +128,11 @@ void ConfusionMatrix::add(const uint8_t* gt, const uint8_t* pred, const uint8_t*
     const size_t len = std::min(kBlock, n - start);
     for (auto& h : hist)
       for (auto& v : h) v = 0;
-    count_block(gt + start, pred + start, mask ? mask + start : nullptr, len, hist);
+    uint64_t free_pairs = 0, masked = 0;
+    count_block(gt + start, pred + start, mask ? mask + start : nullptr, len, hist, free_pairs, masked);
     for (int b = 0; b < kBins; ++b) sum[b] += uint64_t(hist[0][b]) + hist[1][b] + hist[2][b] + hist[3][b];
+    sum[size_t(kFree) * kLabelBins + kFree] += free_pairs;
+    sum[kMaskedBin] += masked;
   }
   // Step: reject labels > 17 before touching the matrix.
   for (int a = 0; a < kLabelBins; ++a) {

@@ -5,3 +5,6 @@ target_link_libraries(occ_analysis_test_world PUBLIC occ_scenes PRIVATE occ_warn
 
 occ_add_test(test_analysis_occupancy SOURCES test_occupancy_metrics.cpp LIBS occ_analysis TIMEOUT 60)
 occ_add_test(test_analysis_planning SOURCES test_planning_metrics.cpp LIBS occ_analysis TIMEOUT 60)
+occ_add_test(test_analysis_forecast_io SOURCES test_forecast_io.cpp LIBS occ_analysis occ_analysis_test_world TIMEOUT 60)
+occ_add_test(test_analysis_qa SOURCES test_qa_metrics.cpp LIBS occ_analysis occ_analysis_test_world TIMEOUT 60)
+occ_add_test(test_analysis_baselines SOURCES test_baselines_eval.cpp LIBS occ_analysis occ_analysis_test_world TIMEOUT 120)

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 
@@ -38,13 +39,24 @@ uint8_t world_label(double x, double y, double z, double t, const SyntheticWorld
   };
   if (in_box(kParkedX, kParkedY, 4.4, 1.9, 1.6)) return uint8_t(OccClass::Car);
   if (in_box(kCarX0 + o.car_speed * t, kCarY, 4.6, 1.9, 1.6)) return uint8_t(OccClass::Car);
-  if (z < -0.2) return std::abs(y) < 8 ? uint8_t(OccClass::DriveableSurface)
-                                       : std::abs(y) < 11 ? uint8_t(OccClass::Sidewalk)
-                                                          : uint8_t(OccClass::Terrain);
-  if (std::abs(y) > 14 && std::abs(y) < 22 && std::fmod(std::abs(x) + 1000, 16.0) < 10 && z < 4.0)
+  // Everything below varies along the road without a period, so a copied frame drifts out of
+  // alignment the further the ego has driven.
+  auto hash = [](long v) {
+    uint64_t h = uint64_t(v) * 0x9E3779B97F4A7C15ull;
+    h ^= h >> 29;
+    return h * 0xBF58476D1CE4E5B9ull >> 40;
+  };
+  if (z < -0.2) {
+    if (std::abs(y) < 8) return hash(long(std::floor(x / 5))) % 4 == 0 ? uint8_t(OccClass::OtherFlat)
+                                                                       : uint8_t(OccClass::DriveableSurface);
+    return std::abs(y) < 11 ? uint8_t(OccClass::Sidewalk) : uint8_t(OccClass::Terrain);
+  }
+  const long block = long(std::floor(x / 7));
+  const uint64_t hb = hash(block * 2 + (y > 0));
+  if (std::abs(y) > 14 && std::abs(y) < 22 && hb % 3 != 0 && z < 1.5 + double(hb % 5))
     return uint8_t(OccClass::Manmade);
-  const double tx = std::fmod(x + 1000, 9.0) - 4.5;
-  if (std::abs(std::abs(y) - 9.5) < 0.8 && std::abs(tx) < 0.8 && z < 3.5)
+  const double tree_x = block * 7 + 1.0 + double(hb % 5);
+  if (std::abs(std::abs(y) - 9.5) < 0.8 && std::abs(x - tree_x) < 0.8 && z < 3.5 && hb % 2 == 0)
     return uint8_t(OccClass::Vegetation);
   return kFree;
 }

@@ -13,7 +13,7 @@ namespace occ::testing {
 
 struct SyntheticWorldOptions {
   int frames = 14;
-  double ego_speed = 5.0;      // m/s along global x
+  double ego_speed = 3.0;      // m/s along global x
   double ego_yaw = 0.0;        // heading in the world (radians)
   double car_speed = 8.0;      // the moving car, m/s along global x, in the lane at y = -3.5
   bool with_masks = true;      // mask_camera = a 60 m wide band ahead of the ego

@@ -162,6 +162,32 @@ TEST(OccupancyMetrics, MatchesNaiveReferenceOnRandomGrids) {
   }
 }
 
+// Structured grids exercise every fast path of the counting kernel: words free in both, equal
+// words, differing words, and mask words that are all 0, all 1 or mixed.
+TEST(OccupancyMetrics, MatchesNaiveReferenceOnStructuredGrids) {
+  std::mt19937 rng(11);
+  const size_t n = 200 * 200 * 16;
+  u8v gt(n, 17), pred, mask(n, 1);
+  std::uniform_int_distribution<int> label(0, 16), coin(0, 99);
+  for (size_t i = 0; i < n; ++i)
+    if (i % 16 < 3 || coin(rng) < 2) gt[i] = uint8_t(label(rng));
+  pred = gt;
+  for (size_t i = 0; i < n; ++i)
+    if (coin(rng) < 4) pred[i] = uint8_t(coin(rng) < 50 ? 17 : label(rng));
+  for (size_t w = 0; w < n / 8; ++w) {
+    const int kind = coin(rng);
+    for (size_t l = 0; l < 8; ++l)
+      mask[w * 8 + l] = uint8_t(kind < 30 ? 0 : kind < 60 ? (coin(rng) < 50) : 1);
+  }
+  for (bool masked : {false, true}) {
+    const ConfusionMatrix m = matrix_of(gt, pred, masked ? &mask : nullptr);
+    std::array<uint64_t, 18 * 18> ref{};
+    for (size_t i = 0; i < n; ++i)
+      if (!masked || mask[i]) ref[size_t(gt[i]) * 18 + pred[i]]++;
+    EXPECT_EQ(m.counts, ref);
+  }
+}
+
 TEST(OccupancyMetrics, IoUIsSymmetricUnderSwappingPredictionAndTruth) {
   std::mt19937 rng(3);
   u8v a(5000), b(5000);

@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   // Rendering: frames, forecasts and diffs to images.
   occ::app::add_render_command(app);
 
+  // Videos: scenes, forecasts and diffs over time.
+  occ::app::add_video_command(app);
+
   // Exports: meshes, figures and plots.
   occ::app::add_export_mesh_command(app);
 

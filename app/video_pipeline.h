@@ -1,0 +1,60 @@
+// The `occ video` pipeline as a function, so the benchmark (bench/video/) times exactly what the
+// command runs. Implemented in app/cmd_video.cpp.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "analysis/occupancy_metrics.h"
+#include "exports/video_writer.h"
+#include "render/renderer.h"
+#include "scenes/classes.h"
+
+namespace occ::app {
+
+enum class VideoLayout { Single, SideBySide, Triple, Grid };
+// Rolling: one video frame per scene frame; each forecast panel shows the prediction of that
+// frame made `horizon_steps` steps earlier. Anchor: one forecast followed through time: the
+// history before the anchor frame, then its 6 future steps.
+enum class VideoWalk { Rolling, Anchor };
+
+struct VideoJob {
+  std::filesystem::path data;  // dataset root
+  std::string scene;
+  std::vector<std::filesystem::path> forecasts;  // forecast folders, one panel each
+  std::vector<std::string> labels;               // panel titles; empty = the manifests' methods
+  VideoLayout layout = VideoLayout::SideBySide;
+  VideoWalk walk = VideoWalk::Rolling;
+  int horizon_steps = 2;  // rolling: steps ahead (1..horizon), 2 = 1.0 s
+  int anchor = -1;        // anchor: frame index of the last observed frame; -1 = first sample
+  int history_steps = 3;  // anchor: observed frames shown before it (3 = t from -1.5 s)
+  std::string view = "chase";
+  Backend backend = Backend::GL;
+  int width = 1920, height = 1080;
+  double fps = 2;
+  std::filesystem::path output;
+  Palette palette = Palette::OccWorld;
+  MetricConvention convention = MetricConvention::OccWorld;
+  VideoOptions video;
+  bool shadows = true;
+  int supersample = 1;
+  bool trajectories = true;
+  // Progress: called after each frame with (done, total); empty = silent.
+  std::function<void(int64_t done, int64_t total)> progress;
+};
+
+struct VideoResult {
+  int64_t frames = 0;
+  int width = 0, height = 0;
+  double seconds = 0;  // wall time of the whole run, loading included
+  std::string encoder;
+  // Where the time went, summed over frames (milliseconds).
+  double load_ms = 0, render_ms = 0, compose_ms = 0, encode_ms = 0;
+};
+
+VideoResult make_video(const VideoJob& job);
+
+}  // namespace occ::app

@@ -40,11 +40,25 @@ const char* phase_word(VideoPhase p) {
 
 }  // namespace
 
+std::string VideoCompositor::elide(const std::string& text, const TextStyle& style,
+                                   double max_w) const {
+  if (canvas_.measure_text(text, style).w <= max_w) return text;
+  // Drop whole UTF-8 characters from the end until "text..." fits.
+  std::string t = text;
+  while (!t.empty()) {
+    while (!t.empty() && (static_cast<unsigned char>(t.back()) & 0xC0) == 0x80) t.pop_back();
+    if (!t.empty()) t.pop_back();  // the character's lead (or ASCII) byte
+    if (canvas_.measure_text(t + "\u2026", style).w <= max_w) return t + "\u2026";
+  }
+  return "";
+}
+
 VideoCompositor::VideoCompositor(int width, int height, int panel_count,
                                  PanelArrangement arrangement, std::vector<LegendItem> legend)
     : width_(width),
       height_(height),
-      s_(std::clamp(height / 1080.0, 0.5, 4.0)),
+      // Text scales with the frame; wide-but-short and narrow frames scale by their tighter side.
+      s_(std::clamp(std::min(height / 1080.0, width / 1700.0), 0.3, 4.0)),
       legend_(std::move(legend)),
       canvas_(Canvas::raster(std::max(width, 1), std::max(height, 1), kChrome)) {
   if (panel_count < 1) throw Error("video layout", "needs at least one panel");
@@ -119,11 +133,9 @@ void VideoCompositor::draw_header(const FrameOverlay& f) {
   heading.bold = true;
   heading.color = kText;
   heading.valign = VAlign::Bottom;
-  canvas_.text(f.heading, {margin, mid + 2 * s}, heading);
   TextStyle sub;
   sub.size = 16 * s;
   sub.color = kMuted;
-  canvas_.text(f.subheading, {margin, mid + 4 * s}, sub);
 
   // Time stamp and phase pill, centred as one group.
   TextStyle time;
@@ -142,7 +154,15 @@ void VideoCompositor::draw_header(const FrameOverlay& f) {
   const bool pill = f.phase != VideoPhase::None;
   const Rect pt = canvas_.measure_text(phase_word(f.phase), pill_text);
   const double pill_w = pill ? pt.w + 20 * s : 0, pill_h = 26 * s, gap = pill ? 14 * s : 0;
-  const double group_x = (width_ - (t.w + gap + pill_w)) / 2;
+  const double group_w = t.w + gap + pill_w;
+  const double group_x = (width_ - group_w) / 2;
+  // Side texts only where they clear the centre group (small frames drop them, right first).
+  const double left_room = group_x - margin - 16 * s;
+  const double right_room = width_ - margin - (group_x + group_w) - 16 * s;
+  const std::string head = elide(f.heading, heading, left_room);
+  canvas_.text(head, {margin, mid + 2 * s}, heading);
+  if (canvas_.measure_text(f.subheading, sub).w <= left_room)
+    canvas_.text(f.subheading, {margin, mid + 4 * s}, sub);
   canvas_.text(f.time_label, {group_x, mid}, time);
   if (pill) {
     const Rect pr{group_x + t.w + gap, mid - pill_h / 2, pill_w, pill_h};
@@ -154,7 +174,14 @@ void VideoCompositor::draw_header(const FrameOverlay& f) {
   TextStyle right = sub;
   right.halign = HAlign::Right;
   const size_t nl = f.right_text.find('\n');
-  if (nl == std::string::npos) {
+  double right_w = 0;
+  for (const std::string& line : {f.right_text.substr(0, nl), nl == std::string::npos
+                                                                  ? std::string()
+                                                                  : f.right_text.substr(nl + 1)})
+    right_w = std::max(right_w, canvas_.measure_text(line, right).w);
+  if (right_w > right_room) {
+    // no room: leave it out
+  } else if (nl == std::string::npos) {
     right.valign = VAlign::Middle;
     canvas_.text(f.right_text, {width_ - margin, mid}, right);
   } else {
@@ -197,7 +224,8 @@ void VideoCompositor::draw_panel_overlay(const PanelRect& pr, const PanelOverlay
     ts.size = 21 * s;
     ts.bold = true;
     ts.color = kText;
-    canvas_.panel_title(r, o.title, 40 * s, ts, Color{0.03f, 0.035f, 0.05f, 0.62f});
+    canvas_.panel_title(r, elide(o.title, ts, r.w - 16 * s), 40 * s, ts,
+                        Color{0.03f, 0.035f, 0.05f, 0.62f});
   }
   TextStyle cap;
   cap.size = 18 * s;
@@ -205,16 +233,19 @@ void VideoCompositor::draw_panel_overlay(const PanelRect& pr, const PanelOverlay
   cap.color = kText;
   cap.valign = VAlign::Middle;
   const double pad = 9 * s, box_h = 34 * s, inset = 12 * s;
-  if (!o.caption.empty()) {
+  TextStyle note = cap;
+  note.monospace = false;
+  note.size = 16 * s;
+  const double cap_w = o.caption.empty() ? 0 : canvas_.measure_text(o.caption, cap).w + 2 * pad;
+  const double note_w = o.note.empty() ? 0 : canvas_.measure_text(o.note, note).w + 2 * pad;
+  const bool show_note = !o.note.empty() && cap_w + note_w + 3 * inset <= r.w;
+  if (!o.caption.empty() && cap_w + 2 * inset <= r.w) {
     const Rect m = canvas_.measure_text(o.caption, cap);
     const Rect box{r.x + inset, r.bottom() - inset - box_h, m.w + 2 * pad, box_h};
     canvas_.fill_rect(box, Color{0.03f, 0.035f, 0.05f, 0.66f}, 6 * s);
     canvas_.text(o.caption, {box.x + pad, box.y + box_h / 2}, cap);
   }
-  if (!o.note.empty()) {
-    TextStyle note = cap;
-    note.monospace = false;
-    note.size = 16 * s;
+  if (show_note) {
     const Rect m = canvas_.measure_text(o.note, note);
     const Rect box{r.right() - inset - m.w - 2 * pad, r.bottom() - inset - box_h, m.w + 2 * pad,
                    box_h};

@@ -60,6 +60,8 @@ class VideoCompositor {
  private:
   void draw_header(const FrameOverlay& frame);
   void draw_panel_overlay(const PanelRect& r, const PanelOverlay& o, bool has_image);
+  // text shortened with an ellipsis to fit max_w (empty when not even that fits).
+  std::string elide(const std::string& text, const TextStyle& style, double max_w) const;
 
   int width_, height_;
   double s_;  // UI scale: 1 at 1080 lines

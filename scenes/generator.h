@@ -24,7 +24,7 @@ struct GeneratorOptions {
   bool lidar_mask = true;
   bool camera_mask = true;
   int lidar_beams = 32;
-  double camera_step_deg = 0.45;  // camera ray spacing
+  double camera_step_deg = 0.5;  // camera ray spacing, degrees
   double vehicle_density = 1.0, pedestrian_density = 1.0, parked_density = 1.0;
   std::string scene_prefix = "scene-";
 

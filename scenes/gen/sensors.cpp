@@ -12,41 +12,44 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 // first occupied voxel (marked too), the grid boundary or `max_range`.
 void cast_ray(const GridSpec& spec, const uint8_t* sem, uint8_t* mask, const Eigen::Vector3d& origin,
               const Eigen::Vector3d& dir, double max_range) {
-  const double vs = spec.voxel_size;
-  const Eigen::Vector3d g = (origin - spec.origin.cast<double>()) / vs;  // voxel units
+  const float vs = spec.voxel_size;
+  const Eigen::Vector3f g = (origin.cast<float>() - spec.origin) / vs;  // voxel units
   int idx[3] = {int(std::floor(g.x())), int(std::floor(g.y())), int(std::floor(g.z()))};
   const int dims[3] = {spec.nx, spec.ny, spec.nz};
   for (int a = 0; a < 3; ++a)
     if (idx[a] < 0 || idx[a] >= dims[a]) return;
-  int step[3];
-  double t_max[3], t_delta[3];
+  const std::ptrdiff_t stride[3] = {std::ptrdiff_t(spec.ny) * spec.nz, spec.nz, 1};
+  // Per axis: how far (in voxels along the ray) to the next boundary, per-voxel increment, the
+  // linear-index step and the number of boundaries left before the ray leaves the grid.
+  float t_max[3], t_delta[3];
+  std::ptrdiff_t dlin[3];
+  int left[3];
   for (int a = 0; a < 3; ++a) {
-    const double d = dir[a];
-    if (d > 0) {
-      step[a] = 1;
-      t_delta[a] = 1.0 / d;
-      t_max[a] = (idx[a] + 1 - g[a]) / d;
-    } else if (d < 0) {
-      step[a] = -1;
-      t_delta[a] = -1.0 / d;
-      t_max[a] = (g[a] - idx[a]) / -d;
+    const float d = float(dir[a]);
+    if (d > 1e-9f) {
+      t_delta[a] = 1.0f / d;
+      t_max[a] = (float(idx[a] + 1) - g[a]) / d;
+      dlin[a] = stride[a];
+      left[a] = dims[a] - 1 - idx[a];
+    } else if (d < -1e-9f) {
+      t_delta[a] = -1.0f / d;
+      t_max[a] = (g[a] - float(idx[a])) / -d;
+      dlin[a] = -stride[a];
+      left[a] = idx[a];
     } else {
-      step[a] = 0;
-      t_delta[a] = t_max[a] = 1e30;
+      t_delta[a] = t_max[a] = 1e30f;
+      dlin[a] = 0;
+      left[a] = 1 << 30;
     }
   }
-  const double t_end = max_range / vs;
-  const size_t sx = size_t(spec.ny) * size_t(spec.nz), sy = size_t(spec.nz);
-  const std::ptrdiff_t stride[3] = {std::ptrdiff_t(sx), std::ptrdiff_t(sy), 1};
-  size_t lin = size_t(idx[0]) * sx + size_t(idx[1]) * sy + size_t(idx[2]);
+  const float t_end = float(max_range) / vs;
+  std::ptrdiff_t lin = idx[0] * stride[0] + idx[1] * stride[1] + idx[2];
   for (;;) {
     mask[lin] = 1;
     if (sem[lin] != kFree) return;
     const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-    if (t_max[a] > t_end) return;
-    idx[a] += step[a];
-    if (idx[a] < 0 || idx[a] >= dims[a]) return;
-    lin = size_t(std::ptrdiff_t(lin) + step[a] * stride[a]);
+    if (t_max[a] > t_end || left[a]-- == 0) return;
+    lin += dlin[a];
     t_max[a] += t_delta[a];
   }
 }
@@ -72,8 +75,14 @@ void lidar_mask(const OccupancyGrid& grid, std::vector<uint8_t>& mask, const Lid
     const double el = (opt.min_elevation_deg +
                        (opt.max_elevation_deg - opt.min_elevation_deg) * b / std::max(1, opt.beams - 1)) * kDeg;
     const double ce = std::cos(el), se = std::sin(el);
-    for (int a = 0; a < opt.azimuth_steps; ++a) {
-      const double az = 2 * 3.14159265358979323846 * a / opt.azimuth_steps;
+    int steps = opt.azimuth_steps;
+    if (el < -0.02) {
+      const double ground_range = (opt.position.z() - opt.ground_z) / std::tan(-el);
+      const int needed = int(std::ceil(2 * 3.14159265358979323846 * ground_range / opt.ground_spacing));
+      steps = std::clamp(needed, std::min(360, opt.azimuth_steps), opt.azimuth_steps);
+    }
+    for (int a = 0; a < steps; ++a) {
+      const double az = 2 * 3.14159265358979323846 * a / steps;
       cast_ray(spec, grid.semantics.data(), mask.data(), opt.position,
                Eigen::Vector3d(ce * std::cos(az), ce * std::sin(az), se), opt.max_range);
     }
@@ -92,8 +101,14 @@ void camera_mask(const OccupancyGrid& grid, std::vector<uint8_t>& mask, const Ca
     const double cy = std::cos(cam.yaw_deg * kDeg), sy = std::sin(cam.yaw_deg * kDeg);
     for (int iv = 0; iv <= nv; ++iv) {
       const double v = -tv + 2 * tv * iv / nv;
-      for (int iu = 0; iu <= nu; ++iu) {
-        const double u = -tu + 2 * tu * iu / nu;
+      int nu_row = nu;
+      if (v < -0.02) {
+        const double ground_range = (cam.position.z() - opt.ground_z) / -v;  // along the optical axis
+        const double du = std::clamp(opt.ground_spacing / ground_range, step, 4 * step);
+        nu_row = std::max(1, int(std::ceil(2 * tu / du)));
+      }
+      for (int iu = 0; iu <= nu_row; ++iu) {
+        const double u = -tu + 2 * tu * iu / nu_row;
         // Camera looking along +x with y left and z up, then turned by the camera's yaw.
         const Eigen::Vector3d d = Eigen::Vector3d(1.0, u, v).normalized();
         const Eigen::Vector3d dir(cy * d.x() - sy * d.y(), sy * d.x() + cy * d.y(), d.z());

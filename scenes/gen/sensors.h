@@ -20,6 +20,10 @@ struct LidarOptions {
   double min_elevation_deg = -30.67, max_elevation_deg = 10.67;
   Eigen::Vector3d position{0.94, 0.0, 1.04};  // ego frame; 1.84 m above the ground
   double max_range = 80;
+  // Beams that hit the ground close by are sampled more sparsely in azimuth, keeping about
+  // `ground_spacing` metres between neighbouring hits (they would revisit the same voxels).
+  double ground_z = -0.6;  // top of the ground voxel layer, ego frame
+  double ground_spacing = 0.25;
 };
 
 // A pinhole camera of the surround rig, looking along `yaw` (ego frame, level).
@@ -33,8 +37,12 @@ struct CameraSpec {
 std::array<CameraSpec, 6> default_camera_rig();
 
 struct CameraOptions {
-  double angular_step_deg = 0.45;  // ray spacing at the image centre
+  double angular_step_deg = 0.5;  // ray spacing at the image centre
   double max_range = 80;
+  // Image rows that look down at nearby ground are sampled more sparsely across, keeping about
+  // `ground_spacing` metres between neighbouring hits (at most 4x the step).
+  double ground_z = -0.6;
+  double ground_spacing = 0.3;
 };
 
 // Both write spec.count() 0/1 values into `mask` (resized).

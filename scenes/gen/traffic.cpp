@@ -16,6 +16,8 @@ struct Gate {
   int approach = -1;  // index into the node's edges (vehicles)
   bool pedestrian = false;
   double crossing_length = 0;
+  Turn turn = Turn::Straight;  // vehicles: the turn made at this node
+  double s_exit = 0;           // vehicles: path position where the intersection ends
 };
 
 // A growing path: polyline, its gates, and where the route continues from.
@@ -66,9 +68,10 @@ void extend_vehicle_route(const RoadNetwork& net, Route& r, int out) {
   const int node = net.other_node(r.edge, r.from_node);
   const Turn t = net.turn_between(r.edge, node, out);
   const int lane = net.exit_lane(t, r.lane, out);
-  if (net.nodes[size_t(node)].signalled())
-    r.gates.push_back({r.path.length(), node, approach_index(net, node, r.edge), false, 0});
+  const double s_gate = r.path.length();
   r.path.append(net.connector(r.edge, r.lane, node, out, lane).points());
+  if (net.nodes[size_t(node)].signalled())
+    r.gates.push_back({s_gate, node, approach_index(net, node, r.edge), false, 0, t, r.path.length()});
   r.path.append(net.lane(out, node, lane).points());
   r.edge = out;
   r.from_node = node;
@@ -168,11 +171,14 @@ void extend_pedestrian_route(const RoadNetwork& net, Route& r, Rng& rng) {
 
 // Signals ------------------------------------------------------------------------------------
 
-// Actuated signal: protected green per approach in turn (skipping approaches without demand),
-// all-red clearance between phases, and an all-walk phase for pedestrians.
+// Actuated signal: green for each group of approaches in turn (opposite approaches together;
+// left turns yield to oncoming traffic), skipping groups without demand, all-red clearance
+// between phases, and an all-walk phase for pedestrians.
 struct Signal {
   static constexpr int kAllRed = -1, kWalk = -2;
-  static constexpr double kMinGreen = 5, kMaxGreen = 12, kClearance = 3, kWalkTime = 10;
+  static constexpr double kMinGreen = 4, kMaxGreen = 10, kClearance = 2.5, kWalkTime = 8;
+  std::vector<int> group_of;  // approach -> phase group
+  std::vector<int> opposite;  // approach -> the opposite approach, or -1
   int phase = kAllRed;
   double t = 0, since_walk = 0;
   int last = 0;
@@ -197,7 +203,7 @@ struct Signal {
         since_walk = 0;
       }
     } else if (t >= kClearance) {
-      if (ped_demand && (since_walk >= 25 || !any)) {
+      if (ped_demand && (since_walk >= 30 || !any)) {
         phase = kWalk;
         t = 0;
       } else if (any) {
@@ -280,27 +286,105 @@ VehicleType random_vehicle_size(AgentCategory c, Rng& rng) {
   return {c, {1, 1, 1}, 0};
 }
 
+// Agents bucketed by position (hashed 8 m cells), rebuilt every step, so neighbour queries cost
+// O(neighbours) instead of O(agents).
+class SpatialHash {
+ public:
+  static constexpr double kCell = 8.0;
+  static constexpr size_t kBuckets = 4096;
+  SpatialHash() : buckets_(kBuckets) {}
+
+  template <typename Positions>
+  void build(size_t count, Positions&& pos_of) {
+    for (auto& b : buckets_) b.clear();
+    for (size_t i = 0; i < count; ++i) {
+      const Vec2 p = pos_of(i);
+      buckets_[bucket(cell(p.x()), cell(p.y()))].push_back(uint32_t(i));
+    }
+  }
+  // Calls fn(index) for agents in cells overlapping the square of half-size r around p (an index
+  // may repeat when two cells share a bucket).
+  template <typename Fn>
+  void query(const Vec2& p, double r, Fn&& fn) const {
+    const int x0 = cell(p.x() - r), x1 = cell(p.x() + r), y0 = cell(p.y() - r), y1 = cell(p.y() + r);
+    for (int x = x0; x <= x1; ++x)
+      for (int y = y0; y <= y1; ++y)
+        for (uint32_t i : buckets_[bucket(x, y)]) fn(size_t(i));
+  }
+
+ private:
+  static int cell(double v) { return int(std::floor(v / kCell)); }
+  static size_t bucket(int x, int y) {
+    return (uint32_t(x) * 73856093u ^ uint32_t(y) * 19349663u) % kBuckets;
+  }
+  std::vector<std::vector<uint32_t>> buckets_;
+};
+
+// Cells (10 m) within a distance of the ego's planned route: where agents are spawned.
+class RouteNeighbourhood {
+ public:
+  RouteNeighbourhood(const Polyline& route, double radius) {
+    const auto& pts = route.points();
+    lo_ = hi_ = pts.empty() ? Vec2::Zero() : pts[0];
+    for (const Vec2& p : pts) lo_ = lo_.cwiseMin(p), hi_ = hi_.cwiseMax(p);
+    lo_ -= Vec2(radius + kCell, radius + kCell);
+    hi_ += Vec2(radius + kCell, radius + kCell);
+    w_ = int((hi_.x() - lo_.x()) / kCell) + 1;
+    h_ = int((hi_.y() - lo_.y()) / kCell) + 1;
+    near_.assign(size_t(w_) * size_t(h_), false);
+    std::vector<Vec2> samples;
+    for (double s = 0; s <= route.length(); s += 4.0) samples.push_back(route.point_at(s));
+    const double r = radius + kCell * 0.71;
+    for (int y = 0; y < h_; ++y)
+      for (int x = 0; x < w_; ++x) {
+        const Vec2 c = lo_ + Vec2((x + 0.5) * kCell, (y + 0.5) * kCell);
+        for (const Vec2& q : samples)
+          if ((q - c).squaredNorm() < r * r) {
+            near_[size_t(y) * size_t(w_) + size_t(x)] = true;
+            break;
+          }
+      }
+  }
+  bool contains(const Vec2& p) const {
+    const int x = int(std::floor((p.x() - lo_.x()) / kCell)), y = int(std::floor((p.y() - lo_.y()) / kCell));
+    return x >= 0 && y >= 0 && x < w_ && y < h_ && near_[size_t(y) * size_t(w_) + size_t(x)];
+  }
+
+ private:
+  static constexpr double kCell = 10.0;
+  Vec2 lo_, hi_;
+  int w_ = 0, h_ = 0;
+  std::vector<bool> near_;
+};
+
 class Simulation {
  public:
   Simulation(const RoadNetwork& net, const StaticWorld& world, const EgoPlan& plan, Rng& rng,
              const TrafficOptions& opt)
-      : net_(net), world_(world), plan_(plan), rng_(rng), opt_(opt) {
+      : net_(net), world_(world), plan_(plan), rng_(rng), opt_(opt), near_route_(plan.route, 75.0) {
     signals_.resize(net.nodes.size());
     for (size_t n = 0; n < net.nodes.size(); ++n) {
       Signal& sg = signals_[n];
-      sg.demand.assign(net.nodes[n].edges.size(), false);
+      const auto& inc = net.nodes[n].edges;
+      sg.opposite.assign(inc.size(), -1);
+      for (size_t k = 0; k < inc.size(); ++k)
+        for (size_t m = 0; m < inc.size(); ++m)
+          if (m != k && net.continues_straight(inc[k], inc[m], int(n))) sg.opposite[k] = int(m);
+      sg.group_of.assign(inc.size(), -1);
+      int groups = 0;
+      for (size_t k = 0; k < inc.size(); ++k) {
+        if (sg.group_of[k] >= 0) continue;
+        sg.group_of[k] = groups;
+        const int o = sg.opposite[k];
+        if (o >= 0 && sg.opposite[size_t(o)] == int(k) && sg.group_of[size_t(o)] < 0) sg.group_of[size_t(o)] = groups;
+        ++groups;
+      }
+      sg.demand.assign(size_t(groups), false);
       if (!net.nodes[n].signalled()) continue;
-      sg.phase = rng_.range(-1, int(net.nodes[n].edges.size()) - 1);
-      sg.last = rng_.range(0, int(net.nodes[n].edges.size()) - 1);
+      sg.phase = rng_.range(-1, groups - 1);
+      sg.last = rng_.range(0, groups - 1);
       sg.t = rng_.uniform(0, 5);
       sg.since_walk = rng_.uniform(0, 30);
-    }
-    // The region agents are spawned in: around the ego's planned route.
-    if (!plan.route.points().empty()) {
-      spawn_region_.min = plan.route.points()[0];
-      spawn_region_.max = plan.route.points()[0];
-      for (const Vec2& p : plan.route.points())
-        spawn_region_.min = spawn_region_.min.cwiseMin(p), spawn_region_.max = spawn_region_.max.cwiseMax(p);
     }
   }
 
@@ -333,7 +417,7 @@ class Simulation {
  private:
   // Spawning ---------------------------------------------------------------------------------
 
-  bool near_route(const Vec2& p, double margin) const { return spawn_region_.contains(p, margin); }
+  bool near_route(const Vec2& p, double /*margin*/) const { return near_route_.contains(p); }
 
   bool is_free(const OrientedBox& b, double margin) const {
     for (const Agent& a : agents_)
@@ -566,7 +650,7 @@ class Simulation {
     for (size_t ei = 0; ei < net_.edges.size(); ++ei) {
       const RoadEdge& e = net_.edges[ei];
       for (int side : {+1, -1}) {
-        const Polyline line = net_.sidewalk_line(int(ei), side, e.sidewalk / 2 - 0.45);
+        const Polyline line = net_.sidewalk_line(int(ei), side, e.sidewalk / 2 - 0.6);
         const double len = line.length();
         double s = e.stop_a + rng_.uniform(2, 20);
         while (s < len - e.stop_b - 2) {
@@ -617,7 +701,7 @@ class Simulation {
       if (g.pedestrian) {
         if (d < 2.0) sg.ped_demand = true;
       } else if (d < 40.0) {
-        sg.demand[size_t(g.approach)] = true;
+        sg.demand[size_t(sg.group_of[size_t(g.approach)])] = true;
       }
     }
   }
@@ -625,7 +709,28 @@ class Simulation {
   bool gate_open(const Agent& a, const Gate& g) const {
     const Signal& sg = signals_[size_t(g.node)];
     if (g.pedestrian) return sg.phase == Signal::kWalk && sg.walk_left() > g.crossing_length / a.v0 + 1.0;
-    return sg.phase == g.approach;
+    if (sg.phase != sg.group_of[size_t(g.approach)]) return false;
+    if (g.turn != Turn::Left) return true;
+    // A left turn waits for a gap in oncoming traffic (approaching or inside the intersection).
+    const int opp = sg.opposite[size_t(g.approach)];
+    if (opp < 0) return true;
+    for (const Agent& o : agents_) {
+      if (o.mover != Mover::Vehicle || &o == &a) continue;
+      const auto& gates = o.route.gates;
+      if (o.next_gate < gates.size()) {
+        const Gate& og = gates[o.next_gate];
+        // Oncoming and due within ~4 s (stopped oncoming cars leave the gap open).
+        if (og.node == g.node && og.approach == opp && og.turn != Turn::Left && o.v > 1.0 &&
+            og.s - o.s < 4.0 * o.v + 5.0)
+          return false;
+      }
+      if (o.next_gate > 0 && o.next_gate - 1 < gates.size()) {
+        const Gate& pg = gates[o.next_gate - 1];
+        if (pg.node == g.node && pg.approach == opp && pg.turn != Turn::Left && o.v > 0.5 && o.s < pg.s_exit + 3)
+          return false;
+      }
+    }
+    return true;
   }
 
   void ensure_path(Agent& a) {
@@ -671,12 +776,14 @@ class Simulation {
     const double step = ped ? 0.25 : 0.8;
     const double margin = a.half_width() + (ped ? 0.1 : 0.3);
     candidates_.clear();
-    for (size_t j = 0; j < agents_.size(); ++j) {
-      if (j == self) continue;
+    hash_.query(a.pos, look + a.half_length() + margin + 10.0, [&](size_t j) {
+      if (j == self) return;
       const Agent& o = agents_[j];
       const double reach = look + a.half_length() + o.track.size.head<2>().norm() / 2 + margin;
       if ((o.pos - a.pos).squaredNorm() < reach * reach) candidates_.push_back(j);
-    }
+    });
+    std::sort(candidates_.begin(), candidates_.end());
+    candidates_.erase(std::unique(candidates_.begin(), candidates_.end()), candidates_.end());
     if (!candidates_.empty()) {
       for (double d = a.half_length() * 0.5; d <= a.half_length() + look; d += step) {
         const Vec2 q = a.route.path.point_at(a.s + d);
@@ -710,6 +817,7 @@ class Simulation {
     update_demand();
     for (Signal& sg : signals_)
       if (!sg.demand.empty()) sg.step(dt);
+    hash_.build(agents_.size(), [&](size_t i) { return agents_[i].pos; });
     for (size_t i = 0; i < agents_.size(); ++i) {
       Agent& a = agents_[i];
       if (a.mover == Mover::Static) continue;
@@ -722,9 +830,11 @@ class Simulation {
       pose_on_path(a.route.path, s_new, &p, &yaw);
       // Step 4: the move is taken only if it leaves every other agent untouched.
       const OrientedBox nb = a.box_at(p, yaw);
+      // Agents move at most ~1.5 m per step, so an 8 m pad around the box finds every neighbour.
       bool blocked = false;
-      for (size_t j = 0; j < agents_.size() && !blocked; ++j)
-        if (j != i && agents_[j].box().overlaps(nb, 0.05)) blocked = true;
+      hash_.query(p, nb.bounding_radius() + 8.0, [&](size_t j) {
+        if (!blocked && j != i && agents_[j].box().overlaps(nb, 0.05)) blocked = true;
+      });
       if (blocked) {
         a.v = 0;
         continue;
@@ -768,7 +878,8 @@ class Simulation {
   std::vector<Signal> signals_;
   std::vector<Agent> agents_;
   std::vector<size_t> candidates_;
-  Region spawn_region_;
+  RouteNeighbourhood near_route_;
+  SpatialHash hash_;
   int next_id_ = 1;
 };
 

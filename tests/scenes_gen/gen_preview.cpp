@@ -64,6 +64,19 @@ int main(int argc, char** argv) {
   const int frame = argc > 4 ? std::stoi(argv[4]) : 0;
   opt.frames = std::max(frame + 1, 40);
   const gen::SceneWorld world = gen::build_scene_world(opt, scene);
+  // Ego trace: speed per keyframe, and what is closest ahead of it.
+  for (size_t f = 0; f < world.traffic.ego.samples.size(); ++f) {
+    const auto& e = world.traffic.ego.samples[f];
+    double best = 1e9;
+    int who = -1;
+    for (const auto& t : world.traffic.agents) {
+      const gen::Vec2 d = t.samples[f].pos - e.pos;
+      const double ahead = d.dot(gen::direction(e.yaw)), side = std::abs(gen::left_normal(gen::direction(e.yaw)).dot(d));
+      if (ahead > 0 && side < 2.5 && ahead < best) best = ahead, who = int(&t - &world.traffic.agents[0]);
+    }
+    std::printf("f%02zu v=%.2f yaw=%.2f ahead=%.1f (%s)\n", f, e.speed, e.yaw, best,
+                who >= 0 ? std::string(category_name(world.traffic.agents[size_t(who)].category)).c_str() : "-");
+  }
   const OccupancyGrid g = gen::make_grid(world, opt, frame);
   const Frame fr = gen::make_frame(world, opt, scene, frame);
 

@@ -1,0 +1,2 @@
+add_executable(bench_scenes_gen bench_generator.cpp)
+target_link_libraries(bench_scenes_gen PRIVATE occ_scenes benchmark::benchmark occ_warnings)

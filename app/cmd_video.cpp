@@ -151,7 +151,9 @@ std::vector<VideoStep> plan_steps(const VideoJob& job, const Scene& scene,
     s.relative = r;
     s.phase = r < 0 ? VideoPhase::History : r == 0 ? VideoPhase::Now : VideoPhase::Future;
     for (const Forecaster& f : forecasters)
+      // At the anchor itself (step -1) the forecast is read for its predicted path only.
       s.picks.push_back(r > 0 && r <= f.manifest.horizon ? ForecastPick{anchor, r - 1}
+                        : r == 0                         ? ForecastPick{anchor, -1}
                                                          : ForecastPick{});
     steps.push_back(std::move(s));
   }
@@ -337,7 +339,25 @@ VideoResult make_video(const VideoJob& job) {
   const double t0 = scene.frames.front().timestamp;
   const std::string convention = job.convention == MetricConvention::OccWorld ? "OccWorld" : "Occ3D";
   std::vector<ImageRGBA> rendered(panels.size());
-  ImageRGBA frame_image;
+  // Two frame buffers: the encoder thread works on one while the next frame is rendered and
+  // composed into the other (renders and x264 overlap on the two cores).
+  ImageRGBA frame_images[2];
+  int current = 0;
+  std::future<double> encoding;  // ms spent in add_frame
+  // The next step's forecasts are read on another thread while this step renders.
+  std::future<void> prefetch;
+  auto prefetch_step = [&](size_t si) {
+    std::vector<std::pair<size_t, int>> wanted;
+    if (si < steps.size())
+      for (size_t i = 0; i < forecasters.size(); ++i)
+        if (steps[si].picks[i].anchor >= 0 && steps[si].picks[i].anchor != forecasters[i].cached_anchor)
+          wanted.emplace_back(i, steps[si].picks[i].anchor);
+    if (wanted.empty()) return std::future<void>();
+    return std::async(std::launch::async, [&forecasters, &scene, wanted] {
+      for (auto [i, a] : wanted) load_forecast(forecasters[i], scene, a);
+    });
+  };
+  prefetch = prefetch_step(0);
 
   // Step 4: per video frame: load forecasts, score, render panels, compose, encode.
   for (size_t si = 0; si < steps.size(); ++si) {
@@ -346,11 +366,13 @@ VideoResult make_video(const VideoJob& job) {
     const OccupancyGrid& gt = truth.at(step.frame);
 
     t_load = Clock::now();
+    if (prefetch.valid()) prefetch.get();  // rethrows a read error (naming the file)
     std::vector<std::shared_ptr<const Forecast>> fcs(forecasters.size());
     for (size_t i = 0; i < forecasters.size(); ++i)
       if (step.picks[i].anchor >= 0)
         fcs[i] = load_forecast(forecasters[i], scene, step.picks[i].anchor);
     result.load_ms += ms_since(t_load);
+    prefetch = prefetch_step(si + 1);
 
     std::vector<const ImageRGBA*> images(panels.size(), nullptr);
     std::vector<PanelOverlay> overlays(panels.size());
@@ -377,10 +399,6 @@ VideoResult make_video(const VideoJob& job) {
           o.caption = step.relative == 0 ? "last observed frame" : "observed";
           if (job.trajectories) {
             rs.trajectories.push_back(truth_overlay(frame, true));
-            if (step.relative == 0 && fcs[size_t(spec_p.forecaster)] == nullptr &&
-                forecast_exists(f, scene, anchor)) {
-              fc = load_forecast(forecasters[size_t(spec_p.forecaster)], scene, anchor).get();
-            }
             if (step.relative == 0 && fc)
               if (auto t = predicted_overlay(scene, *fc, anchor, step.frame, 0))
                 rs.trajectories.push_back(*t);
@@ -459,15 +477,23 @@ VideoResult make_video(const VideoJob& job) {
     }
 
     const auto t_compose = Clock::now();
-    compositor.compose(images, overlays, fo, frame_image);
+    compositor.compose(images, overlays, fo, frame_images[current]);
     result.compose_ms += ms_since(t_compose);
-    const auto t_encode = Clock::now();
-    writer.add_frame(frame_image);
-    result.encode_ms += ms_since(t_encode);
-    if (job.progress) job.progress(int64_t(si + 1), int64_t(steps.size()));
+    if (encoding.valid()) {
+      result.encode_ms += encoding.get();  // rethrows a write error
+      if (job.progress) job.progress(int64_t(si), int64_t(steps.size()));
+    }
+    encoding = std::async(std::launch::async, [&writer, &img = frame_images[current]] {
+      const auto t_encode = Clock::now();
+      writer.add_frame(img);
+      return ms_since(t_encode);
+    });
+    current ^= 1;
   }
 
   const auto t_close = Clock::now();
+  if (encoding.valid()) result.encode_ms += encoding.get();
+  if (job.progress) job.progress(int64_t(steps.size()), int64_t(steps.size()));
   writer.close();
   result.encode_ms += ms_since(t_close);
   result.frames = int64_t(steps.size());

@@ -15,6 +15,9 @@
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
 
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
+              "the pixel swizzles assume Cairo's ARGB32 is B,G,R,A in memory");
+
 namespace occ {
 
 namespace {
@@ -30,8 +33,26 @@ using ContextPtr = std::unique_ptr<cairo_t, ContextDeleter>;
 
 void set_color(cairo_t* cr, Color c) { cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a); }
 
+// Opaque pixels (the common case: renders and video frames) swap R and B as 32-bit words, a loop
+// compilers vectorise; the general paths below handle translucency.
+inline void swap_red_blue(const uint8_t* src, uint8_t* dst, int count) {
+  for (int n = 0; n < count; ++n) {
+    uint32_t v;
+    std::memcpy(&v, src + 4 * size_t(n), 4);
+    v = (v & 0xFF00FF00u) | ((v >> 16) & 0xFFu) | ((v & 0xFFu) << 16);
+    std::memcpy(dst + 4 * size_t(n), &v, 4);
+  }
+}
+
+inline bool all_opaque(const uint8_t* px, int count) {
+  uint8_t acc = 0xFF;
+  for (int n = 0; n < count; ++n) acc &= px[4 * size_t(n) + 3];
+  return acc == 0xFF;
+}
+
 // Straight RGBA -> premultiplied B,G,R,A (Cairo ARGB32 on little-endian).
 inline void rgba_to_cairo(const uint8_t* src, uint8_t* dst, int count) {
+  if (all_opaque(src, count)) return swap_red_blue(src, dst, count);
   for (int n = 0; n < count; ++n, src += 4, dst += 4) {
     const unsigned a = src[3];
     if (a == 255) {
@@ -49,6 +70,7 @@ inline void rgba_to_cairo(const uint8_t* src, uint8_t* dst, int count) {
 }
 
 inline void cairo_to_rgba(const uint8_t* src, uint8_t* dst, int count) {
+  if (all_opaque(src, count)) return swap_red_blue(src, dst, count);
   for (int n = 0; n < count; ++n, src += 4, dst += 4) {
     const unsigned a = src[3];
     if (a == 255) {
@@ -69,6 +91,7 @@ inline void cairo_to_rgba(const uint8_t* src, uint8_t* dst, int count) {
 
 // Source-over of straight RGBA onto premultiplied BGRA, for the fast panel copy.
 inline void blend_rgba_over_cairo(const uint8_t* src, uint8_t* dst, int count) {
+  if (all_opaque(src, count)) return swap_red_blue(src, dst, count);
   for (int n = 0; n < count; ++n, src += 4, dst += 4) {
     const unsigned a = src[3];
     if (a == 255) {

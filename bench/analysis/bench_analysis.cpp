@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <random>
 
+#include <time.h>
+
 #include <benchmark/benchmark.h>
 
 #include "analysis/baseline_runner.h"
@@ -15,6 +17,12 @@
 
 namespace occ {
 namespace {
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 
 // A grid that looks like driving data: ground layer, sparse objects, ~94 % free.
 std::vector<uint8_t> realistic_labels(uint32_t seed) {
@@ -95,6 +103,62 @@ void BM_EvaluateSplit(benchmark::State& state) {
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_EvaluateSplit)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A nuScenes-sized validation split: 150 scenes x 40 frames (4500 samples with 5 observed and 6
+// future frames). To keep the setup cheap, scene 0 is written for real and the other 149 scenes'
+// files are symbolic links to it (warm page cache, as on a second run); every sample is still
+// read, inflated, checked and counted.
+struct NuScenesSized {
+  testing::TempDir dir;
+  Dataset dataset;
+  std::filesystem::path forecast;
+  NuScenesSized() {
+    namespace fs = std::filesystem;
+    testing::SyntheticWorldOptions o;
+    o.frames = 40;
+    const fs::path root = dir.path() / "data";
+    Dataset base = testing::write_synthetic_dataset(root, 1, o);
+    forecast = dir.path() / "copy";
+    run_baseline(base, "val", forecast, BaselineOptions{});
+    const Scene& s0 = base.scenes[0];
+    Dataset d;
+    d.root = root.string();
+    d.scenes.push_back(s0);
+    d.splits["val"].push_back(s0.name);
+    for (int i = 1; i < 150; ++i) {
+      Scene s = testing::synthetic_scene("scene-" + std::to_string(2000 + i), o);
+      for (size_t f = 0; f < s.frames.size(); ++f) {
+        const fs::path link = frame_labels_path(root, s, s.frames[f]);
+        fs::create_directories(link.parent_path());
+        fs::create_symlink(frame_labels_path(root, s0, s0.frames[f]), link);
+        const fs::path fsrc = forecast_sample_path(forecast, s0.name, s0.frames[f].token);
+        if (!fs::exists(fsrc)) continue;
+        const fs::path flink = forecast_sample_path(forecast, s.name, s.frames[f].token);
+        fs::create_directories(flink.parent_path());
+        fs::create_symlink(fsrc, flink);
+      }
+      d.splits["val"].push_back(s.name);
+      d.scenes.push_back(std::move(s));
+    }
+    write_dataset_info(d, root);
+    dataset = read_dataset(root);
+  }
+};
+
+void BM_EvaluateNuScenesSizedVal(benchmark::State& state) {
+  static NuScenesSized fx;
+  EvalOptions o;
+  o.threads = int(state.range(0));
+  o.convention = MetricConvention::Occ3D;
+  size_t samples = 0;
+  // Process CPU time (all threads): on a shared, loaded machine wall time / 2 cores understates
+  // what an idle 2-core machine does; cpu_s / 2 is that figure.
+  const double cpu0 = process_cpu_seconds();
+  for (auto _ : state) samples = evaluate_forecasts(fx.dataset, fx.forecast, o).samples;
+  state.counters["samples"] = double(samples);
+  state.counters["cpu_s"] = process_cpu_seconds() - cpu0;
+}
+BENCHMARK(BM_EvaluateNuScenesSizedVal)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 }  // namespace occ

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <fstream>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -21,11 +23,33 @@ namespace {
 
 using testing::TempDir;
 
+// CTest runs every test in its own process, so the world (2 scenes x 14 frames) and the
+// baseline forecasts are written once into the build tree and shared; a process that loses the
+// race to create them discards its copy. Scratch output goes to a per-process temporary folder.
+// Bump the version when synthetic_world.cpp changes.
+std::filesystem::path shared_root() {
+  return std::filesystem::path(OCC_BINARY_DIR) / "test-data" / "analysis-world-v2";
+}
+
+Dataset shared_dataset() {
+  namespace fs = std::filesystem;
+  const fs::path data = shared_root() / "data";
+  if (!fs::exists(data / kDatasetInfoFile)) {
+    const fs::path tmp = shared_root() / ("data.tmp-" + std::to_string(::getpid()));
+    fs::remove_all(tmp);
+    testing::write_synthetic_dataset(tmp, 2);
+    std::error_code ec;
+    fs::rename(tmp, data, ec);  // fails when another process was first: theirs is identical
+    if (ec) fs::remove_all(tmp);
+  }
+  return read_dataset(data);
+}
+
 class BaselinesEval : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
-    dataset_ = new Dataset(testing::write_synthetic_dataset(dir_->path() / "data", 2));
+    dataset_ = new Dataset(shared_dataset());
   }
   static void TearDownTestSuite() {
     delete dataset_;
@@ -34,13 +58,18 @@ class BaselinesEval : public ::testing::Test {
   static std::filesystem::path root() { return dir_->path(); }
   static const Dataset& dataset() { return *dataset_; }
 
+  // Baseline forecasts live in the shared folder (their manifest is written last, so a folder
+  // with one is complete); `name` encodes the options.
+  static std::filesystem::path baseline(const BaselineOptions& o, const std::string& name) {
+    const auto out = shared_root() / name;
+    if (!std::filesystem::exists(out / kForecastManifestFile)) run_baseline(dataset(), "val", out, o);
+    return out;
+  }
   static ForecastEvaluation run_and_eval(const BaselineOptions& o, const std::string& name,
                                          MetricConvention c = MetricConvention::OccWorld) {
-    const auto out = root() / name;
-    if (!std::filesystem::exists(out / kForecastManifestFile)) run_baseline(dataset(), "val", out, o);
     EvalOptions e;
     e.convention = c;
-    return evaluate_forecasts(dataset(), out, e);
+    return evaluate_forecasts(dataset(), baseline(o, name), e);
   }
 
   static TempDir* dir_;
@@ -127,8 +156,8 @@ TEST_F(BaselinesEval, ResultsDoNotDependOnThreadCount) {
   EvalOptions one, two;
   one.threads = 1;
   two.threads = 2;
-  const auto a = evaluate_forecasts(dataset(), root() / "copy", one);
-  const auto b = evaluate_forecasts(dataset(), root() / "copy", two);
+  const auto a = evaluate_forecasts(dataset(), shared_root() / "copy", one);
+  const auto b = evaluate_forecasts(dataset(), shared_root() / "copy", two);
   for (int t = 0; t < 6; ++t) {
     EXPECT_EQ(a.occupancy.confusion(t).counts, b.occupancy.confusion(t).counts);
     EXPECT_DOUBLE_EQ(a.planning.l2_step(t), b.planning.l2_step(t));
@@ -139,7 +168,7 @@ TEST_F(BaselinesEval, MissingOrBrokenForecastNamesTheFile) {
   BaselineOptions o;
   run_and_eval(o, "copy");
   const auto broken = root() / "broken";
-  std::filesystem::copy(root() / "copy", broken, std::filesystem::copy_options::recursive);
+  std::filesystem::copy(shared_root() / "copy", broken, std::filesystem::copy_options::recursive);
   const Scene& s = dataset().scenes[1];
   const auto victim = forecast_sample_path(broken, s.name, s.frames[6].token);
   std::filesystem::remove(victim);
@@ -154,13 +183,31 @@ TEST_F(BaselinesEval, MissingOrBrokenForecastNamesTheFile) {
   EXPECT_THROW(evaluate_forecasts(dataset(), root() / "nowhere", {}), Error);
 }
 
+TEST_F(BaselinesEval, MissingGroundTruthFrameNamesTheFile) {
+  BaselineOptions o;
+  run_and_eval(o, "copy");
+  // A copy of the dataset with one future frame's labels gone after the dataset was read.
+  const auto data2 = root() / "data-missing";
+  std::filesystem::copy(dataset().root, data2, std::filesystem::copy_options::recursive);
+  Dataset d = read_dataset(data2);
+  const Scene& s = d.scenes[0];
+  const auto victim = frame_labels_path(data2, s, s.frames[9]);
+  std::filesystem::remove(victim);
+  try {
+    evaluate_forecasts(d, shared_root() / "copy", {});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(victim.string()), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(BaselinesEval, ReportsNameTheConventionAndFollowThePaperLayout) {
   BaselineOptions o;
   EvalReport rep;
   rep.method = "copy";
   rep.convention = MetricConvention::Occ3D;
   rep.forecast = run_and_eval(o, "copy", MetricConvention::Occ3D);
-  rep.forecast_dir = (root() / "copy").string();
+  rep.forecast_dir = (shared_root() / "copy").string();
   const auto paths = write_reports(rep, root() / "reports", "eval");
   ASSERT_EQ(paths.size(), 4u);
   for (const auto& p : paths) EXPECT_TRUE(std::filesystem::exists(p)) << p;
@@ -193,7 +240,7 @@ TEST_F(BaselinesEval, ReconstructionMode) {
   EXPECT_EQ(r.frames, 3u);
   EXPECT_EQ(r.missing, 2 * 14u - 3u);
   EXPECT_DOUBLE_EQ(r.occupancy.scores(0).miou, 1.0);
-  EXPECT_THROW(evaluate_reconstruction(dataset(), root() / "copy", {}), Error);  // no labels.npz there
+  EXPECT_THROW(evaluate_reconstruction(dataset(), shared_root() / "copy", {}), Error);  // no labels.npz there
 }
 
 TEST(Warp, IdentityAndWholeVoxelShift) {

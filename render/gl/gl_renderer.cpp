@@ -1,0 +1,352 @@
+// The OSMesa/GL 4.5 backend of Renderer. Per frame:
+//   1. shadow pass: depth of the casters from the sun into a 2048^2 map (when shadows are on);
+//   2. id pass, single-sampled at pixel centres like the ray tracer's primary rays: class id
+//      and view depth (colour writes masked off when the caller wants neither). It is also the
+//      depth pre-pass: llvmpipe shades per fragment, so the expensive lit shader then runs once
+//      per pixel (depth test EQUAL) instead of once per overlapping surface;
+//   3. colour pass: lit meshes and the ground, then the sky where nothing was drawn. With
+//      quality.supersample >= 2 it renders into a 4x MSAA target instead (own depth, no
+//      pre-pass) and is resolved by a blit; llvmpipe's MSAA costs about 4x;
+//   4. read back. Camera passes use an upper-left clip origin, so GL's rows come out top row
+//      first and nothing is flipped.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "render/backend_factories.h"
+#include "render/gl/gl_context.h"
+#include "render/gl/gl_functions.h"
+#include "render/gl/gl_geometry.h"
+#include "render/gl/gl_objects.h"
+#include "render/gl/gl_targets.h"
+#include "render/gl/shader_library.h"
+#include "render/gl/sun_camera.h"
+#include "render/scene_geometry.h"
+#include "render/shading.h"
+#include "scenes/error.h"
+
+namespace occ {
+namespace gl {
+namespace {
+
+constexpr int kShadowMapSize = 2048;
+constexpr int kMsaaSamples = 4;
+// Surfaces map into window depth [0, kSurfaceDepthMax]; the sky sits at 1 behind all of them,
+// even the depth-clamped ground at the horizon.
+constexpr double kSurfaceDepthMax = 1.0 - 1.0 / 4096.0;
+// Half size of the ground quad: its edge lies below the horizon by less than a pixel.
+constexpr float kGroundHalfSize = 1.0e5f;
+
+void set(const GlFunctions& gl, GLuint p, const char* name, int v) {
+  gl.ProgramUniform1i(p, gl.GetUniformLocation(p, name), v);
+}
+void set(const GlFunctions& gl, GLuint p, const char* name, float v) {
+  gl.ProgramUniform1f(p, gl.GetUniformLocation(p, name), v);
+}
+void set(const GlFunctions& gl, GLuint p, const char* name, const Eigen::Vector3f& v) {
+  gl.ProgramUniform3f(p, gl.GetUniformLocation(p, name), v.x(), v.y(), v.z());
+}
+void set(const GlFunctions& gl, GLuint p, const char* name, const Eigen::Matrix4f& m) {
+  // Eigen is column-major like GL.
+  gl.ProgramUniformMatrix4fv(p, gl.GetUniformLocation(p, name), 1, GL_FALSE, m.data());
+}
+
+Eigen::Vector3f srgb_unit(Rgb c) { return Eigen::Vector3f(c.r, c.g, c.b) / 255.0f; }
+
+// Straight alpha from the premultiplied colour an MSAA resolve over a transparent background
+// leaves at silhouette edges.
+void unpremultiply(ImageRGBA& image) {
+  for (size_t n = 0; n < image.pixels.size(); n += 4) {
+    uint8_t* p = &image.pixels[n];
+    const int a = p[3];
+    if (a == 0 || a == 255) continue;
+    for (int c = 0; c < 3; ++c) p[c] = uint8_t(std::min(255, (p[c] * 255 + a / 2) / a));
+  }
+}
+
+// What one frame draws, in index ranges of the uploaded mesh.
+struct DrawRanges {
+  uint32_t voxels = 0;      // [0, voxels): closed voxel mesh (back faces culled)
+  uint32_t casters = 0;     // [voxels, casters): ego and trajectories
+  uint32_t ground_first = 0, ground_count = 0;
+};
+
+class GlRenderer final : public Renderer {
+ public:
+  GlRenderer()
+      : context_(create_osmesa_context()),
+        gl_(*context_),
+        mesh_(gl_),
+        shadow_map_(gl_, kShadowMapSize) {
+    // One lit program per shadow filter (SHADOW_TAPS in lighting.glsl).
+    for (int v = 0; v < kLitVariants; ++v) {
+      lit_variants_[v] = build_program(
+          gl_, {{"lit_vs.glsl"},
+                {"lighting.glsl", "lit_fs.glsl"},
+                "#define SHADOW_TAPS " + std::to_string(kShadowTaps[v]) + "\n"});
+      set(gl_, lit_variants_[v].id(), "u_shadow_map", 0);
+    }
+    sky_ = build_program(gl_, {{"sky_vs.glsl"}, {"lighting.glsl", "sky_fs.glsl"}});
+    id_ = build_program(gl_, {{"id_vs.glsl"}, {"id_fs.glsl"}});
+    shadow_ = build_program(gl_, {{"shadow_vs.glsl"}, {"shadow_fs.glsl"}});
+    // The sky triangle comes from gl_VertexID; core GL still needs a bound vertex array.
+    empty_vertex_array_ = make_vertex_array(gl_);
+    gl_.check("creating the GL renderer");
+    description_ = "gl: " + context_->description() + ", shaders " + shader_source_location();
+  }
+
+  Backend backend() const override { return Backend::GL; }
+  std::string description() const override { return description_; }
+
+  RenderOutput render(const RenderScene& scene, const Camera& camera) override {
+    const auto start = std::chrono::steady_clock::now();
+    camera.validate();
+    const SceneGeometry geometry = build_scene_geometry(scene);  // validates the scene
+    GlMeshData mesh_data = scene_mesh_data(geometry);
+    DrawRanges ranges;
+    ranges.voxels = mesh_data.voxel_indices;
+    ranges.casters = mesh_data.caster_indices;
+    if (scene.background.ground_plane) {
+      ranges.ground_first = uint32_t(mesh_data.indices.size());
+      append_ground(mesh_data, geometry.floor_z, camera.eye.head<2>(), kGroundHalfSize,
+                    srgb_to_linear(scene.background.ground_color));
+      ranges.ground_count = uint32_t(mesh_data.indices.size()) - ranges.ground_first;
+    }
+
+    context_->make_current();
+    mesh_.upload(mesh_data);
+    const int samples = scene.quality.supersample >= 2 ? kMsaaSamples : 1;
+    if (!targets_ || targets_->width() != camera.width || targets_->height() != camera.height ||
+        targets_->samples() != samples)
+      targets_ = std::make_unique<FrameTargets>(gl_, camera.width, camera.height, samples);
+
+    const LightRig rig = make_light_rig(scene.light);
+    std::optional<SunCamera> sun;
+    if (scene.light.shadows && ranges.casters > 0) {
+      // The map covers the casters and the grid's floor (which receives their shadows).
+      Eigen::AlignedBox3f bounds = mesh_data.bounds;
+      bounds.extend(scene.grid.spec.origin);
+      bounds.extend(scene.grid.spec.max_corner());
+      sun = fit_sun_camera(rig.sun_dir, bounds, kShadowMapSize);
+      shadow_pass(*sun, ranges);
+    }
+    // Shadow filter: none, one bilinear PCF tap (the fast path), four (with supersampling).
+    lit_ = &lit_variants_[!sun ? 0 : samples > 1 ? 2 : 1];
+    set_frame_uniforms(scene, camera, geometry, rig, sun);
+
+    const bool want_ids = scene.outputs.class_id || scene.outputs.depth;
+    if (samples == 1) {
+      id_pass(camera, ranges, want_ids);
+      color_pass(scene, camera, ranges, targets_->color_fbo(), /*after_prepass=*/true);
+    } else {
+      if (want_ids) id_pass(camera, ranges, true);
+      color_pass(scene, camera, ranges, targets_->msaa_fbo(), /*after_prepass=*/false);
+      gl_.BlitNamedFramebuffer(targets_->msaa_fbo(), targets_->color_fbo(), 0, 0, camera.width,
+                               camera.height, 0, 0, camera.width, camera.height,
+                               GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+
+    RenderOutput out;
+    read_back(scene, camera, out);
+    gl_.check("rendering a frame");
+    if (scene.background.kind == BackgroundKind::Transparent && samples > 1)
+      unpremultiply(out.color);
+    out.milliseconds =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return out;
+  }
+
+ private:
+  void shadow_pass(const SunCamera& sun, const DrawRanges& ranges) {
+    gl_.ClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE);  // the map is sampled bottom-up
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, shadow_map_.fbo());
+    gl_.Viewport(0, 0, kShadowMapSize, kShadowMapSize);
+    gl_.Enable(GL_DEPTH_TEST);
+    gl_.DepthFunc(GL_LESS);
+    gl_.DepthMask(GL_TRUE);
+    gl_.DepthRange(0.0, 1.0);
+    gl_.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    const float one = 1.0f;
+    gl_.ClearBufferfv(GL_DEPTH, 0, &one);
+    gl_.Disable(GL_CULL_FACE);  // both sides cast: thin and open meshes too
+    // Slope-scaled bias against acne on faces lit at grazing angles.
+    gl_.Enable(GL_POLYGON_OFFSET_FILL);
+    gl_.PolygonOffset(1.5f, 4.0f);
+    gl_.UseProgram(shadow_.id());
+    set(gl_, shadow_.id(), "u_light_view_projection", sun.view_projection);
+    mesh_.draw(0, ranges.casters);
+    gl_.Disable(GL_POLYGON_OFFSET_FILL);
+    gl_.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  }
+
+  void set_frame_uniforms(const RenderScene& scene, const Camera& camera,
+                          const SceneGeometry& geometry, const LightRig& rig,
+                          const std::optional<SunCamera>& sun) {
+    const Eigen::Matrix4f view_projection = camera.view_projection();
+    // The inverse in double: far/near ratios of 10^4 lose the ray direction in float.
+    const Eigen::Matrix4f inverse_view_projection =
+        view_projection.cast<double>().inverse().cast<float>();
+    const bool ortho = camera.projection == ProjectionKind::Orthographic;
+    for (GLuint p : {lit_->id(), id_.id()}) {
+      set(gl_, p, "u_view_projection", view_projection);
+      set(gl_, p, "u_eye", camera.eye);
+      set(gl_, p, "u_forward", camera.forward());
+    }
+    for (GLuint p : {lit_->id(), sky_.id()}) {
+      set(gl_, p, "u_sun_dir", rig.sun_dir);
+      set(gl_, p, "u_sun_color", rig.sun_color);
+      set(gl_, p, "u_sky_color", rig.sky_color);
+      set(gl_, p, "u_bounce_color", rig.bounce_color);
+    }
+    const GLuint lit = lit_->id();
+    if (sun) {
+      set(gl_, lit, "u_light_matrix", sun->shadow_matrix);
+      set(gl_, lit, "u_shadow_texel", 1.0f / float(kShadowMapSize));
+      set(gl_, lit, "u_shadow_normal_offset", 1.5f * sun->texel_metres);
+    }
+    set(gl_, lit, "u_orthographic", ortho ? 1 : 0);
+    set(gl_, lit, "u_haze", scene.background.kind == BackgroundKind::Sky && !ortho ? 1 : 0);
+    set(gl_, lit, "u_voxel_edges", scene.quality.voxel_edges ? 1 : 0);
+    const float tan_y = std::tan(0.5f * camera.fov_y_deg * 3.14159265358979f / 180.0f);
+    set(gl_, lit, "u_pixel_angle",
+        ortho ? camera.ortho_height / float(camera.height) : 2.0f * tan_y / float(camera.height));
+    set(gl_, lit, "u_grid_origin", scene.grid.spec.origin);
+    set(gl_, lit, "u_voxel_size", scene.grid.spec.voxel_size);
+    float albedo2[kNumDisplayLabels * 3];
+    for (int m = 0; m < kNumDisplayLabels; ++m)
+      for (int c = 0; c < 3; ++c) albedo2[3 * m + c] = geometry.materials[m].albedo2[c];
+    gl_.ProgramUniform3fv(lit, gl_.GetUniformLocation(lit, "u_albedo2"), kNumDisplayLabels,
+                          albedo2);
+
+    set(gl_, sky_.id(), "u_inverse_view_projection", inverse_view_projection);
+    set(gl_, sky_.id(), "u_solid", scene.background.kind == BackgroundKind::Solid ? 1 : 0);
+    set(gl_, sky_.id(), "u_background_srgb", srgb_unit(scene.background.color));
+  }
+
+  // Camera passes: the upper-left origin puts the image's top row at GL row 0. GL evaluates
+  // facing in the flipped window space too, so counter-clockwise faces stay front faces.
+  void begin_camera_pass(GLuint fbo, const Camera& camera) {
+    gl_.ClipControl(GL_UPPER_LEFT, GL_NEGATIVE_ONE_TO_ONE);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    gl_.Viewport(0, 0, camera.width, camera.height);
+    gl_.Enable(GL_DEPTH_TEST);
+    gl_.DepthRange(0.0, kSurfaceDepthMax);
+    gl_.FrontFace(GL_CCW);
+    gl_.CullFace(GL_BACK);
+  }
+
+  // Voxels with back faces culled (a closed mesh), the rest two-sided, then the ground with
+  // depth clamping so the far plane does not cut it off before the horizon.
+  void draw_surfaces(const DrawRanges& ranges) {
+    gl_.Enable(GL_CULL_FACE);
+    mesh_.draw(0, ranges.voxels);
+    gl_.Disable(GL_CULL_FACE);
+    mesh_.draw(ranges.voxels, ranges.casters - ranges.voxels);
+    if (ranges.ground_count > 0) {
+      gl_.Enable(GL_DEPTH_CLAMP);
+      mesh_.draw(ranges.ground_first, ranges.ground_count);
+      gl_.Disable(GL_DEPTH_CLAMP);
+    }
+  }
+
+  void id_pass(const Camera& camera, const DrawRanges& ranges, bool write_ids) {
+    begin_camera_pass(targets_->id_fbo(), camera);
+    gl_.DepthFunc(GL_LESS);
+    gl_.DepthMask(GL_TRUE);
+    const float one = 1.0f;
+    gl_.ClearBufferfv(GL_DEPTH, 0, &one);
+    if (write_ids) {
+      const GLuint background[4] = {kPixelBackground, 0, 0, 0};
+      const float infinite[4] = {std::numeric_limits<float>::infinity(), 0, 0, 0};
+      gl_.ClearBufferuiv(GL_COLOR, 0, background);
+      gl_.ClearBufferfv(GL_COLOR, 1, infinite);
+    } else {
+      gl_.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);  // a depth-only pre-pass
+    }
+    gl_.UseProgram(id_.id());
+    draw_surfaces(ranges);
+    gl_.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  }
+
+  void color_pass(const RenderScene& scene, const Camera& camera, const DrawRanges& ranges,
+                  GLuint fbo, bool after_prepass) {
+    begin_camera_pass(fbo, camera);
+    if (after_prepass) {
+      gl_.DepthFunc(GL_EQUAL);  // the pre-pass's depth: one lit fragment per pixel
+      gl_.DepthMask(GL_FALSE);
+    } else {
+      gl_.DepthFunc(GL_LESS);
+      gl_.DepthMask(GL_TRUE);
+      const float one = 1.0f;
+      gl_.ClearBufferfv(GL_DEPTH, 0, &one);
+    }
+    const float transparent[4] = {0, 0, 0, 0};
+    if (scene.background.kind == BackgroundKind::Transparent)
+      gl_.ClearBufferfv(GL_COLOR, 0, transparent);
+    gl_.BindTextureUnit(0, shadow_map_.texture());
+    gl_.UseProgram(lit_->id());
+    draw_surfaces(ranges);
+    if (scene.background.kind != BackgroundKind::Transparent) {
+      // The sky at depth 1 (clamped), behind every surface: only uncovered pixels pass.
+      gl_.DepthFunc(GL_LEQUAL);
+      gl_.DepthMask(GL_FALSE);
+      gl_.DepthRange(0.0, 1.0);
+      gl_.Enable(GL_DEPTH_CLAMP);
+      gl_.UseProgram(sky_.id());
+      gl_.BindVertexArray(empty_vertex_array_.id());
+      gl_.DrawArrays(GL_TRIANGLES, 0, 3);
+      gl_.Disable(GL_DEPTH_CLAMP);
+    }
+    gl_.DepthMask(GL_TRUE);
+  }
+
+  void read_back(const RenderScene& scene, const Camera& camera, RenderOutput& out) {
+    const int w = camera.width, h = camera.height;
+    gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    out.color = ImageRGBA(w, h);
+    gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, targets_->color_fbo());
+    gl_.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl_.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, out.color.pixels.data());
+    gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, targets_->id_fbo());
+    if (scene.outputs.class_id) {
+      out.class_id = Buffer2D<uint8_t>(w, h);
+      gl_.ReadBuffer(GL_COLOR_ATTACHMENT0);
+      gl_.ReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_BYTE, out.class_id.values.data());
+    }
+    if (scene.outputs.depth) {
+      out.depth = Buffer2D<float>(w, h);
+      gl_.ReadBuffer(GL_COLOR_ATTACHMENT1);
+      gl_.ReadPixels(0, 0, w, h, GL_RED, GL_FLOAT, out.depth.values.data());
+    }
+  }
+
+  std::unique_ptr<GlContext> context_;
+  GlFunctions gl_;
+  GpuMesh mesh_;
+  ShadowMap shadow_map_;
+  std::unique_ptr<FrameTargets> targets_;
+  static constexpr int kLitVariants = 3;
+  static constexpr int kShadowTaps[kLitVariants] = {0, 1, 4};
+  Program lit_variants_[kLitVariants];
+  const Program* lit_ = &lit_variants_[0];
+  Program sky_, id_, shadow_;
+  VertexArray empty_vertex_array_;
+  std::string description_;
+};
+
+}  // namespace
+}  // namespace gl
+
+std::unique_ptr<Renderer> create_gl_renderer() {
+  try {
+    return std::make_unique<gl::GlRenderer>();
+  } catch (const Error& e) {
+    throw Error("renderer", std::string("the gl backend failed to start: ") + e.what());
+  }
+}
+
+}  // namespace occ

@@ -1,0 +1,75 @@
+// Lighting shared by the lit programs. Mirrors render/shading.h and render/shading.cpp (the
+// Embree backend evaluates the same formulas in C++): keep the two in step.
+
+uniform vec3 u_sun_dir;       // unit vector towards the sun
+uniform vec3 u_sun_color;
+uniform vec3 u_sky_color;     // ambient from above
+uniform vec3 u_bounce_color;  // ambient from below
+
+// Shadow map: u_light_matrix maps world points to [0,1]^3 shadow-map coordinates.
+uniform sampler2DShadow u_shadow_map;
+uniform mat4 u_light_matrix;
+uniform float u_shadow_texel;         // one shadow-map texel in uv units
+uniform float u_shadow_normal_offset; // metres along the normal before the look-up (acne)
+
+vec3 shade_surface(vec3 albedo, vec3 normal, float sun_visibility, float ao) {
+  float ndotl = max(0.0, dot(normal, u_sun_dir));
+  float hemi = 0.5 + 0.5 * normal.z;
+  vec3 ambient = (u_sky_color * hemi + u_bounce_color * (1.0 - hemi)) * ao;
+  return albedo * (u_sun_color * (ndotl * sun_visibility) + ambient);
+}
+
+vec3 sky_radiance(vec3 dir) {
+  const vec3 zenith = vec3(0.16, 0.36, 0.72);
+  const vec3 horizon = vec3(0.70, 0.80, 0.90);
+  float up = max(0.0, dir.z);
+  float t = pow(up, 0.45);
+  vec3 sky = horizon * (1.0 - t) + zenith * t;
+  float c = max(0.0, dot(dir, u_sun_dir));
+  sky += vec3(1.0, 0.9, 0.7) * (0.35 * pow(c, 12.0) + 2.0 * pow(c, 900.0));
+  return sky;
+}
+
+vec3 apply_haze(vec3 color, float distance_m) {
+  float k = 1.0 - exp(-distance_m * 0.0045);
+  return mix(color, vec3(0.70, 0.80, 0.90), k);
+}
+
+// Linear -> sRGB with the tone curve of linear_to_srgb8: identity to 0.8, then a shoulder that
+// reaches 1 at 2.
+vec3 tone_to_srgb(vec3 x) {
+  x = clamp(x, 0.0, 2.0);
+  vec3 t = (x - 0.8) / 1.2;
+  vec3 shoulder = 0.8 + 0.2 * (1.0 - (1.0 - t) * (1.0 - t));
+  x = mix(x, shoulder, step(0.8, x));
+  vec3 lo = 12.92 * x;
+  vec3 hi = 1.055 * pow(x, vec3(1.0 / 2.4)) - 0.055;
+  return clamp(mix(hi, lo, step(x, vec3(0.0031308))), 0.0, 1.0);
+}
+
+// Fraction of the sun visible from `world`. SHADOW_TAPS (set by the renderer) picks the filter:
+// 0 no shadows (no texture work at all: llvmpipe pays for samples in untaken branches), 1 one
+// bilinear depth-compare tap (2x2 PCF), 4 four bilinear taps on a rotated grid (a 4x4-texel
+// footprint, the quality setting), so shadow edges come out smooth instead of sawtooth.
+#ifndef SHADOW_TAPS
+#define SHADOW_TAPS 4
+#endif
+float sun_visibility(vec3 world, vec3 normal) {
+#if SHADOW_TAPS == 0
+  return 1.0;
+#else
+  vec3 p = world + normal * u_shadow_normal_offset;
+  vec3 s = (u_light_matrix * vec4(p, 1.0)).xyz;
+  // Outside the map's depth range: nothing there casts (the border colour covers x and y).
+  if (s.z > 1.0) return 1.0;
+#if SHADOW_TAPS == 1
+  return texture(u_shadow_map, s);
+#else
+  const vec2 taps[4] = vec2[4](vec2(-0.5, -1.5), vec2(1.5, -0.5), vec2(0.5, 1.5), vec2(-1.5, 0.5));
+  float lit = 0.0;
+  for (int i = 0; i < 4; ++i)
+    lit += texture(u_shadow_map, vec3(s.xy + taps[i] * u_shadow_texel, s.z));
+  return lit * 0.25;
+#endif
+#endif
+}

@@ -1,0 +1,22 @@
+// Lit meshes (voxels, ground, ego vehicle, trajectories). The id pre-pass (id_vs.glsl) must
+// produce bit-identical depth, hence `invariant` and the same expression for gl_Position.
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec3 a_albedo;  // linear RGB
+layout(location = 3) in uint a_label;   // bits 0-7 material, 8-15 pixel class, 16 stripes, 17 edges
+
+uniform mat4 u_view_projection;
+
+invariant gl_Position;
+out vec3 v_world;
+out vec3 v_normal;
+out vec3 v_albedo;
+flat out uint v_label;
+
+void main() {
+  v_world = a_position;
+  v_normal = a_normal;
+  v_albedo = a_albedo;
+  v_label = a_label;
+  gl_Position = u_view_projection * vec4(a_position, 1.0);
+}

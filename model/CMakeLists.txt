@@ -1,0 +1,26 @@
+# occ_model: the scene tokenizer (and later the world model) in libtorch. Torch stays inside this
+# folder: public headers expose plain C++ types only; model/internal/ headers are private.
+find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
+
+add_library(occ_model STATIC
+  safetensors.cpp
+  token_io.cpp
+  tokenizer.cpp
+  tokenizer_config.cpp
+  tokenizer_net.cpp
+  train_tokenizer.cpp
+)
+target_include_directories(occ_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(occ_model PRIVATE OCC_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(occ_model PUBLIC occ_scenes PRIVATE ${TORCH_LIBRARIES} Threads::Threads occ_warnings)
+if(TARGET occ_analysis)
+  target_link_libraries(occ_model PUBLIC occ_analysis)
+endif()
+# Torch headers in the private sources and the tests that include model/internal/.
+target_include_directories(occ_model SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+
+# jemalloc with retain + no decay: glibc returns big tensors' pages to the OS and re-faults them
+# at ~2.5 ms/MB (MEASURED.md), which makes training 4-6x slower. Executables that run the model
+# link this object library directly (its malloc_conf symbol must end up in the executable).
+add_library(occ_malloc OBJECT malloc_conf.cpp)
+target_link_libraries(occ_malloc INTERFACE /usr/lib/x86_64-linux-gnu/libjemalloc.so)

@@ -1,0 +1,178 @@
+#include "model/tokenizer_config.h"
+
+#include <algorithm>
+#include <functional>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "scenes/atomic_file.h"
+#include "scenes/error.h"
+
+#ifndef OCC_MODEL_DIR
+#error "OCC_MODEL_DIR must point at the model/ source folder"
+#endif
+
+namespace occ::model {
+namespace {
+
+using json = nlohmann::json;
+
+// One table of keys drives parsing, printing and the unknown-key check, so they cannot drift.
+struct Field {
+  std::function<void(const json&, TokenizerConfig&)> read;
+  std::function<json(const TokenizerConfig&)> write;
+};
+
+template <typename T>
+Field field(T TokenizerConfig::*member) {
+  return Field{[member](const json& j, TokenizerConfig& c) { c.*member = j.get<T>(); },
+               [member](const TokenizerConfig& c) { return json(c.*member); }};
+}
+
+const std::vector<std::pair<std::string, Field>>& fields() {
+  static const std::vector<std::pair<std::string, Field>> table = {
+      {"name", field(&TokenizerConfig::name)},
+      {"grid_x", field(&TokenizerConfig::grid_x)},
+      {"grid_y", field(&TokenizerConfig::grid_y)},
+      {"grid_z", field(&TokenizerConfig::grid_z)},
+      {"height_embed", field(&TokenizerConfig::height_embed)},
+      {"label_embed", field(&TokenizerConfig::label_embed)},
+      {"point_hidden", field(&TokenizerConfig::point_hidden)},
+      {"encoder_channels", field(&TokenizerConfig::encoder_channels)},
+      {"downsample", field(&TokenizerConfig::downsample)},
+      {"swin_blocks", field(&TokenizerConfig::swin_blocks)},
+      {"swin_heads", field(&TokenizerConfig::swin_heads)},
+      {"swin_window", field(&TokenizerConfig::swin_window)},
+      {"swin_mlp_ratio", field(&TokenizerConfig::swin_mlp_ratio)},
+      {"latent_channels", field(&TokenizerConfig::latent_channels)},
+      {"codebook_size", field(&TokenizerConfig::codebook_size)},
+      {"commitment", field(&TokenizerConfig::commitment)},
+      {"revive_every", field(&TokenizerConfig::revive_every)},
+      {"revive_threshold", field(&TokenizerConfig::revive_threshold)},
+      {"decoder_channels", field(&TokenizerConfig::decoder_channels)},
+      {"voxel_channels", field(&TokenizerConfig::voxel_channels)},
+      {"class_hidden", field(&TokenizerConfig::class_hidden)},
+      {"w_ce_geo", field(&TokenizerConfig::w_ce_geo)},
+      {"w_lovasz_geo", field(&TokenizerConfig::w_lovasz_geo)},
+      {"w_ce_sem", field(&TokenizerConfig::w_ce_sem)},
+      {"w_lovasz_sem", field(&TokenizerConfig::w_lovasz_sem)},
+      {"w_embed", field(&TokenizerConfig::w_embed)},
+  };
+  return table;
+}
+
+void require(bool ok, const std::string& where, const std::string& what) {
+  if (!ok) throw Error(where, what);
+}
+
+}  // namespace
+
+int TokenizerConfig::stages() const {
+  int s = 0;
+  for (int r = downsample; r > 1; r /= 2) ++s;
+  return s;
+}
+
+void TokenizerConfig::validate(const std::string& where) const {
+  auto positive = [&](int v, const char* key) {
+    require(v > 0, where, std::string(key) + " must be positive, got " + std::to_string(v));
+  };
+  positive(grid_x, "grid_x");
+  positive(grid_y, "grid_y");
+  positive(grid_z, "grid_z");
+  positive(height_embed, "height_embed");
+  positive(label_embed, "label_embed");
+  positive(point_hidden, "point_hidden");
+  positive(swin_heads, "swin_heads");
+  positive(swin_window, "swin_window");
+  positive(latent_channels, "latent_channels");
+  positive(codebook_size, "codebook_size");
+  positive(voxel_channels, "voxel_channels");
+  positive(class_hidden, "class_hidden");
+  require(swin_blocks >= 0, where, "swin_blocks must be >= 0");
+  require(revive_every >= 0, where, "revive_every must be >= 0");
+  require(downsample >= 1 && (downsample & (downsample - 1)) == 0, where,
+          "downsample must be a power of two (1, 2, 4, 8, ...), got " + std::to_string(downsample));
+  require(grid_x % downsample == 0 && grid_y % downsample == 0, where,
+          "grid " + std::to_string(grid_x) + " x " + std::to_string(grid_y) +
+              " is not divisible by downsample " + std::to_string(downsample));
+  const size_t n = size_t(stages()) + 1;
+  require(encoder_channels.size() == n, where,
+          "encoder_channels needs log2(downsample) + 1 = " + std::to_string(n) + " entries, got " +
+              std::to_string(encoder_channels.size()));
+  require(downsample >= 2, where, "downsample must be at least 2 (the decoder's last up-sampling is a pixel shuffle)");
+  require(decoder_channels.size() == n - 1, where,
+          "decoder_channels needs log2(downsample) = " + std::to_string(n - 1) + " entries, got " +
+              std::to_string(decoder_channels.size()));
+  for (int c : encoder_channels) positive(c, "encoder_channels[]");
+  for (int c : decoder_channels) positive(c, "decoder_channels[]");
+  if (swin_blocks > 0) {
+    require(latent_channels % swin_heads == 0, where,
+            "latent_channels " + std::to_string(latent_channels) + " is not divisible by swin_heads " +
+                std::to_string(swin_heads));
+    require(tokens_x() % swin_window == 0 && tokens_y() % swin_window == 0, where,
+            "token grid " + std::to_string(tokens_x()) + " x " + std::to_string(tokens_y()) +
+                " is not divisible by swin_window " + std::to_string(swin_window));
+    require(swin_mlp_ratio > 0, where, "swin_mlp_ratio must be positive");
+  }
+  require(codebook_size <= 65536, where, "codebook_size must be <= 65536");
+  require(commitment >= 0 && revive_threshold >= 0, where,
+          "commitment and revive_threshold must be >= 0");
+  for (float w : {w_ce_geo, w_lovasz_geo, w_ce_sem, w_lovasz_sem, w_embed})
+    require(w >= 0, where, "loss weights must be >= 0");
+}
+
+std::string TokenizerConfig::to_json() const {
+  json j = json::object();
+  for (const auto& [key, f] : fields()) j[key] = f.write(*this);
+  return j.dump(2);
+}
+
+TokenizerConfig TokenizerConfig::from_json(const std::string& text, const std::string& where) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw Error(where, std::string("not valid JSON: ") + e.what());
+  }
+  require(j.is_object(), where, "a tokenizer config must be a JSON object");
+  TokenizerConfig config;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const auto& table = fields();
+    auto f = std::find_if(table.begin(), table.end(),
+                          [&](const auto& entry) { return entry.first == it.key(); });
+    if (f == table.end()) {
+      std::string known;
+      for (const auto& entry : table) known += (known.empty() ? "" : ", ") + entry.first;
+      throw Error(where, "unknown key \"" + it.key() + "\" (known keys: " + known + ")");
+    }
+    try {
+      f->second.read(it.value(), config);
+    } catch (const json::exception& e) {
+      throw Error(where, "key \"" + it.key() + "\" has the wrong type: " + e.what());
+    }
+  }
+  config.validate(where);
+  return config;
+}
+
+std::filesystem::path model_data_dir() { return std::filesystem::path(OCC_MODEL_DIR); }
+
+TokenizerConfig load_tokenizer_config(const std::string& name_or_path) {
+  std::filesystem::path path(name_or_path);
+  if (!std::filesystem::exists(path) && path.extension().empty()) {
+    std::filesystem::path shipped = model_data_dir() / "configs" / (name_or_path + ".json");
+    if (!std::filesystem::exists(shipped))
+      throw Error(name_or_path, "no such config file, and no shipped config of that name in " +
+                                    (model_data_dir() / "configs").string());
+    path = shipped;
+  }
+  return TokenizerConfig::from_json(read_file(path), path.string());
+}
+
+std::filesystem::path default_tokenizer_weights() {
+  return model_data_dir() / "weights" / "tokenizer-default.safetensors";
+}
+
+}  // namespace occ::model

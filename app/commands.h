@@ -12,6 +12,8 @@ void add_forecast_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_export_mesh_command(CLI::App& app);
+void add_figure_command(CLI::App& app);
+void add_plot_command(CLI::App& app);
 void add_video_command(CLI::App& app);
 
 }  // namespace occ::app

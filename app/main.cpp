@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
 
   // Exports: meshes, figures and plots.
   occ::app::add_export_mesh_command(app);
+  occ::app::add_figure_command(app);
+  occ::app::add_plot_command(app);
 
   try {
     app.parse(argc, argv);

@@ -34,6 +34,7 @@ target_link_libraries(occ_exports PRIVATE assimp::assimp)
 
 # Paper figures and metric plots (drawn on the Cairo canvas).
 target_sources(occ_exports PRIVATE
+  figure.cpp
   page.cpp
   plots.cpp
 )

@@ -4,6 +4,6 @@ find_package(assimp REQUIRED)
 find_package(EXPAT REQUIRED)
 
 occ_add_test(exports_fig_tests
-  SOURCES plots_test.cpp mesh_export_test.cpp
+  SOURCES plots_test.cpp mesh_export_test.cpp figure_test.cpp
   LIBS occ_exports occ_scenes assimp::assimp EXPAT::EXPAT
   TIMEOUT 120)

@@ -1,0 +1,394 @@
+// occ figure: the paper figure of occupancy forecasting for one sample: rows (ground truth, each
+// forecaster, the diff) by columns (future steps), one shared camera, per-panel captions (ego
+// offset, mIoU), a class legend and a title, cropped to content, as PNG / PDF / SVG.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
+
+#include "analysis/forecast_io.h"
+#include "analysis/occupancy_metrics.h"
+#include "app/commands.h"
+#include "exports/figure.h"
+#include "exports/page.h"
+#include "render/camera.h"
+#include "render/renderer.h"
+#include "render/scene_geometry.h"
+#include "scenes/error.h"
+#include "scenes/occ3d_io.h"
+
+namespace occ::app {
+namespace {
+namespace fs = std::filesystem;
+
+// The same trajectory colours as `occ video`, so figures and videos read alike.
+const Rgb kTruthColor{40, 220, 90};
+const Rgb kPredictedColor{255, 196, 0};
+
+struct FigureArgs {
+  std::string data, sample;
+  std::vector<std::string> forecasts, labels, outputs;
+  std::string steps = "1,2,3,4,5,6";
+  std::string view = "overview";
+  std::string backend = "embree";
+  std::string quality = "high";
+  std::string theme = "light";
+  std::string diff = "first";
+  std::string diff_mode = "all";
+  std::string convention = "occworld";
+  std::string palette = "occworld";
+  std::string title;
+  double dpi = 300;
+  double width_in = 7.0;
+  double font_size = 7;
+  double aspect = 4.0 / 3.0;
+  bool no_crop = false, no_trajectories = false, quiet = false;
+};
+
+std::string fixed(double v, int decimals) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::vector<int> parse_steps(const std::string& text, int horizon) {
+  std::vector<int> steps;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    size_t used = 0;
+    int s = 0;
+    try {
+      s = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || s < 1 || s > horizon)
+      throw Error("--steps", "'" + item + "' is not a future step 1.." + std::to_string(horizon) +
+                                 " (step s is at s x 0.5 s)");
+    steps.push_back(s);
+  }
+  if (steps.empty()) throw Error("--steps", "no steps given");
+  return steps;
+}
+
+// SCENE/TOKEN or SCENE/INDEX -> (scene, frame index).
+std::pair<const Scene*, int> resolve_sample(const Dataset& ds, const std::string& sample) {
+  size_t slash = sample.find('/');
+  if (slash == std::string::npos) throw Error("--sample", "expected SCENE/TOKEN or SCENE/INDEX, got '" + sample + "'");
+  std::string name = sample.substr(0, slash), key = sample.substr(slash + 1);
+  const Scene* scene = ds.find_scene(name);
+  if (!scene) throw Error(ds.root, "no scene named '" + name + "'");
+  for (size_t i = 0; i < scene->frames.size(); ++i)
+    if (scene->frames[i].token == key) return {scene, int(i)};
+  if (!key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
+    size_t index = std::stoul(key);
+    if (index < scene->frames.size()) return {scene, int(index)};
+    throw Error(ds.root, "scene '" + name + "' has " + std::to_string(scene->frames.size()) +
+                             " frames; index " + key + " is out of range");
+  }
+  throw Error(ds.root, "scene '" + name + "' has no frame '" + key + "'");
+}
+
+// Waypoints (anchor's ego frame) from step `from` on, moved into the ego frame of frame `shown`;
+// the path starts where the ego is at step `from` (the origin of the shown frame for truth).
+std::optional<TrajectoryOverlay> overlay(const Scene& scene, const std::vector<Eigen::Vector2d>& pts,
+                                         int anchor, int shown, int from, Rgb color, bool dashed) {
+  if (from >= int(pts.size())) return std::nullopt;
+  const Eigen::Isometry3d to_shown =
+      scene.frames[size_t(shown)].ego_to_global.inverse() * scene.frames[size_t(anchor)].ego_to_global;
+  auto move = [&](const Eigen::Vector2d& p) {
+    Eigen::Vector3d q = to_shown * Eigen::Vector3d(p.x(), p.y(), 0);
+    return Eigen::Vector2f(float(q.x()), float(q.y()));
+  };
+  TrajectoryOverlay o;
+  o.start = from == 0 ? move(Eigen::Vector2d::Zero()) : move(pts[size_t(from - 1)]);
+  for (size_t i = size_t(from); i < pts.size(); ++i) o.points.push_back(move(pts[i]));
+  o.color = color;
+  o.style = dashed ? TrajectoryStyle::Dashed : TrajectoryStyle::Solid;
+  o.radius = dashed ? 0.14f : 0.2f;
+  return o;
+}
+
+std::vector<Eigen::Vector2d> valid_points(const Trajectory& t) {
+  std::vector<Eigen::Vector2d> out;
+  for (size_t i = 0; i < t.points.size(); ++i) {
+    if (i < t.valid.size() && !t.valid[i]) break;
+    out.push_back(t.points[i]);
+  }
+  return out;
+}
+
+// One panel to render: the scene (grid, optional truth for diffs, overlays) and its caption.
+struct PanelJob {
+  RenderScene scene;
+  std::string caption;
+};
+
+void run_figure(const FigureArgs& a) {
+  auto t0 = std::chrono::steady_clock::now();
+  if (a.outputs.empty()) throw Error("-o", "give at least one output file (.png, .pdf or .svg)");
+  for (const auto& o : a.outputs) page_format_for_path(o);
+  if (a.forecasts.empty()) throw Error("--forecast", "give at least one forecast folder");
+  if (!a.labels.empty() && a.labels.size() != a.forecasts.size())
+    throw Error("--label", std::to_string(a.labels.size()) + " labels for " + std::to_string(a.forecasts.size()) +
+                               " forecasts");
+  auto backend = parse_backend(a.backend);
+  if (!backend) throw Error("--backend", "expected embree or gl, got '" + a.backend + "'");
+  auto palette = parse_palette(a.palette);
+  if (!palette) throw Error("--palette", "expected occworld or nuscenes, got '" + a.palette + "'");
+  auto convention = parse_convention(a.convention);
+  if (!convention) throw Error("--metric", "expected occworld or occ3d, got '" + a.convention + "'");
+  auto diff_mode = parse_diff_mode(a.diff_mode);
+  if (!diff_mode) throw Error("--diff-mode", "expected all or errors, got '" + a.diff_mode + "'");
+  if (a.diff != "first" && a.diff != "all" && a.diff != "none")
+    throw Error("--diff", "expected first, all or none, got '" + a.diff + "'");
+  if (a.theme != "light" && a.theme != "dark") throw Error("--theme", "expected light or dark");
+  if (a.quality != "draft" && a.quality != "high") throw Error("--quality", "expected draft or high");
+  if (!(a.aspect >= 0.5 && a.aspect <= 3)) throw Error("--aspect", "expected 0.5 .. 3");
+
+  // Step 1: the sample, its ground truth and the forecasts of it.
+  Dataset ds = read_dataset(a.data);
+  auto [scene, anchor] = resolve_sample(ds, a.sample);
+  const Frame& current = scene->frames[size_t(anchor)];
+  struct Forecaster {
+    std::string label;
+    ForecastManifest manifest;
+    Forecast forecast;
+  };
+  std::vector<Forecaster> forecasters;
+  int horizon = kFutureSteps;
+  for (size_t i = 0; i < a.forecasts.size(); ++i) {
+    Forecaster f;
+    f.manifest = read_forecast_manifest(a.forecasts[i]);
+    f.forecast = read_forecast(a.forecasts[i], scene->name, current.token, f.manifest.horizon, f.manifest.grid);
+    f.label = a.labels.empty() ? f.manifest.method : a.labels[i];
+    horizon = std::min(horizon, f.manifest.horizon);
+    forecasters.push_back(std::move(f));
+  }
+  std::vector<int> steps = parse_steps(a.steps, horizon);
+  const int last = anchor + *std::max_element(steps.begin(), steps.end());
+  if (last >= int(scene->frames.size()))
+    throw Error(a.sample, "the scene ends " + std::to_string(last - int(scene->frames.size()) + 1) +
+                              " frame(s) before the last step asked for; pick an earlier sample");
+  std::vector<OccupancyGrid> truth;
+  for (int s : steps) {
+    const Frame& f = scene->frames[size_t(anchor + s)];
+    truth.push_back(read_labels_npz(frame_labels_path(ds.root, *scene, f)));
+    for (const Forecaster& fc : forecasters)
+      if (fc.forecast.steps[size_t(s - 1)].spec != truth.back().spec)
+        throw Error(a.forecasts.front(), "forecast grid of step " + std::to_string(s) +
+                                             " differs from the ground truth's grid");
+  }
+
+  // Step 2: the panels: one row per forecaster between the truth and the diffs.
+  RenderScene base;
+  base.palette = *palette;
+  base.diff_mode = *diff_mode;
+  base.background.kind = BackgroundKind::Transparent;
+  base.background.ground_plane = false;
+  base.quality.supersample = a.quality == "high" ? 2 : 1;
+  base.quality.ambient_occlusion = a.quality == "high" && *backend == Backend::Embree;
+  base.outputs.depth = false;
+  base.outputs.class_id = false;
+  const std::vector<Eigen::Vector2d> truth_path = valid_points(current.ego_future);
+
+  FigureSpec spec;
+  spec.theme = a.theme == "dark" ? FigureTheme::Dark : FigureTheme::Light;
+  spec.dpi = a.dpi;
+  spec.width_pt = a.width_in * 72.0;
+  spec.font_size = a.font_size;
+  std::vector<std::vector<PanelJob>> jobs;
+  auto add_row = [&](std::string label, bool separated) {
+    spec.rows.push_back(FigureRow{std::move(label), std::vector<FigureCell>(steps.size()), separated});
+    jobs.emplace_back(steps.size());
+    return jobs.size() - 1;
+  };
+  auto per_cell_miou = [&](const OccupancyGrid& pred, const OccupancyGrid& gt, const std::string& where) {
+    OccupancyMetrics m(1, *convention);
+    m.add(0, pred, gt, where);
+    return 100.0 * m.scores(0).miou;
+  };
+  size_t gt_row = add_row("Ground truth", false);
+  for (size_t c = 0; c < steps.size(); ++c) {
+    const int s = steps[c];
+    PanelJob& job = jobs[gt_row][c];
+    job.scene = base;
+    job.scene.grid = truth[c];
+    if (!a.no_trajectories)
+      if (auto o = overlay(*scene, truth_path, anchor, anchor + s, s, kTruthColor, false)) job.scene.trajectories.push_back(*o);
+    if (size_t(s - 1) < truth_path.size()) job.caption = "ego " + fixed(truth_path[size_t(s - 1)].norm(), 1) + " m";
+    spec.column_titles.push_back("t = +" + fixed(s * kStepSeconds, 1) + " s");
+  }
+  std::vector<std::vector<double>> mious(forecasters.size(), std::vector<double>(steps.size()));
+  for (size_t f = 0; f < forecasters.size(); ++f) {
+    const Forecaster& fc = forecasters[f];
+    const std::vector<Eigen::Vector2d> predicted = valid_points(fc.forecast.ego_trajectory);
+    size_t row = add_row(fc.label, false);
+    for (size_t c = 0; c < steps.size(); ++c) {
+      const int s = steps[c];
+      const OccupancyGrid& pred = fc.forecast.steps[size_t(s - 1)];
+      mious[f][c] = per_cell_miou(pred, truth[c], a.forecasts[f]);
+      PanelJob& job = jobs[row][c];
+      job.scene = base;
+      job.scene.grid = pred;
+      if (!a.no_trajectories) {
+        if (auto o = overlay(*scene, truth_path, anchor, anchor + s, s, kTruthColor, true)) job.scene.trajectories.push_back(*o);
+        if (auto o = overlay(*scene, predicted, anchor, anchor + s, s, kPredictedColor, false))
+          job.scene.trajectories.push_back(*o);
+      }
+      job.caption = "mIoU " + fixed(mious[f][c], 1);
+      if (size_t(s - 1) < predicted.size()) job.caption += " · ego " + fixed(predicted[size_t(s - 1)].norm(), 1) + " m";
+    }
+  }
+  size_t diff_rows = a.diff == "none" ? 0 : a.diff == "first" ? 1 : forecasters.size();
+  for (size_t f = 0; f < diff_rows; ++f) {
+    size_t row = add_row(diff_rows == 1 && forecasters.size() == 1 ? "Diff" : "Diff: " + forecasters[f].label, f == 0);
+    for (size_t c = 0; c < steps.size(); ++c) {
+      const OccupancyGrid& pred = forecasters[f].forecast.steps[size_t(steps[c] - 1)];
+      PanelJob& job = jobs[row][c];
+      job.scene = base;
+      job.scene.grid = pred;
+      job.scene.truth = truth[c];
+      uint64_t errors = 0;
+      for (size_t i = 0; i < pred.semantics.size(); ++i) errors += pred.semantics[i] != truth[c].semantics[i];
+      job.caption = "mIoU " + fixed(mious[f][c], 1) + " · " +
+                    (errors >= 1000 ? fixed(errors / 1000.0, 1) + "k" : std::to_string(errors)) + " wrong";
+    }
+  }
+
+  // Step 3: render. A small probe pass finds the content's box in the shared camera; the final
+  // pass renders just large enough that this box comes out at the panel's pixel width.
+  std::unique_ptr<Renderer> renderer = create_renderer(*backend);
+  const GridSpec& spec_grid = truth.front().spec;
+  const double panel_pt = figure_panel_width(spec);
+  const int panel_px = std::max(16, int(std::lround(panel_pt * a.dpi / 72.0)));
+  auto render_all = [&](int w, int h, const char* what, std::vector<std::vector<ImageRGBA>>& out) {
+    Camera cam = camera_preset(a.view, spec_grid, w, h);
+    size_t total = jobs.size() * steps.size(), done = 0;
+    out.assign(jobs.size(), std::vector<ImageRGBA>(steps.size()));
+    for (size_t r = 0; r < jobs.size(); ++r)
+      for (size_t c = 0; c < steps.size(); ++c) {
+        out[r][c] = renderer->render(jobs[r][c].scene, cam).color;
+        if (!a.quiet) std::fprintf(stderr, "\rfigure: %s %zu/%zu panels", what, ++done, total);
+      }
+    if (!a.quiet) std::fprintf(stderr, "\n");
+  };
+  std::vector<std::vector<ImageRGBA>> images;
+  double u0 = 0, v0 = 0, u1 = 1, v1 = 1;
+  if (!a.no_crop) {
+    const int pw = 240, ph = int(std::lround(pw / a.aspect));
+    std::vector<std::vector<ImageRGBA>> probe;
+    for (auto& row : jobs)
+      for (auto& j : row) {
+        j.scene.quality.supersample = 1;
+        j.scene.quality.ambient_occlusion = false;
+      }
+    render_all(pw, ph, "probing", probe);
+    std::optional<PixelRect> box;
+    for (const auto& row : probe)
+      for (const auto& img : row)
+        if (auto b = content_bounds(img)) box = box ? union_bounds(*box, *b) : *b;
+    if (box) {
+      // A margin of 1.5% of the frame, so that nothing touches the panel edge.
+      const double m = 0.015;
+      u0 = std::max(0.0, double(box->x0) / pw - m), u1 = std::min(1.0, double(box->x1) / pw + m);
+      v0 = std::max(0.0, double(box->y0) / ph - m), v1 = std::min(1.0, double(box->y1) / ph + m);
+    }
+    for (auto& row : jobs)
+      for (auto& j : row) j.scene.quality = base.quality;
+  }
+  const int full_w = int(std::ceil(panel_px / (u1 - u0)));
+  const int full_h = int(std::lround(full_w / a.aspect));
+  render_all(full_w, full_h, "rendering", images);
+  PixelRect crop{int(std::floor(u0 * full_w)), int(std::floor(v0 * full_h)), 0, 0};
+  crop.x1 = crop.x0 + panel_px;
+  crop.y1 = std::min(full_h, int(std::ceil(v1 * full_h)));
+  for (size_t r = 0; r < jobs.size(); ++r)
+    for (size_t c = 0; c < steps.size(); ++c)
+      spec.rows[r].cells[c] = FigureCell{crop_image(images[r][c], crop), jobs[r][c].caption};
+
+  // Step 4: title, legend, and every output from the same layout.
+  std::string method_list;
+  for (size_t f = 0; f < forecasters.size(); ++f) method_list += (f ? ", " : "") + forecasters[f].label;
+  spec.title = a.title.empty() ? "Occupancy forecasts of " + scene->name : a.title;
+  spec.subtitle = "sample " + current.token.substr(0, 12) + " · " + method_list + " vs ground truth · " +
+                  std::string(convention_name(*convention)) + " mIoU (%) per panel";
+  std::vector<ClassHistogram> hists;
+  for (const auto& g : truth) hists.push_back(g.histogram());
+  for (const auto& f : forecasters)
+    for (int s : steps) hists.push_back(f.forecast.steps[size_t(s - 1)].histogram());
+  spec.legend = class_legend_items(classes_present(hists), *palette);
+  if (diff_rows > 0) {
+    spec.legend.push_back({Color::from(diff_color(kPixelWrongClass)), "wrong class"});
+    spec.legend.push_back({Color::from(diff_color(kPixelFalsePositive)), "false positive"});
+    spec.legend.push_back({Color::from(diff_color(kPixelFalseNegative)), "false negative"});
+  }
+  if (!a.no_trajectories) {
+    spec.legend.push_back({Color::from(kTruthColor), "ground-truth path", true, false});
+    spec.legend.push_back({Color::from(kPredictedColor), "predicted path", true, false});
+  }
+  for (const auto& out : a.outputs) {
+    write_figure(out, spec);
+    if (!a.quiet) std::printf("wrote %s\n", out.c_str());
+  }
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!a.quiet)
+    std::printf("figure: %zu x %zu panels of %d x %d px (%s, %s), %.1f s\n", spec.rows.size(), steps.size(),
+                spec.rows[0].cells[0].image.width, spec.rows[0].cells[0].image.height,
+                std::string(backend_name(*backend)).c_str(), renderer->description().c_str(), seconds);
+}
+
+}  // namespace
+
+void add_figure_command(CLI::App& app) {
+  auto a = std::make_shared<FigureArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "figure",
+      "The paper figure of a forecast: rows = ground truth, each forecaster, the diff; columns = future "
+      "steps; one camera for all panels, cropped to content; per-panel captions (mIoU, ego offset), "
+      "column times, class legend and title. PNG at --dpi, or vector PDF/SVG with embedded panels. "
+      "See docs/RENDERING.md, \"Figures and meshes\".");
+  cmd->add_option("--data", a->data, "dataset root (occ_infos.json, gts/)")->required();
+  cmd->add_option("--sample", a->sample, "SCENE/TOKEN or SCENE/INDEX of the last observed frame")->required();
+  cmd->add_option("--forecast,-f", a->forecasts, "forecast folder (repeat for several forecasters)")->required();
+  cmd->add_option("--label", a->labels, "row label per --forecast (default: the manifest's method)");
+  cmd->add_option("-o,--output", a->outputs, "output file(s): .png, .pdf or .svg (repeat to write several)")
+      ->required();
+  cmd->add_option("--steps", a->steps, "future steps as columns, comma-separated (step s = s x 0.5 s)")
+      ->capture_default_str();
+  cmd->add_option("--view", a->view, "camera preset shared by all panels: overview, bev, chase, front, orbit")
+      ->capture_default_str();
+  cmd->add_option("--backend", a->backend, "embree (ray traced, best quality) or gl")->capture_default_str();
+  cmd->add_option("--quality", a->quality, "high (4x supersampling, ambient occlusion) or draft")
+      ->capture_default_str();
+  cmd->add_option("--theme", a->theme, "light (white page) or dark")->capture_default_str();
+  cmd->add_option("--diff", a->diff, "diff rows: first (first forecaster), all, none")->capture_default_str();
+  cmd->add_option("--diff-mode", a->diff_mode, "all (correct voxels in class colours) or errors")
+      ->capture_default_str();
+  cmd->add_option("--metric", a->convention, "per-panel mIoU convention: occworld or occ3d")->capture_default_str();
+  cmd->add_option("--palette", a->palette, "class colours: occworld or nuscenes")->capture_default_str();
+  cmd->add_option("--title", a->title, "figure title (default: names the scene)");
+  cmd->add_option("--dpi", a->dpi, "resolution of the PNG and of the panels embedded in PDF/SVG")
+      ->capture_default_str()
+      ->check(CLI::Range(30.0, 1200.0));
+  cmd->add_option("--width", a->width_in, "page width in inches (7 = two-column text width)")
+      ->capture_default_str()
+      ->check(CLI::Range(2.0, 40.0));
+  cmd->add_option("--font-size", a->font_size, "base font size in points")->capture_default_str()->check(CLI::Range(4.0, 24.0));
+  cmd->add_option("--aspect", a->aspect, "width / height of the rendered view before cropping")->capture_default_str();
+  cmd->add_flag("--no-crop", a->no_crop, "keep the whole rendered view instead of cropping to content");
+  cmd->add_flag("--no-trajectories", a->no_trajectories, "don't draw ego paths");
+  cmd->add_flag("-q,--quiet", a->quiet, "no progress lines");
+  cmd->callback([a] { run_figure(*a); });
+}
+
+}  // namespace occ::app

@@ -217,6 +217,7 @@ void run_info(const InfoArgs& args) {
   }
   if (fs::is_regular_file(p / kDatasetInfoFile, ec)) return info_dataset(p, args.sample_frames);
   if (fs::is_regular_file(p / "labels.npz", ec)) return info_frame(p / "labels.npz");
+  if (fs::is_directory(p / "gts", ec)) return info_dataset(p, args.sample_frames);  // names what is missing
   throw Error(args.path, std::string("neither a labels.npz frame nor a dataset folder (no ") +
                              kDatasetInfoFile + " or labels.npz inside)");
 }

@@ -460,8 +460,13 @@ Dataset read_dataset(const fs::path& root) {
   const fs::path info_path = root / kDatasetInfoFile;
   const std::string file = info_path.string();
   std::error_code ec;
-  if (!fs::exists(info_path, ec))
+  if (!fs::exists(info_path, ec)) {
+    if (fs::is_directory(root / "gts", ec))
+      throw Error(file, "not found, but " + (root / "gts").string() +
+                            " is there: real Occ3D data needs its info pickles converted first "
+                            "(scripts/convert_nuscenes_infos.py, see docs/DATA.md)");
     throw Error(file, "dataset info file not found (is " + root.string() + " a dataset folder?)");
+  }
   json doc;
   try {
     doc = json::parse(read_file(info_path));

@@ -149,6 +149,8 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
   {
     test::TempDir dir;
     expect_dataset_error(dir.path(), kDatasetInfoFile, "not found");
+    std::filesystem::create_directories(dir.path() / "gts" / "scene-0001");
+    expect_dataset_error(dir.path(), kDatasetInfoFile, "convert_nuscenes_infos.py");
     write_text_atomic(dir.path() / kDatasetInfoFile, "{\"scenes\": [");
     expect_dataset_error(dir.path(), kDatasetInfoFile, "invalid JSON");
   }

@@ -7,7 +7,8 @@
 //   3. colour pass: lit meshes and the ground, then the sky where nothing was drawn. With
 //      quality.supersample >= 2 it renders into a 4x MSAA target instead (own depth, no
 //      pre-pass) and is resolved by a blit; llvmpipe's MSAA costs about 4x;
-//   4. read back. Camera passes use an upper-left clip origin, so GL's rows come out top row
+//   4. read back. Top-down orthographic cameras take the exact per-column BEV path instead
+//      (render/bev.h, shared with Embree) unless quality.fast_bev is off. Camera passes use an upper-left clip origin, so GL's rows come out top row
 //      first and nothing is flipped.
 #include <algorithm>
 #include <chrono>
@@ -18,6 +19,7 @@
 #include <string>
 
 #include "render/backend_factories.h"
+#include "render/bev.h"
 #include "render/gl/gl_context.h"
 #include "render/gl/gl_functions.h"
 #include "render/gl/gl_geometry.h"
@@ -106,6 +108,13 @@ class GlRenderer final : public Renderer {
     const auto start = std::chrono::steady_clock::now();
     camera.validate();
     const SceneGeometry geometry = build_scene_geometry(scene);  // validates the scene
+    if (scene.quality.fast_bev && is_top_down(camera)) {
+      // The exact per-column path both backends share (render/bev.h): same pixels, no GL.
+      RenderOutput out = render_bev(scene, geometry, camera);
+      out.milliseconds = std::chrono::duration<double, std::milli>(
+                             std::chrono::steady_clock::now() - start).count();
+      return out;
+    }
     GlMeshData mesh_data = scene_mesh_data(geometry);
     DrawRanges ranges;
     ranges.voxels = mesh_data.voxel_indices;

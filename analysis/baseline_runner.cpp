@@ -26,7 +26,8 @@ BaselineRunStats run_baseline(const Dataset& dataset, std::string_view split,
     const Scene& scene = *scenes[si];
     for (const SampleRef& s : scene_samples(scene, protocol)) {
       // Only the last observed frame is read: these baselines ignore older history.
-      const OccupancyGrid last = read_labels_npz(frame_labels_path(dataset.root, scene, s.current()));
+      const OccupancyGrid last =
+          read_labels_npz(frame_labels_path(dataset.root, scene, s.current()));
       write_forecast(out_dir, baseline_forecast(scene, s.frame, last, options));
       counter.tick(s.label());
     }

@@ -15,8 +15,8 @@ double step_dt(const Scene& scene, int a, int b) {
 }
 
 // Marks, per source voxel, the index of the agent box that owns it (object classes only), or -1.
-std::vector<int32_t> assign_agent_voxels(const OccupancyGrid& g, const std::vector<AgentBox>& agents,
-                                         double margin) {
+std::vector<int32_t> assign_agent_voxels(const OccupancyGrid& g,
+                                         const std::vector<AgentBox>& agents, double margin) {
   const GridSpec& s = g.spec;
   std::vector<int32_t> owner(s.count(), -1);
   for (size_t a = 0; a < agents.size(); ++a) {
@@ -24,7 +24,8 @@ std::vector<int32_t> assign_agent_voxels(const OccupancyGrid& g, const std::vect
     const double c = std::cos(box.yaw_ego), sn = std::sin(box.yaw_ego);
     const double hl = 0.5 * box.size.x() + margin, hw = 0.5 * box.size.y() + margin;
     const double hh = 0.5 * box.size.z() + margin;
-    const double ex = std::abs(c) * hl + std::abs(sn) * hw, ey = std::abs(sn) * hl + std::abs(c) * hw;
+    const double ex = std::abs(c) * hl + std::abs(sn) * hw,
+                 ey = std::abs(sn) * hl + std::abs(c) * hw;
     auto lo = [&](double v, float o) { return int(std::floor((v - o) / s.voxel_size)); };
     const int i0 = std::max(0, lo(box.center_ego.x() - ex, s.origin.x()));
     const int i1 = std::min(s.nx - 1, lo(box.center_ego.x() + ex, s.origin.x()));
@@ -71,8 +72,8 @@ std::string describe(const BaselineOptions& o) {
   return std::string("warp (ego motion: ") +
          (o.ego_motion == EgoMotionSource::GroundTruth ? "ground-truth poses (oracle)"
                                                        : "constant velocity") +
-         ", agents: " + (o.agents == AgentMotion::Static ? "fixed in the world" : "constant velocity") +
-         ")";
+         ", agents: " +
+         (o.agents == AgentMotion::Static ? "fixed in the world" : "constant velocity") + ")";
 }
 
 Eigen::Vector2d ego_velocity(const Scene& scene, int frame) {
@@ -81,7 +82,8 @@ Eigen::Vector2d ego_velocity(const Scene& scene, int frame) {
   const Frame& cur = scene.frames[size_t(frame)];
   if (frame == 0) return {cur.ego_speed, 0.0};
   const Frame& prev = scene.frames[size_t(frame - 1)];
-  const Eigen::Vector3d prev_in_cur = (cur.ego_to_global.inverse() * prev.ego_to_global).translation();
+  const Eigen::Vector3d prev_in_cur =
+      (cur.ego_to_global.inverse() * prev.ego_to_global).translation();
   return -prev_in_cur.head<2>() / step_dt(scene, frame - 1, frame);
 }
 
@@ -139,7 +141,8 @@ OccupancyGrid warp_grid(const OccupancyGrid& current, const Eigen::Isometry3d& c
       const Eigen::Vector3f dk = R.col(2) * s.voxel_size;
       for (int k = 0; k < s.nz; ++k) {
         const Eigen::Vector3f p = (col + float(k) * dk - s.origin) * inv;
-        const int si = int(std::floor(p.x())), sj = int(std::floor(p.y())), sk = int(std::floor(p.z()));
+        const int si = int(std::floor(p.x())), sj = int(std::floor(p.y())),
+                  sk = int(std::floor(p.z()));
         if (!s.contains(si, sj, sk)) continue;
         const size_t src = s.index(si, sj, sk);
         if (!owner.empty() && owner[src] >= 0) continue;

@@ -26,9 +26,9 @@ enum class BaselineMethod { Copy, Warp };
 enum class EgoMotionSource { GroundTruth, ConstantVelocity };
 enum class AgentMotion { Static, ConstantVelocity };
 
-std::optional<BaselineMethod> parse_baseline_method(std::string_view name);      // copy | warp
-std::optional<EgoMotionSource> parse_ego_motion(std::string_view name);          // gt | cv
-std::optional<AgentMotion> parse_agent_motion(std::string_view name);            // static | cv
+std::optional<BaselineMethod> parse_baseline_method(std::string_view name);  // copy | warp
+std::optional<EgoMotionSource> parse_ego_motion(std::string_view name);      // gt | cv
+std::optional<AgentMotion> parse_agent_motion(std::string_view name);        // static | cv
 
 struct BaselineOptions {
   BaselineMethod method = BaselineMethod::Copy;

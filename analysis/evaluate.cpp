@@ -22,7 +22,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-ForecastEvaluation evaluate_forecasts(const Dataset& dataset, const std::filesystem::path& forecast_dir,
+ForecastEvaluation evaluate_forecasts(const Dataset& dataset,
+                                      const std::filesystem::path& forecast_dir,
                                       const EvalOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   ForecastEvaluation result;
@@ -40,7 +41,8 @@ ForecastEvaluation evaluate_forecasts(const Dataset& dataset, const std::filesys
                                   std::to_string(m.horizon) + " future frames");
 
   const int workers = std::max(1, options.threads);
-  std::vector<OccupancyMetrics> occ(size_t(workers), OccupancyMetrics(m.horizon, options.convention));
+  std::vector<OccupancyMetrics> occ(size_t(workers),
+                                    OccupancyMetrics(m.horizon, options.convention));
   std::vector<PlanningMetrics> plan(size_t(workers), PlanningMetrics(m.horizon));
   ProgressCounter progress(options.progress, total);
   const BevGrid bev_prototype;
@@ -58,9 +60,12 @@ ForecastEvaluation evaluate_forecasts(const Dataset& dataset, const std::filesys
       return it->second;
     };
     for (const SampleRef& s : samples) {
-      const Forecast fc = read_forecast(forecast_dir, scene.name, s.current().token, m.horizon, m.grid);
-      const std::string where = forecast_sample_path(forecast_dir, scene.name, s.current().token).string();
-      for (int t = 0; t < m.horizon; ++t) occ[size_t(w)].add(t, fc.steps[size_t(t)], gt(s.frame + t + 1), where);
+      const Forecast fc =
+          read_forecast(forecast_dir, scene.name, s.current().token, m.horizon, m.grid);
+      const std::string where =
+          forecast_sample_path(forecast_dir, scene.name, s.current().token).string();
+      for (int t = 0; t < m.horizon; ++t)
+        occ[size_t(w)].add(t, fc.steps[size_t(t)], gt(s.frame + t + 1), where);
       if (options.planning)
         plan[size_t(w)].add(fc.ego_trajectory, s.current().ego_future,
                             future_obstacles(scene, s.frame, m.horizon, bev_prototype), where);
@@ -100,7 +105,8 @@ ReconstructionEvaluation evaluate_reconstruction(const Dataset& dataset,
   for (const Scene* s : scenes) total += s->frames.size();
 
   const int workers = std::max(1, options.threads);
-  std::vector<OccupancyMetrics> occ(size_t(workers), OccupancyMetrics::reconstruction(options.convention));
+  std::vector<OccupancyMetrics> occ(size_t(workers),
+                                    OccupancyMetrics::reconstruction(options.convention));
   std::vector<size_t> scored(size_t(workers), 0), missing(size_t(workers), 0);
   ProgressCounter progress(options.progress, total);
   parallel_for(scenes.size(), workers, [&](size_t si, int w) {

@@ -74,7 +74,8 @@ ForecastManifest read_forecast_manifest(const std::filesystem::path& forecast_di
       const auto& g = j["grid"];
       const auto shape = g.at("shape").get<std::vector<int>>();
       const auto origin = g.at("origin").get<std::vector<float>>();
-      if (shape.size() != 3 || origin.size() != 3) throw Error(where, "grid shape/origin need 3 values");
+      if (shape.size() != 3 || origin.size() != 3)
+        throw Error(where, "grid shape/origin need 3 values");
       m.grid.nx = shape[0];
       m.grid.ny = shape[1];
       m.grid.nz = shape[2];
@@ -88,7 +89,8 @@ ForecastManifest read_forecast_manifest(const std::filesystem::path& forecast_di
     throw Error(where, std::string("bad manifest field: ") + e.what());
   }
   if (m.horizon <= 0 || m.horizon > 64) throw Error(where, "horizon must be 1..64");
-  if (m.grid.nx <= 0 || m.grid.ny <= 0 || m.grid.nz <= 0) throw Error(where, "grid shape must be positive");
+  if (m.grid.nx <= 0 || m.grid.ny <= 0 || m.grid.nz <= 0)
+    throw Error(where, "grid shape must be positive");
   return m;
 }
 
@@ -121,7 +123,8 @@ void write_forecast(const std::filesystem::path& forecast_dir, const Forecast& f
   traj.shape = {steps, 2};
   traj.data.resize(steps * 2 * sizeof(float));
   for (size_t t = 0; t < steps; ++t) {
-    const float xy[2] = {float(f.ego_trajectory.points[t].x()), float(f.ego_trajectory.points[t].y())};
+    const float xy[2] = {float(f.ego_trajectory.points[t].x()),
+                         float(f.ego_trajectory.points[t].y())};
     if (!std::isfinite(xy[0]) || !std::isfinite(xy[1]))
       throw Error(where, "trajectory waypoint " + std::to_string(t) + " is not finite");
     std::memcpy(traj.data.data() + t * 2 * sizeof(float), xy, sizeof(xy));
@@ -142,13 +145,14 @@ Forecast read_forecast_file(const std::filesystem::path& path, int horizon, cons
   NpyArray& sem = member("semantics");
   if (sem.descr != "|u1" && sem.descr != "<u1" && sem.descr != "|b1")
     throw Error(where, "semantics.npy has dtype " + sem.descr + ", expected |u1 (uint8)");
-  const std::vector<size_t> want = {size_t(horizon), size_t(grid.nx), size_t(grid.ny), size_t(grid.nz)};
+  const std::vector<size_t> want = {size_t(horizon), size_t(grid.nx), size_t(grid.ny),
+                                    size_t(grid.nz)};
   if (sem.shape != want) {
     if (sem.shape.size() == 4 && sem.shape[0] != size_t(horizon) &&
         std::vector<size_t>(sem.shape.begin() + 1, sem.shape.end()) ==
             std::vector<size_t>(want.begin() + 1, want.end()))
-      throw Error(where, "semantics.npy has " + std::to_string(sem.shape[0]) +
-                             " steps, expected " + std::to_string(horizon));
+      throw Error(where, "semantics.npy has " + std::to_string(sem.shape[0]) + " steps, expected " +
+                             std::to_string(horizon));
     throw Error(where, "semantics.npy has shape " + shape_string(sem.shape) + ", expected " +
                            shape_string(want));
   }

@@ -8,7 +8,8 @@
 //                                          in the ego frame of THAT future sample (as Occ3D's
 //                                          ground truth of that frame is)
 //     ego_traj   (T, 2) float32           cumulative (x, y) waypoints in metres, ego frame of the
-//                                          CURRENT sample (x forward, y left), step t at (t+1) 0.5 s
+//                                          CURRENT sample (x forward, y left), step t at (t+1) 0.5
+//                                          s
 // T = the manifest's horizon (6 in the OccWorld protocol).
 #pragma once
 
@@ -25,22 +26,22 @@ constexpr const char* kForecastManifestFile = "forecast.json";
 constexpr const char* kForecastSampleFile = "forecast.npz";
 
 struct ForecastManifest {
-  std::string method;           // "copy", "warp", "occllama", ...
-  int horizon = kFutureSteps;   // future steps per sample
+  std::string method;          // "copy", "warp", "occllama", ...
+  int horizon = kFutureSteps;  // future steps per sample
   double step_seconds = kStepSeconds;
-  int history_frames = 5;       // observed frames incl. the current one (2 s, FACTS.md section 3)
-  GridSpec grid;                // the forecast grids' layout
-  std::string dataset;          // the dataset root it was made from (informational)
-  std::string split;            // the split it covers (informational)
-  std::string notes;            // free text: options of the method, model checkpoint, ...
+  int history_frames = 5;  // observed frames incl. the current one (2 s, FACTS.md section 3)
+  GridSpec grid;           // the forecast grids' layout
+  std::string dataset;     // the dataset root it was made from (informational)
+  std::string split;       // the split it covers (informational)
+  std::string notes;       // free text: options of the method, model checkpoint, ...
 };
 
 // One sample's forecast.
 struct Forecast {
-  std::string scene;                // scene name
-  std::string token;                // sample token of the last observed frame
+  std::string scene;                 // scene name
+  std::string token;                 // sample token of the last observed frame
   std::vector<OccupancyGrid> steps;  // horizon grids; step t in the ego frame of future frame t+1
-  Trajectory ego_trajectory;        // horizon cumulative waypoints, ego frame of `token`
+  Trajectory ego_trajectory;         // horizon cumulative waypoints, ego frame of `token`
 };
 
 // <forecast_dir>/<scene>/<token>/forecast.npz

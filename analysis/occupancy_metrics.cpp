@@ -19,7 +19,9 @@ constexpr int kBins = kMaskedBin + 1;
 // histograms stay in L1.
 constexpr size_t kBlock = size_t(1) << 20;
 
-inline uint32_t clamp_label(uint8_t v) { return v > kFree ? uint32_t(K) : uint32_t(v); }
+inline uint32_t clamp_label(uint8_t v) {
+  return v > kFree ? uint32_t(K) : uint32_t(v);
+}
 
 constexpr uint64_t kFreeWord = 0x1111111111111111ull;  // eight voxels labelled 17
 constexpr uint64_t kOnesWord = 0x0101010101010101ull;  // eight mask bytes equal to 1
@@ -129,8 +131,10 @@ void ConfusionMatrix::add(const uint8_t* gt, const uint8_t* pred, const uint8_t*
     for (auto& h : hist)
       for (auto& v : h) v = 0;
     uint64_t free_pairs = 0, masked = 0;
-    count_block(gt + start, pred + start, mask ? mask + start : nullptr, len, hist, free_pairs, masked);
-    for (int b = 0; b < kBins; ++b) sum[b] += uint64_t(hist[0][b]) + hist[1][b] + hist[2][b] + hist[3][b];
+    count_block(gt + start, pred + start, mask ? mask + start : nullptr, len, hist, free_pairs,
+                masked);
+    for (int b = 0; b < kBins; ++b)
+      sum[b] += uint64_t(hist[0][b]) + hist[1][b] + hist[2][b] + hist[3][b];
     sum[size_t(kFree) * kLabelBins + kFree] += free_pairs;
     sum[kMaskedBin] += masked;
   }
@@ -186,8 +190,9 @@ void OccupancyMetrics::add(int step, const OccupancyGrid& pred, const OccupancyG
   const uint8_t* mask = nullptr;
   if (uses_camera_mask(convention_)) {
     if (!gt.has_camera_mask())
-      throw Error(where, "ground truth has no mask_camera, which the Occ3D convention needs "
-                         "(use --convention occworld)");
+      throw Error(where,
+                  "ground truth has no mask_camera, which the Occ3D convention needs "
+                  "(use --convention occworld)");
     mask = gt.mask_camera.data();
   }
   add(step, pred.semantics.data(), gt.semantics.data(), mask, gt.semantics.size(), where);
@@ -196,7 +201,8 @@ void OccupancyMetrics::add(int step, const OccupancyGrid& pred, const OccupancyG
 void OccupancyMetrics::add(int step, const uint8_t* pred, const uint8_t* gt, const uint8_t* mask,
                            size_t n, const std::string& where) {
   if (step < 0 || step >= steps())
-    throw Error(where, "step " + std::to_string(step) + " outside 0.." + std::to_string(steps() - 1));
+    throw Error(where,
+                "step " + std::to_string(step) + " outside 0.." + std::to_string(steps() - 1));
   confusion_[size_t(step)].add(gt, pred, mask, n, where);
   frames_[size_t(step)]++;
 }
@@ -225,7 +231,8 @@ StepScores OccupancyMetrics::scores(int step) const {
   StepScores s;
   s.miou = mean_iou(m, convention_);
   s.iou = geometry_iou(m, convention_);
-  for (int c = 0; c < kNumSemanticClasses; ++c) s.class_iou[size_t(c)] = class_iou(m, c, convention_);
+  for (int c = 0; c < kNumSemanticClasses; ++c)
+    s.class_iou[size_t(c)] = class_iou(m, c, convention_);
   s.frames = frames(step);
   s.voxels = m.total();
   return s;

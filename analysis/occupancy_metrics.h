@@ -29,7 +29,9 @@ std::string_view convention_name(MetricConvention c);  // "occworld" / "occ3d"
 std::optional<MetricConvention> parse_convention(std::string_view name);
 // One line for reports, e.g. "OccWorld convention: no visibility mask, absent class = 1".
 std::string convention_description(MetricConvention c);
-inline bool uses_camera_mask(MetricConvention c) { return c == MetricConvention::Occ3D; }
+inline bool uses_camera_mask(MetricConvention c) {
+  return c == MetricConvention::Occ3D;
+}
 
 // Rows = ground truth, columns = prediction, classes 0..17 (17 = free).
 struct ConfusionMatrix {
@@ -62,8 +64,8 @@ struct StepScores {
   double miou = 0;
   double iou = 0;
   std::array<double, kNumSemanticClasses> class_iou{};  // NaN = not counted (Occ3D)
-  uint64_t frames = 0;  // grids accumulated at this step
-  uint64_t voxels = 0;  // voxels counted (after the mask)
+  uint64_t frames = 0;                                  // grids accumulated at this step
+  uint64_t voxels = 0;                                  // voxels counted (after the mask)
 };
 
 // The per-step accumulator. Not thread-safe; give each thread its own and merge().

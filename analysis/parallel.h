@@ -10,7 +10,8 @@
 
 namespace occ {
 
-void parallel_for(size_t count, int threads, const std::function<void(size_t index, int worker)>& body);
+void parallel_for(size_t count, int threads,
+                  const std::function<void(size_t index, int worker)>& body);
 
 // Serialises progress callbacks from worker threads and counts what is done.
 class ProgressCounter {

@@ -14,7 +14,9 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Steps (1-based count) that make up the column for `seconds`.
-int steps_for_seconds(double seconds) { return int(std::lround(seconds / kStepSeconds)); }
+int steps_for_seconds(double seconds) {
+  return int(std::lround(seconds / kStepSeconds));
+}
 
 double yaw_of(const Eigen::Isometry3d& T) {
   const Eigen::Matrix3d R = T.rotation();
@@ -35,7 +37,8 @@ std::optional<PlanningConvention> parse_planning_convention(std::string_view nam
 
 std::string planning_convention_description(PlanningConvention c) {
   if (c == PlanningConvention::AtTime)
-    return "UniAD convention: L2 and collision at t (steps 2, 4, 6), as OccWorld and OccLLaMA report";
+    return "UniAD convention: L2 and collision at t (steps 2, 4, 6), as OccWorld and OccLLaMA "
+           "report";
   return "ST-P3/VAD convention: L2 and collision averaged over the steps up to t";
 }
 
@@ -60,7 +63,9 @@ size_t BevGrid::occupied_count() const {
   return size_t(std::count_if(cells_.begin(), cells_.end(), [](uint8_t v) { return v != 0; }));
 }
 
-void BevGrid::clear() { std::fill(cells_.begin(), cells_.end(), uint8_t(0)); }
+void BevGrid::clear() {
+  std::fill(cells_.begin(), cells_.end(), uint8_t(0));
+}
 
 void BevGrid::fill_box(const Eigen::Vector2d& center, double yaw, double length, double width) {
   const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw));  // heading
@@ -111,7 +116,8 @@ bool FootprintRaster::collides(const BevGrid& obstacles, const Eigen::Vector2d& 
 
 // Obstacles -------------------------------------------------------------------------------------
 
-SampleObstacles future_obstacles(const Scene& scene, int frame, int horizon, const BevGrid& prototype) {
+SampleObstacles future_obstacles(const Scene& scene, int frame, int horizon,
+                                 const BevGrid& prototype) {
   SampleObstacles out;
   out.steps.assign(size_t(horizon), {prototype, prototype});
   for (auto& s : out.steps)
@@ -128,7 +134,8 @@ SampleObstacles future_obstacles(const Scene& scene, int frame, int horizon, con
       const Eigen::Vector3d c = cur_from_fut * a.center_ego;
       for (int s = 0; s < kNumObstacleSets; ++s) {
         if (!is_obstacle(a.category, ObstacleSet(s))) continue;
-        out.steps[size_t(t)][size_t(s)].fill_box(c.head<2>(), a.yaw_ego + dyaw, a.size.x(), a.size.y());
+        out.steps[size_t(t)][size_t(s)].fill_box(c.head<2>(), a.yaw_ego + dyaw, a.size.x(),
+                                                 a.size.y());
       }
     }
   }

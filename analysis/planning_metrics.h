@@ -33,9 +33,9 @@ bool is_obstacle(AgentCategory c, ObstacleSet s);
 
 // The ST-P3 ego footprint: a rectangle, translated to each waypoint and never rotated.
 struct EgoFootprint {
-  double length = 4.084;        // along x, metres
-  double width = 1.85;          // along y
-  double forward_shift = 0.5;   // the rectangle's centre is this far ahead of the waypoint
+  double length = 4.084;       // along x, metres
+  double width = 1.85;         // along y
+  double forward_shift = 0.5;  // the rectangle's centre is this far ahead of the waypoint
 };
 
 // A square BEV grid of cells centred on the ego: cell (r, c) covers x in

@@ -4,7 +4,9 @@
 
 namespace occ {
 
-std::string SampleRef::label() const { return scene->name + "/" + current().token; }
+std::string SampleRef::label() const {
+  return scene->name + "/" + current().token;
+}
 
 std::vector<SampleRef> scene_samples(const Scene& scene, const ForecastProtocol& p) {
   if (p.history_frames < 1 || p.horizon < 1)

@@ -12,8 +12,8 @@
 namespace occ {
 
 struct ForecastProtocol {
-  int history_frames = 5;       // observed frames incl. the current one
-  int horizon = kFutureSteps;   // future frames to predict
+  int history_frames = 5;      // observed frames incl. the current one
+  int horizon = kFutureSteps;  // future frames to predict
 };
 
 struct SampleRef {

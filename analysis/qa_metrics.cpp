@@ -33,7 +33,9 @@ std::string answer_text(const nlohmann::json& v) {
 
 }  // namespace
 
-std::string_view qa_type_name(QaType t) { return kTypeNames[size_t(t)]; }
+std::string_view qa_type_name(QaType t) {
+  return kTypeNames[size_t(t)];
+}
 
 std::optional<QaType> parse_qa_type(std::string_view name) {
   for (size_t i = 0; i < kTypeNames.size(); ++i)

@@ -23,7 +23,7 @@ struct QaQuestion {
   std::string question;
   std::string answer;  // ground truth
   QaType type = QaType::Exist;
-  int num_hop = 0;     // 0 or 1
+  int num_hop = 0;  // 0 or 1
   std::string split;
 };
 

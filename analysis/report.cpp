@@ -28,7 +28,9 @@ std::string pad(const std::string& s, size_t width, bool left = false) {
   return left ? s + std::string(width - s.size(), ' ') : std::string(width - s.size(), ' ') + s;
 }
 
-std::array<double, 4> as_array(const HorizonColumns& c) { return {c.s1, c.s2, c.s3, c.avg}; }
+std::array<double, 4> as_array(const HorizonColumns& c) {
+  return {c.s1, c.s2, c.s3, c.avg};
+}
 
 // Per-step series as percentages.
 std::vector<double> miou_series(const OccupancyMetrics& m) {
@@ -47,7 +49,9 @@ std::vector<double> class_series(const OccupancyMetrics& m, int c) {
   return v;
 }
 
-HorizonColumns mean_of_three(double a, double b, double c) { return {a, b, c, (a + b + c) / 3}; }
+HorizonColumns mean_of_three(double a, double b, double c) {
+  return {a, b, c, (a + b + c) / 3};
+}
 
 HorizonColumns l2_columns(const PlanningMetrics& p, PlanningConvention conv) {
   return mean_of_three(p.l2(1, conv), p.l2(2, conv), p.l2(3, conv));
@@ -64,9 +68,13 @@ double recon_iou(const EvalReport& r) {
   return r.reconstruction ? 100 * r.reconstruction->occupancy.scores(0).iou : kNaN;
 }
 
-std::string method_label(const EvalReport& r) { return r.method.empty() ? "forecast" : r.method; }
+std::string method_label(const EvalReport& r) {
+  return r.method.empty() ? "forecast" : r.method;
+}
 
-double json_number(double v) { return v; }
+double json_number(double v) {
+  return v;
+}
 nlohmann::json num(double v) {
   if (std::isnan(v)) return nullptr;  // JSON has no NaN
   return json_number(v);
@@ -147,9 +155,10 @@ std::string report_text(const EvalReport& r) {
       o << "\n";
     };
     row("L2 (m)", l2_columns(p, r.planning_convention));
-    row("Coll. (%) vehicles+peds", collision_columns(p, r.planning_convention,
-                                                     ObstacleSet::VehiclesAndPedestrians));
-    row("Coll. (%) vehicles only", collision_columns(p, r.planning_convention, ObstacleSet::VehiclesOnly));
+    row("Coll. (%) vehicles+peds",
+        collision_columns(p, r.planning_convention, ObstacleSet::VehiclesAndPedestrians));
+    row("Coll. (%) vehicles only",
+        collision_columns(p, r.planning_convention, ObstacleSet::VehiclesOnly));
   }
   if (r.qa) {
     const QaAccuracy& q = *r.qa;
@@ -157,7 +166,8 @@ std::string report_text(const EvalReport& r) {
     o << pad("", 12, true) << pad("H0", 8) << pad("H1", 8) << pad("all", 8) << "\n";
     for (int t = 0; t < kNumQaTypes; ++t) {
       o << pad(std::string(qa_type_name(QaType(t))), 12, true);
-      for (int h = 0; h < 3; ++h) o << pad(fmt(100 * q.by_type[size_t(t)][size_t(h)].accuracy(), 1), 8);
+      for (int h = 0; h < 3; ++h)
+        o << pad(fmt(100 * q.by_type[size_t(t)][size_t(h)].accuracy(), 1), 8);
       o << "\n";
     }
     o << pad("overall", 12, true) << pad(fmt(100 * q.overall.accuracy(), 1), 24) << "  ("
@@ -171,18 +181,24 @@ std::string report_json(const EvalReport& r) {
   nlohmann::ordered_json j;
   j["method"] = method_label(r);
   j["dataset"] = r.dataset;
-  j["convention"] = {{"occupancy", convention_name(r.convention)},
-                     {"occupancy_description", convention_description(r.convention)},
-                     {"planning", planning_convention_name(r.planning_convention)},
-                     {"planning_description", planning_convention_description(r.planning_convention)}};
+  j["convention"] = {
+      {"occupancy", convention_name(r.convention)},
+      {"occupancy_description", convention_description(r.convention)},
+      {"planning", planning_convention_name(r.planning_convention)},
+      {"planning_description", planning_convention_description(r.planning_convention)}};
   j["units"] = "mIoU, IoU, collision in percent; L2 in metres";
   if (r.reconstruction) {
     const auto& rc = *r.reconstruction;
     const StepScores s = rc.occupancy.scores(0);
     nlohmann::ordered_json cls;
-    for (int c = 0; c < kNumSemanticClasses; ++c) cls[std::string(class_name(c))] = num(100 * s.class_iou[size_t(c)]);
-    j["reconstruction"] = {{"dir", r.recon_dir}, {"frames", rc.frames}, {"missing", rc.missing},
-                           {"miou", num(100 * s.miou)}, {"iou", num(100 * s.iou)}, {"class_iou", cls},
+    for (int c = 0; c < kNumSemanticClasses; ++c)
+      cls[std::string(class_name(c))] = num(100 * s.class_iou[size_t(c)]);
+    j["reconstruction"] = {{"dir", r.recon_dir},
+                           {"frames", rc.frames},
+                           {"missing", rc.missing},
+                           {"miou", num(100 * s.miou)},
+                           {"iou", num(100 * s.iou)},
+                           {"class_iou", cls},
                            {"confusion", rc.occupancy.confusion(0).counts}};
   }
   if (r.forecast) {
@@ -203,30 +219,40 @@ std::string report_json(const EvalReport& r) {
     for (int t = 0; t < m.steps(); ++t) {
       const StepScores s = m.scores(t);
       nlohmann::ordered_json cls;
-      for (int c = 0; c < kNumSemanticClasses; ++c) cls[std::string(class_name(c))] = num(100 * s.class_iou[size_t(c)]);
-      nlohmann::ordered_json sj = {{"time_s", (t + 1) * kStepSeconds}, {"miou", num(100 * s.miou)},
-                                   {"iou", num(100 * s.iou)}, {"frames", s.frames},
-                                   {"voxels", s.voxels}, {"class_iou", cls},
+      for (int c = 0; c < kNumSemanticClasses; ++c)
+        cls[std::string(class_name(c))] = num(100 * s.class_iou[size_t(c)]);
+      nlohmann::ordered_json sj = {{"time_s", (t + 1) * kStepSeconds},
+                                   {"miou", num(100 * s.miou)},
+                                   {"iou", num(100 * s.iou)},
+                                   {"frames", s.frames},
+                                   {"voxels", s.voxels},
+                                   {"class_iou", cls},
                                    {"confusion", m.confusion(t).counts}};
       if (f.has_planning) {
         sj["l2_m"] = num(f.planning.l2_step(t));
-        sj["collision_vehicles_pedestrians"] = num(100 * f.planning.collision_step(t, ObstacleSet::VehiclesAndPedestrians));
-        sj["collision_vehicles"] = num(100 * f.planning.collision_step(t, ObstacleSet::VehiclesOnly));
-        sj["gt_collisions_vehicles_pedestrians"] = f.planning.gt_collisions(t, ObstacleSet::VehiclesAndPedestrians);
+        sj["collision_vehicles_pedestrians"] =
+            num(100 * f.planning.collision_step(t, ObstacleSet::VehiclesAndPedestrians));
+        sj["collision_vehicles"] =
+            num(100 * f.planning.collision_step(t, ObstacleSet::VehiclesOnly));
+        sj["gt_collisions_vehicles_pedestrians"] =
+            f.planning.gt_collisions(t, ObstacleSet::VehiclesAndPedestrians);
         sj["gt_collisions_vehicles"] = f.planning.gt_collisions(t, ObstacleSet::VehiclesOnly);
       }
       steps.push_back(sj);
     }
     fj["steps"] = steps;
-    fj["confusion_layout"] = "row-major 18 x 18, rows = ground truth class 0..17, columns = prediction";
+    fj["confusion_layout"] =
+        "row-major 18 x 18, rows = ground truth class 0..17, columns = prediction";
     if (f.has_planning) {
       const PlanningMetrics& p = f.planning;
       nlohmann::ordered_json pj;
       for (PlanningConvention pc : {PlanningConvention::AtTime, PlanningConvention::AverageUpTo}) {
         pj[std::string(planning_convention_name(pc))] = {
             {"l2_m", columns_json(l2_columns(p, pc))},
-            {"collision_vehicles_pedestrians", columns_json(collision_columns(p, pc, ObstacleSet::VehiclesAndPedestrians))},
-            {"collision_vehicles", columns_json(collision_columns(p, pc, ObstacleSet::VehiclesOnly))}};
+            {"collision_vehicles_pedestrians",
+             columns_json(collision_columns(p, pc, ObstacleSet::VehiclesAndPedestrians))},
+            {"collision_vehicles",
+             columns_json(collision_columns(p, pc, ObstacleSet::VehiclesOnly))}};
       }
       fj["planning"] = pj;
     }
@@ -238,9 +264,10 @@ std::string report_json(const EvalReport& r) {
     qj["file"] = r.qa_file;
     for (int t = 0; t < kNumQaTypes; ++t) {
       const auto& bt = q.by_type[size_t(t)];
-      qj[std::string(qa_type_name(QaType(t)))] = {
-          {"h0", num(100 * bt[0].accuracy())}, {"h1", num(100 * bt[1].accuracy())},
-          {"all", num(100 * bt[2].accuracy())}, {"questions", bt[2].total}};
+      qj[std::string(qa_type_name(QaType(t)))] = {{"h0", num(100 * bt[0].accuracy())},
+                                                  {"h1", num(100 * bt[1].accuracy())},
+                                                  {"all", num(100 * bt[2].accuracy())},
+                                                  {"questions", bt[2].total}};
     }
     qj["overall"] = num(100 * q.overall.accuracy());
     qj["questions"] = q.overall.total;
@@ -253,8 +280,8 @@ std::string report_json(const EvalReport& r) {
 std::string report_csv(const EvalReport& r) {
   std::ostringstream o;
   o << "method,convention,planning_convention,section,metric,horizon,class,value\n";
-  const std::string head = method_label(r) + "," + std::string(convention_name(r.convention)) + "," +
-                           std::string(planning_convention_name(r.planning_convention)) + ",";
+  const std::string head = method_label(r) + "," + std::string(convention_name(r.convention)) +
+                           "," + std::string(planning_convention_name(r.planning_convention)) + ",";
   auto line = [&](const char* section, const std::string& metric, const std::string& horizon,
                   const std::string& cls, double v) {
     o << head << section << "," << metric << "," << horizon << "," << cls << ","
@@ -265,7 +292,8 @@ std::string report_csv(const EvalReport& r) {
     line("reconstruction", "miou", "recon", "", 100 * s.miou);
     line("reconstruction", "iou", "recon", "", 100 * s.iou);
     for (int c = 0; c < kNumSemanticClasses; ++c)
-      line("reconstruction", "class_iou", "recon", std::string(class_name(c)), 100 * s.class_iou[size_t(c)]);
+      line("reconstruction", "class_iou", "recon", std::string(class_name(c)),
+           100 * s.class_iou[size_t(c)]);
   }
   if (r.forecast) {
     const OccupancyMetrics& m = r.forecast->occupancy;
@@ -277,13 +305,17 @@ std::string report_csv(const EvalReport& r) {
     }
     for (int c = 0; c < kNumSemanticClasses; ++c) {
       const auto cc = as_array(horizon_columns(class_series(m, c)));
-      for (int h = 0; h < 4; ++h) line("forecasting", "class_iou", kHorizonNames[h], std::string(class_name(c)), cc[size_t(h)]);
+      for (int h = 0; h < 4; ++h)
+        line("forecasting", "class_iou", kHorizonNames[h], std::string(class_name(c)),
+             cc[size_t(h)]);
     }
     if (r.forecast->has_planning) {
       const PlanningMetrics& p = r.forecast->planning;
       const auto l2 = as_array(l2_columns(p, r.planning_convention));
-      const auto cvp = as_array(collision_columns(p, r.planning_convention, ObstacleSet::VehiclesAndPedestrians));
-      const auto cv = as_array(collision_columns(p, r.planning_convention, ObstacleSet::VehiclesOnly));
+      const auto cvp = as_array(
+          collision_columns(p, r.planning_convention, ObstacleSet::VehiclesAndPedestrians));
+      const auto cv =
+          as_array(collision_columns(p, r.planning_convention, ObstacleSet::VehiclesOnly));
       for (int h = 0; h < 4; ++h) {
         line("planning", "l2_m", kHorizonNames[h], "", l2[size_t(h)]);
         line("planning", "collision_vehicles_pedestrians", kHorizonNames[h], "", cvp[size_t(h)]);
@@ -295,7 +327,8 @@ std::string report_csv(const EvalReport& r) {
     const char* hops[3] = {"h0", "h1", "all"};
     for (int t = 0; t < kNumQaTypes; ++t)
       for (int h = 0; h < 3; ++h)
-        line("qa", std::string(qa_type_name(QaType(t))), hops[h], "", 100 * r.qa->by_type[size_t(t)][size_t(h)].accuracy());
+        line("qa", std::string(qa_type_name(QaType(t))), hops[h], "",
+             100 * r.qa->by_type[size_t(t)][size_t(h)].accuracy());
     line("qa", "overall", "all", "", 100 * r.qa->overall.accuracy());
   }
   return o.str();
@@ -308,16 +341,20 @@ std::string report_markdown(const EvalReport& r) {
   o << "- Occupancy metrics: " << convention_description(r.convention) << "\n";
   if (r.forecast)
     o << "- Forecasts: `" << r.forecast_dir << "`, " << r.forecast->samples << " samples of split "
-      << r.forecast->split << "\n- Planning: " << planning_convention_description(r.planning_convention) << "\n";
+      << r.forecast->split
+      << "\n- Planning: " << planning_convention_description(r.planning_convention) << "\n";
   if (r.reconstruction)
     o << "- Reconstruction: `" << r.recon_dir << "`, " << r.reconstruction->frames << " frames\n";
   if (r.forecast || r.reconstruction) {
     o << "\n## 4D occupancy forecasting\n\n";
-    o << "| Method | mIoU Recon. | mIoU 1s | mIoU 2s | mIoU 3s | mIoU Avg | IoU Recon. | IoU 1s | IoU 2s | IoU 3s | IoU Avg |\n";
+    o << "| Method | mIoU Recon. | mIoU 1s | mIoU 2s | mIoU 3s | mIoU Avg | IoU Recon. | IoU 1s | "
+         "IoU 2s | IoU 3s | IoU Avg |\n";
     o << "|---|---|---|---|---|---|---|---|---|---|---|\n";
     std::vector<double> none;
-    const auto mi = as_array(horizon_columns(r.forecast ? miou_series(r.forecast->occupancy) : none));
-    const auto io = as_array(horizon_columns(r.forecast ? iou_series(r.forecast->occupancy) : none));
+    const auto mi =
+        as_array(horizon_columns(r.forecast ? miou_series(r.forecast->occupancy) : none));
+    const auto io =
+        as_array(horizon_columns(r.forecast ? iou_series(r.forecast->occupancy) : none));
     o << "| " << method_label(r) << " | " << fmt(recon_miou(r));
     for (double v : mi) o << " | " << fmt(v);
     o << " | " << fmt(recon_iou(r));
@@ -336,13 +373,15 @@ std::string report_markdown(const EvalReport& r) {
   if (r.forecast && r.forecast->has_planning) {
     const PlanningMetrics& p = r.forecast->planning;
     o << "\n## Motion planning\n\n";
-    o << "| Method | L2 1s | L2 2s | L2 3s | L2 Avg | Coll. 1s | Coll. 2s | Coll. 3s | Coll. Avg |\n";
+    o << "| Method | L2 1s | L2 2s | L2 3s | L2 Avg | Coll. 1s | Coll. 2s | Coll. 3s | Coll. Avg "
+         "|\n";
     o << "|---|---|---|---|---|---|---|---|---|\n";
     const auto l2 = as_array(l2_columns(p, r.planning_convention));
     for (ObstacleSet s : {ObstacleSet::VehiclesAndPedestrians, ObstacleSet::VehiclesOnly}) {
       o << "| " << method_label(r) << " (obstacles: " << obstacle_set_name(s) << ")";
       for (double v : l2) o << " | " << fmt(v);
-      for (double v : as_array(collision_columns(p, r.planning_convention, s))) o << " | " << fmt(v);
+      for (double v : as_array(collision_columns(p, r.planning_convention, s)))
+        o << " | " << fmt(v);
       o << " |\n";
     }
     o << "\nL2 in metres, collision in %.\n";
@@ -355,7 +394,8 @@ std::string report_markdown(const EvalReport& r) {
     for (int i = 0; i < 3 * kNumQaTypes + 1; ++i) o << "|---";
     o << "|\n| " << method_label(r);
     for (int t = 0; t < kNumQaTypes; ++t)
-      for (int h = 0; h < 3; ++h) o << " | " << fmt(100 * r.qa->by_type[size_t(t)][size_t(h)].accuracy(), 1);
+      for (int h = 0; h < 3; ++h)
+        o << " | " << fmt(100 * r.qa->by_type[size_t(t)][size_t(h)].accuracy(), 1);
     o << " | " << fmt(100 * r.qa->overall.accuracy(), 1) << " |\n";
   }
   return o.str();
@@ -367,10 +407,13 @@ std::string report_latex(const EvalReport& r) {
   o << "% occ eval: " << latex_escape(convention_description(r.convention)) << "\n";
   if (r.forecast || r.reconstruction) {
     std::vector<double> none;
-    const auto mi = as_array(horizon_columns(r.forecast ? miou_series(r.forecast->occupancy) : none));
-    const auto io = as_array(horizon_columns(r.forecast ? iou_series(r.forecast->occupancy) : none));
+    const auto mi =
+        as_array(horizon_columns(r.forecast ? miou_series(r.forecast->occupancy) : none));
+    const auto io =
+        as_array(horizon_columns(r.forecast ? iou_series(r.forecast->occupancy) : none));
     o << "\\begin{table*}[!h]\n\\centering\n\\begin{tabular}{l|c|ccccc|ccccc}\n\\cline{1-12}\n"
-      << "\\multirow{2}{*}{Method} & \\multirow{2}{*}{Input} & \\multicolumn{5}{c|}{MIOU(\\%)$\\uparrow$} & "
+      << "\\multirow{2}{*}{Method} & \\multirow{2}{*}{Input} & "
+         "\\multicolumn{5}{c|}{MIOU(\\%)$\\uparrow$} & "
          "\\multicolumn{5}{c}{IOU(\\%)$\\uparrow$} \\\\\n"
       << " &  & Recon. & 1s & 2s & 3s & Avg. & Recon. & 1s & 2s & 3s & Avg. \\\\\n\\cline{1-12}\n";
     o << name << " & Occ & " << fmt(recon_miou(r));
@@ -385,15 +428,18 @@ std::string report_latex(const EvalReport& r) {
     const PlanningMetrics& p = r.forecast->planning;
     o << "\\begin{table*}[!h]\n\\centering\n\\begin{tabular}{l|cc|cccc|cccc}\n\\cline{1-11}\n"
       << "\\multirow{2}{*}{Method} & \\multirow{2}{*}{Input} & \\multirow{2}{*}{Sup.} & "
-         "\\multicolumn{4}{c|}{L2(m)$\\downarrow$} & \\multicolumn{4}{c}{Coll.(\\%)$\\downarrow$} \\\\\n"
+         "\\multicolumn{4}{c|}{L2(m)$\\downarrow$} & \\multicolumn{4}{c}{Coll.(\\%)$\\downarrow$} "
+         "\\\\\n"
       << "& & & 1s & 2s & 3s & Avg. & 1s & 2s & 3s & Avg. \\\\\n\\cline{1-11}\n";
     o << name << " & Occ & None";
     for (double v : as_array(l2_columns(p, r.planning_convention))) o << " & " << fmt(v);
-    for (double v : as_array(collision_columns(p, r.planning_convention, ObstacleSet::VehiclesAndPedestrians)))
+    for (double v :
+         as_array(collision_columns(p, r.planning_convention, ObstacleSet::VehiclesAndPedestrians)))
       o << " & " << fmt(v);
     o << " \\\\\n\\cline{1-11}\n\\end{tabular}\n\\caption{Motion planning ("
       << latex_escape(std::string(planning_convention_name(r.planning_convention)))
-      << " convention; collisions with vehicles and pedestrians).}\n\\label{tab:planning}\n\\end{table*}\n\n";
+      << " convention; collisions with vehicles and "
+         "pedestrians).}\n\\label{tab:planning}\n\\end{table*}\n\n";
   }
   if (r.qa) {
     o << "\\begin{table*}[!h]\n\\centering\n\\begin{tabular}{c|c|ccc|ccc|ccc|ccc|ccc|c}\n\\hline\n"
@@ -404,14 +450,16 @@ std::string report_latex(const EvalReport& r) {
     for (int t = 0; t < kNumQaTypes; ++t) o << " & h0 & h1 & all";
     o << " & \\\\ \\hline\n" << name << " & Occ";
     for (int t = 0; t < kNumQaTypes; ++t)
-      for (int h = 0; h < 3; ++h) o << " & " << fmt(100 * r.qa->by_type[size_t(t)][size_t(h)].accuracy(), 1);
+      for (int h = 0; h < 3; ++h)
+        o << " & " << fmt(100 * r.qa->by_type[size_t(t)][size_t(h)].accuracy(), 1);
     o << " & " << fmt(100 * r.qa->overall.accuracy(), 1)
       << " \\\\ \\hline\n\\end{tabular}\n\\caption{NuScenes-QA accuracy.}\n\\end{table*}\n";
   }
   return o.str();
 }
 
-std::vector<std::filesystem::path> write_reports(const EvalReport& r, const std::filesystem::path& out_dir,
+std::vector<std::filesystem::path> write_reports(const EvalReport& r,
+                                                 const std::filesystem::path& out_dir,
                                                  std::string_view stem) {
   std::vector<std::filesystem::path> paths;
   const std::string s(stem);

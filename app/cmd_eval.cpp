@@ -55,7 +55,8 @@ ProgressFn progress_printer(const char* verb, bool quiet) {
 
 void run_eval(const EvalArgs& a) {
   if (a.forecast.empty() && a.recon.empty() && a.qa.empty())
-    throw Error("occ eval", "nothing to evaluate: give --forecast DIR, --recon DIR and/or --qa FILE");
+    throw Error("occ eval",
+                "nothing to evaluate: give --forecast DIR, --recon DIR and/or --qa FILE");
   if ((!a.forecast.empty() || !a.recon.empty()) && a.data.empty())
     throw Error("occ eval", "--forecast and --recon need --data DIR (the ground truth)");
   if (a.qa.empty() != a.qa_answers.empty())
@@ -63,7 +64,8 @@ void run_eval(const EvalArgs& a) {
 
   EvalReport report;
   const auto conv = parse_convention(a.convention);
-  if (!conv) throw Error("--convention", "unknown convention '" + a.convention + "' (occworld or occ3d)");
+  if (!conv)
+    throw Error("--convention", "unknown convention '" + a.convention + "' (occworld or occ3d)");
   report.convention = *conv;
   const auto pconv = parse_planning_convention(a.planning);
   if (!pconv) throw Error("--planning", "unknown convention '" + a.planning + "' (uniad or stp3)");
@@ -120,21 +122,27 @@ void add_eval_command(CLI::App& app) {
       "obstacles vehicles+pedestrians and vehicles only. Reconstruction (--recon) scores single\n"
       "frames; --qa scores NuScenes-QA answers per type and hop. See docs/ANALYSIS.md.\n"
       "Writes OUT/NAME.json, .csv, .md, .tex (default OUT = the forecast folder).");
-  cmd->add_option("--data", args->data, "dataset root with the ground truth (occ_infos.json, gts/)");
-  cmd->add_option("--forecast,-f", args->forecast, "forecast folder (forecast.json + <scene>/<token>/forecast.npz)");
-  cmd->add_option("--recon", args->recon, "reconstructions: <scene>/<token>/labels.npz per frame (occ reconstruct)");
+  cmd->add_option("--data", args->data,
+                  "dataset root with the ground truth (occ_infos.json, gts/)");
+  cmd->add_option("--forecast,-f", args->forecast,
+                  "forecast folder (forecast.json + <scene>/<token>/forecast.npz)");
+  cmd->add_option("--recon", args->recon,
+                  "reconstructions: <scene>/<token>/labels.npz per frame (occ reconstruct)");
   cmd->add_option("--qa", args->qa, "NuScenes-QA questions JSON with ground-truth answers");
-  cmd->add_option("--qa-answers", args->qa_answers, "predicted answers JSON ({\"predictions\": [{sample_token, question, answer}]})");
+  cmd->add_option("--qa-answers", args->qa_answers,
+                  "predicted answers JSON ({\"predictions\": [{sample_token, question, answer}]})");
   cmd->add_option("--split", args->split, "split to evaluate")->capture_default_str();
   cmd->add_option("--convention", args->convention,
                   "occworld = no mask, absent class scores 1; occ3d = mask_camera, nanmean")
       ->capture_default_str();
   cmd->add_option("--planning", args->planning,
-                  "uniad = L2/collision at t (OccWorld/OccLLaMA tables); stp3 = average up to t (ST-P3, VAD)")
+                  "uniad = L2/collision at t (OccWorld/OccLLaMA tables); stp3 = average up to t "
+                  "(ST-P3, VAD)")
       ->capture_default_str();
   cmd->add_option("--out,-o", args->out, "folder for the report files");
   cmd->add_option("--name", args->name, "report file stem (default eval-<convention>)");
-  cmd->add_option("--method", args->method, "row label in the tables (default: the manifest's method)");
+  cmd->add_option("--method", args->method,
+                  "row label in the tables (default: the manifest's method)");
   cmd->add_option("--threads,-j", args->threads, "worker threads")->capture_default_str();
   cmd->add_flag("--no-planning", args->no_planning, "score occupancy only");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress line");

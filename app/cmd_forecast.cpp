@@ -62,8 +62,8 @@ void run_forecast(const ForecastArgs& a) {
   const Dataset dataset = read_dataset(a.data);
   std::fprintf(stderr, "occ forecast: %s on split %s of %s -> %s\n", describe(o).c_str(),
                a.split.c_str(), a.data.c_str(), a.out.c_str());
-  const BaselineRunStats st =
-      run_baseline(dataset, a.split, a.out, o, a.history, a.threads, progress_printer("forecast", a.quiet));
+  const BaselineRunStats st = run_baseline(dataset, a.split, a.out, o, a.history, a.threads,
+                                           progress_printer("forecast", a.quiet));
   std::printf("wrote %zu forecasts to %s in %.1f s (manifest %s/%s)\n", st.samples, a.out.c_str(),
               st.seconds, a.out.c_str(), kForecastManifestFile);
 }
@@ -88,10 +88,12 @@ void add_forecast_command(CLI::App& app) {
   cmd->add_option("--out,-o", args->out, "forecast folder to write")->required();
   cmd->add_option("--ego-motion", args->ego_motion,
                   "warp: gt = ground-truth future poses (oracle), cv = constant velocity from the "
-                  "last two poses")->capture_default_str();
+                  "last two poses")
+      ->capture_default_str();
   cmd->add_option("--agents", args->agents,
                   "warp: static = agents fixed in the world, cv = agents move at their box "
-                  "velocity")->capture_default_str();
+                  "velocity")
+      ->capture_default_str();
   cmd->add_option("--history", args->history, "observed frames incl. the current one (2 s = 5)")
       ->capture_default_str();
   cmd->add_option("--threads,-j", args->threads, "worker threads")->capture_default_str();

@@ -1,5 +1,6 @@
 // Analysis benchmarks: the counting kernel, forecast reads, obstacle rasterising and a whole
-// evaluation on synthetic grids, scaled to a nuScenes-sized validation split in docs/PERFORMANCE.md.
+// evaluation on synthetic grids, scaled to a nuScenes-sized validation split in
+// docs/PERFORMANCE.md.
 #include <filesystem>
 #include <random>
 
@@ -31,8 +32,10 @@ std::vector<uint8_t> realistic_labels(uint32_t seed) {
   std::uniform_int_distribution<int> cls(0, 16), coin(0, 99);
   for (size_t i = 0; i < v.size(); ++i) {
     const size_t k = i % 16;
-    if (k <= 2 && coin(rng) < 70) v[i] = uint8_t(11 + coin(rng) % 4);
-    else if (coin(rng) < 3) v[i] = uint8_t(cls(rng));
+    if (k <= 2 && coin(rng) < 70)
+      v[i] = uint8_t(11 + coin(rng) % 4);
+    else if (coin(rng) < 3)
+      v[i] = uint8_t(cls(rng));
   }
   return v;
 }
@@ -71,7 +74,8 @@ Fixture& fixture() {
 void BM_ReadForecast(benchmark::State& state) {
   Fixture& f = fixture();
   const Scene& s = f.dataset.scenes[0];
-  for (auto _ : state) benchmark::DoNotOptimize(read_forecast(f.forecast, s.name, s.frames[6].token));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(read_forecast(f.forecast, s.name, s.frames[6].token));
 }
 BENCHMARK(BM_ReadForecast)->Unit(benchmark::kMillisecond);
 
@@ -99,8 +103,9 @@ void BM_EvaluateSplit(benchmark::State& state) {
   size_t samples = 0;
   for (auto _ : state) samples = evaluate_forecasts(f.dataset, f.forecast, o).samples;
   state.counters["samples"] = double(samples);
-  state.counters["s_per_sample"] = benchmark::Counter(double(samples) * double(state.iterations()),
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["s_per_sample"] =
+      benchmark::Counter(double(samples) * double(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_EvaluateSplit)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -158,7 +163,11 @@ void BM_EvaluateNuScenesSizedVal(benchmark::State& state) {
   state.counters["samples"] = double(samples);
   state.counters["cpu_s"] = process_cpu_seconds() - cpu0;
 }
-BENCHMARK(BM_EvaluateNuScenesSizedVal)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_EvaluateNuScenesSizedVal)
+    ->Arg(2)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace occ

@@ -15,8 +15,8 @@ namespace occ::testing {
 namespace {
 
 constexpr double kParkedX = 30.0, kParkedY = 5.0;  // parked car, global
-constexpr double kCarY = -3.5;                      // moving car's lane
-constexpr double kCarX0 = 8.0;                      // moving car's x at t = 0
+constexpr double kCarY = -3.5;                     // moving car's lane
+constexpr double kCarX0 = 8.0;                     // moving car's x at t = 0
 
 Eigen::Isometry3d ego_pose(int f, const SyntheticWorldOptions& o) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -47,8 +47,9 @@ uint8_t world_label(double x, double y, double z, double t, const SyntheticWorld
     return h * 0xBF58476D1CE4E5B9ull >> 40;
   };
   if (z < -0.2) {
-    if (std::abs(y) < 8) return hash(long(std::floor(x / 5))) % 4 == 0 ? uint8_t(OccClass::OtherFlat)
-                                                                       : uint8_t(OccClass::DriveableSurface);
+    if (std::abs(y) < 8)
+      return hash(long(std::floor(x / 5))) % 4 == 0 ? uint8_t(OccClass::OtherFlat)
+                                                    : uint8_t(OccClass::DriveableSurface);
     return std::abs(y) < 11 ? uint8_t(OccClass::Sidewalk) : uint8_t(OccClass::Terrain);
   }
   const long block = long(std::floor(x / 7));
@@ -88,7 +89,8 @@ Scene synthetic_scene(const std::string& name, const SyntheticWorldOptions& o) {
       fr.agents.push_back(a);
     };
     agent(1, kParkedX, kParkedY, 0, 4.4, 1.9, AgentStatus::Parked);
-    agent(2, kCarX0 + o.car_speed * fr.timestamp, kCarY, o.car_speed, 4.6, 1.9, AgentStatus::Moving);
+    agent(2, kCarX0 + o.car_speed * fr.timestamp, kCarY, o.car_speed, 4.6, 1.9,
+          AgentStatus::Moving);
     fr.ego_future.frame = CoordFrame::Ego;
     for (int t = 0; t < kFutureSteps; ++t) {
       fr.ego_future.points.emplace_back(o.ego_speed * (t + 1) * kStepSeconds, 0.0);

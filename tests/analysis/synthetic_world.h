@@ -13,17 +13,18 @@ namespace occ::testing {
 
 struct SyntheticWorldOptions {
   int frames = 14;
-  double ego_speed = 3.0;      // m/s along global x
-  double ego_yaw = 0.0;        // heading in the world (radians)
-  double car_speed = 8.0;      // the moving car, m/s along global x, in the lane at y = -3.5
-  bool with_masks = true;      // mask_camera = a 60 m wide band ahead of the ego
+  double ego_speed = 3.0;  // m/s along global x
+  double ego_yaw = 0.0;    // heading in the world (radians)
+  double car_speed = 8.0;  // the moving car, m/s along global x, in the lane at y = -3.5
+  bool with_masks = true;  // mask_camera = a 60 m wide band ahead of the ego
 };
 
 // Builds the scene (agents, poses, ego futures) without writing anything.
 Scene synthetic_scene(const std::string& name, const SyntheticWorldOptions& o = {});
 // The grid of frame `f` of that scene.
 OccupancyGrid synthetic_grid(const Scene& scene, int f, const SyntheticWorldOptions& o = {});
-// Writes a dataset of `scenes` such scenes (all in split "val") under root; returns it as read back.
+// Writes a dataset of `scenes` such scenes (all in split "val") under root; returns it as read
+// back.
 Dataset write_synthetic_dataset(const std::filesystem::path& root, int scenes = 1,
                                 const SyntheticWorldOptions& o = {});
 

@@ -62,7 +62,8 @@ class BaselinesEval : public ::testing::Test {
   // with one is complete); `name` encodes the options.
   static std::filesystem::path baseline(const BaselineOptions& o, const std::string& name) {
     const auto out = shared_root() / name;
-    if (!std::filesystem::exists(out / kForecastManifestFile)) run_baseline(dataset(), "val", out, o);
+    if (!std::filesystem::exists(out / kForecastManifestFile))
+      run_baseline(dataset(), "val", out, o);
     return out;
   }
   static ForecastEvaluation run_and_eval(const BaselineOptions& o, const std::string& name,
@@ -89,7 +90,9 @@ TEST_F(BaselinesEval, CopyScoresHigherAtHalfASecondThanAtThreeSeconds) {
     EXPECT_LT(r.occupancy.scores(5).iou, 0.9);
     // The ego drives at constant velocity, so the constant-velocity planner is exact.
     EXPECT_NEAR(r.planning.l2(3, PlanningConvention::AtTime), 0.0, 1e-5);
-    EXPECT_DOUBLE_EQ(r.planning.collision(3, PlanningConvention::AtTime, ObstacleSet::VehiclesAndPedestrians), 0.0);
+    EXPECT_DOUBLE_EQ(
+        r.planning.collision(3, PlanningConvention::AtTime, ObstacleSet::VehiclesAndPedestrians),
+        0.0);
   }
 }
 
@@ -121,7 +124,8 @@ TEST_F(BaselinesEval, ConstantVelocityEgoMotionEqualsGroundTruthForConstantSpeed
   const Forecast cv = baseline_forecast(s, 5, g, o);
   o.ego_motion = EgoMotionSource::GroundTruth;
   const Forecast gt = baseline_forecast(s, 5, g, o);
-  for (int t = 0; t < 6; ++t) EXPECT_EQ(cv.steps[size_t(t)].semantics, gt.steps[size_t(t)].semantics);
+  for (int t = 0; t < 6; ++t)
+    EXPECT_EQ(cv.steps[size_t(t)].semantics, gt.steps[size_t(t)].semantics);
 }
 
 TEST_F(BaselinesEval, PerfectForecastScores100AndL2Zero) {
@@ -131,7 +135,8 @@ TEST_F(BaselinesEval, PerfectForecastScores100AndL2Zero) {
     f.scene = s.scene->name;
     f.token = s.current().token;
     for (int t = 0; t < 6; ++t)
-      f.steps.push_back(read_labels_npz(frame_labels_path(dataset().root, *s.scene, s.scene->frames[size_t(s.frame + t + 1)])));
+      f.steps.push_back(read_labels_npz(
+          frame_labels_path(dataset().root, *s.scene, s.scene->frames[size_t(s.frame + t + 1)])));
     f.ego_trajectory = s.current().ego_future;
     write_forecast(out, f);
   }
@@ -213,9 +218,12 @@ TEST_F(BaselinesEval, ReportsNameTheConventionAndFollowThePaperLayout) {
   for (const auto& p : paths) EXPECT_TRUE(std::filesystem::exists(p)) << p;
   const auto j = nlohmann::json::parse(read_file(root() / "reports" / "eval.json"));
   EXPECT_EQ(j["convention"]["occupancy"], "occ3d");
-  EXPECT_NEAR(j["forecast"]["miou"]["1s"].get<double>(), 100 * rep.forecast->occupancy.scores(1).miou, 1e-9);
-  const double avg = (100 * rep.forecast->occupancy.scores(1).iou + 100 * rep.forecast->occupancy.scores(3).iou +
-                      100 * rep.forecast->occupancy.scores(5).iou) / 3;
+  EXPECT_NEAR(j["forecast"]["miou"]["1s"].get<double>(),
+              100 * rep.forecast->occupancy.scores(1).miou, 1e-9);
+  const double avg =
+      (100 * rep.forecast->occupancy.scores(1).iou + 100 * rep.forecast->occupancy.scores(3).iou +
+       100 * rep.forecast->occupancy.scores(5).iou) /
+      3;
   EXPECT_NEAR(j["forecast"]["iou"]["avg"].get<double>(), avg, 1e-9);
   EXPECT_EQ(j["forecast"]["steps"].size(), 6u);
   const std::string tex = read_file(root() / "reports" / "eval.tex");
@@ -240,7 +248,8 @@ TEST_F(BaselinesEval, ReconstructionMode) {
   EXPECT_EQ(r.frames, 3u);
   EXPECT_EQ(r.missing, 2 * 14u - 3u);
   EXPECT_DOUBLE_EQ(r.occupancy.scores(0).miou, 1.0);
-  EXPECT_THROW(evaluate_reconstruction(dataset(), shared_root() / "copy", {}), Error);  // no labels.npz there
+  EXPECT_THROW(evaluate_reconstruction(dataset(), shared_root() / "copy", {}),
+               Error);  // no labels.npz there
 }
 
 TEST(Warp, IdentityAndWholeVoxelShift) {

@@ -99,7 +99,8 @@ TEST(ForecastIO, WrongGridShapeNamesFile) {
   traj.shape = {6, 2};
   traj.data.assign(48, 0);
   write_npz(path, {{"semantics", sem}, {"ego_traj", traj}});
-  expect_error([&] { read_forecast(dir.path(), "s", "t"); }, {path.string(), "shape (6, 100, 100, 16)"});
+  expect_error([&] { read_forecast(dir.path(), "s", "t"); },
+               {path.string(), "shape (6, 100, 100, 16)"});
 }
 
 TEST(ForecastIO, MissingMemberBadDtypeAndLabels) {
@@ -143,7 +144,8 @@ TEST(ForecastIO, WriteRejectsInconsistentForecasts) {
 }
 
 TEST(ForecastIO, NumpyReadsIt) {
-  if (std::system("python3 -c 'import numpy' > /dev/null 2>&1") != 0) GTEST_SKIP() << "no python3-numpy";
+  if (std::system("python3 -c 'import numpy' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no python3-numpy";
   TempDir dir;
   write_forecast(dir.path(), sample_forecast());
   const auto path = forecast_sample_path(dir.path(), "scene-0001", "abc123");
@@ -151,24 +153,29 @@ TEST(ForecastIO, NumpyReadsIt) {
       "python3 -c \"import numpy as np; f = np.load('" + path.string() +
       "'); s = f['semantics']; t = f['ego_traj']; "
       "assert s.shape == (6, 200, 200, 16) and s.dtype == np.uint8; "
-      "assert s[3, 103, 100, 2] == 4 and s[3, 10, 23, 0] == 11 and (s == 17).sum() == 6 * (640000 - 2); "
+      "assert s[3, 103, 100, 2] == 4 and s[3, 10, 23, 0] == 11 and (s == 17).sum() == 6 * (640000 "
+      "- 2); "
       "assert t.shape == (6, 2) and t.dtype == np.float32 and abs(t[5, 0] - 15.0) < 1e-6\"";
   EXPECT_EQ(std::system(cmd.c_str()), 0);
 }
 
 // Without numpy: the zip members and .npy headers checked with Python's standard library only.
 TEST(ForecastIO, PythonZipfileSeesNumpyLayout) {
-  if (std::system("python3 -c 'import zipfile' > /dev/null 2>&1") != 0) GTEST_SKIP() << "no python3";
+  if (std::system("python3 -c 'import zipfile' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no python3";
   TempDir dir;
   write_forecast(dir.path(), sample_forecast());
   const auto path = forecast_sample_path(dir.path(), "scene-0001", "abc123");
   const std::string cmd =
-      "python3 -c \"import zipfile, ast; z = zipfile.ZipFile('" + path.string() + "'); "
+      "python3 -c \"import zipfile, ast; z = zipfile.ZipFile('" + path.string() +
+      "'); "
       "assert sorted(z.namelist()) == ['ego_traj.npy', 'semantics.npy'], z.namelist(); "
       "d = z.read('semantics.npy'); assert d[:6] == b'\\x93NUMPY'; "
       "n = int.from_bytes(d[8:10], 'little'); h = ast.literal_eval(d[10:10 + n].decode()); "
-      "assert h['descr'] == '|u1' and h['shape'] == (6, 200, 200, 16) and not h['fortran_order'], h; "
-      "b = d[10 + n:]; assert len(b) == 6 * 640000 and b[((3 * 200 + 103) * 200 + 100) * 16 + 2] == 4\"";
+      "assert h['descr'] == '|u1' and h['shape'] == (6, 200, 200, 16) and not h['fortran_order'], "
+      "h; "
+      "b = d[10 + n:]; assert len(b) == 6 * 640000 and b[((3 * 200 + 103) * 200 + 100) * 16 + 2] "
+      "== 4\"";
   EXPECT_EQ(std::system(cmd.c_str()), 0);
 }
 

@@ -156,7 +156,8 @@ TEST(OccupancyMetrics, MatchesNaiveReferenceOnRandomGrids) {
       EXPECT_EQ(m.seen(c), seen[size_t(c)]);
       EXPECT_EQ(m.positive(c), pos[size_t(c)]);
       EXPECT_EQ(m.correct(c), cor[size_t(c)]);
-      const double ref = double(cor[size_t(c)]) / double(seen[size_t(c)] + pos[size_t(c)] - cor[size_t(c)]);
+      const double ref =
+          double(cor[size_t(c)]) / double(seen[size_t(c)] + pos[size_t(c)] - cor[size_t(c)]);
       EXPECT_NEAR(class_iou(m, c, O3), ref, 1e-12);
     }
   }
@@ -204,7 +205,8 @@ TEST(OccupancyMetrics, IoUIsSymmetricUnderSwappingPredictionAndTruth) {
 }
 
 TEST(OccupancyMetrics, RealFramePerfectForecastScores100AndCountsMatchFacts) {
-  const std::filesystem::path path = std::filesystem::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz";
+  const std::filesystem::path path =
+      std::filesystem::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
   const OccupancyGrid g = read_labels_npz(path);
   for (MetricConvention c : {OW, O3}) {

@@ -43,7 +43,8 @@ TEST(PlanningMetrics, L2AtTimeAndAverageUpToByHand) {
   // Per-step error e_t = t + 1 metres (t = 0..5), as a 3-4-5 triangle scaled.
   const Trajectory gt = straight(4);
   std::vector<Eigen::Vector2d> p;
-  for (int t = 0; t < 6; ++t) p.push_back(gt.points[size_t(t)] + Eigen::Vector2d(0.6, 0.8) * (t + 1));
+  for (int t = 0; t < 6; ++t)
+    p.push_back(gt.points[size_t(t)] + Eigen::Vector2d(0.6, 0.8) * (t + 1));
   PlanningMetrics m;
   m.add(traj(p), gt, no_obstacles());
   // UniAD "at t": steps 2, 4, 6.
@@ -139,7 +140,8 @@ TEST(PlanningMetrics, CollisionConventionsByHand) {
   SampleObstacles o = no_obstacles();
   const Trajectory plan = straight(5);
   for (int t : {1, 3})
-    for (auto& g : o.steps[size_t(t)]) g.fill_box(plan.points[size_t(t)] + Eigen::Vector2d(0.5, 0), 0, 1, 1);
+    for (auto& g : o.steps[size_t(t)])
+      g.fill_box(plan.points[size_t(t)] + Eigen::Vector2d(0.5, 0), 0, 1, 1);
   PlanningMetrics m;
   m.add(plan, straight(5, -8), o);
   const auto vp = ObstacleSet::VehiclesAndPedestrians;
@@ -155,7 +157,8 @@ TEST(PlanningMetrics, FutureObstaclesAreMovedIntoTheCurrentEgoFrame) {
   // Ego drives +x at 5 m per frame, heading 90 degrees in the world; a car parked 20 m ahead.
   Scene s;
   s.name = "s";
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d car_global(100, 220, 0.8);
   for (int f = 0; f < 8; ++f) {
     Frame fr;

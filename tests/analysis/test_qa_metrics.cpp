@@ -21,8 +21,8 @@ TEST(QaMetrics, PerTypeHopAndOverallByHand) {
       {"c", "What is the object to the back of me?", "traffic cone", QaType::Object, 1, "val"},
   };
   const std::vector<QaPrediction> p = {
-      {"a", "Are there any moving trucks?", " Yes."},   // normalised match
-      {"a", "How many parked cars are there?", "3"},    // wrong
+      {"a", "Are there any moving trucks?", " Yes."},  // normalised match
+      {"a", "How many parked cars are there?", "3"},   // wrong
       {"b", "How many cars are to the front of me?", "3"},
       {"b", "What status is the bus to the front left of me?", "stopped"},
       {"c", "What is the object to the back of me?", "Traffic  Cone"},
@@ -56,11 +56,13 @@ TEST(QaMetrics, FilesAndErrors) {
   std::ofstream(qf) << R"({"questions": [
     {"sample_token": "a", "question": "How many cars?", "answer": "2", "template_type": "count", "num_hop": 0, "split": "val"},
     {"sample_token": "a", "question": "Any buses?", "answer": "no", "template_type": "exist", "num_hop": 1, "split": "val"}]})";
-  std::ofstream(pf) << R"({"predictions": [{"sample_token": "a", "question": "How many cars?", "answer": 2},
+  std::ofstream(pf)
+      << R"({"predictions": [{"sample_token": "a", "question": "How many cars?", "answer": 2},
                                             {"sample_token": "a", "question": "Any buses?", "answer": "yes"}]})";
   const QaAccuracy a = score_qa(read_qa_questions(qf), read_qa_predictions(pf));
   EXPECT_EQ(a.overall.correct, 1u);
-  std::ofstream(qf) << R"({"questions": [{"sample_token": "a", "question": "?", "answer": "2", "template_type": "colour", "num_hop": 0}]})";
+  std::ofstream(qf)
+      << R"({"questions": [{"sample_token": "a", "question": "?", "answer": "2", "template_type": "colour", "num_hop": 0}]})";
   try {
     read_qa_questions(qf);
     FAIL();

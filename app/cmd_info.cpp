@@ -101,7 +101,12 @@ Stats stats_of(std::vector<double> v) {
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
   s.mean = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
-  auto q = [&](double p) { return v[size_t(std::lround(p * double(v.size() - 1)))]; };
+  // Linear interpolation between order statistics (numpy's default percentile).
+  auto q = [&](double p) {
+    double pos = p * double(v.size() - 1);
+    size_t lo = size_t(std::floor(pos)), hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (v[hi] - v[lo]) * (pos - double(lo));
+  };
   s.p50 = q(0.5);
   s.p95 = q(0.95);
   s.max = v.back();

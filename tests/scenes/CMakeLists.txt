@@ -6,3 +6,9 @@ occ_add_test(test_scenes_io
 occ_add_test(test_scenes_numpy
   SOURCES test_numpy_interop.cpp
   LIBS occ_scenes LABEL python TIMEOUT 120)
+# `occ info`, compiled from app/cmd_info.cpp and driven through CLI11 like main() does.
+if(TARGET CLI11::CLI11)
+  occ_add_test(test_scenes_info
+    SOURCES test_cmd_info.cpp ${PROJECT_SOURCE_DIR}/app/cmd_info.cpp
+    LIBS occ_scenes CLI11::CLI11 TIMEOUT 60)
+endif()

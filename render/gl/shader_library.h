@@ -13,6 +13,8 @@ namespace occ::gl {
 
 // The text of one module, e.g. "lit_fs.glsl"; throws occ::Error when no source has it.
 std::string shader_module_source(const std::string& name);
+// The copy compiled into the binary (for tests that check it matches shaders/).
+std::string compiled_in_shader_source(const std::string& name);
 // Where modules are read from: a folder, or "compiled-in".
 std::string shader_source_location();
 

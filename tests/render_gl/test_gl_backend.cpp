@@ -49,5 +49,149 @@ TEST(GlBackend, RendersTheRealSample) {
   }
 }
 
+TEST(GlBackend, ImageIsTopRowFirstWithSkyAboveGround) {
+  RenderScene scene;
+  scene.grid = OccupancyGrid::empty();
+  scene.ego.visible = false;
+  const Camera camera = camera_preset("front", scene.grid.spec, 160, 90);
+  const RenderOutput out = gl_renderer().render(scene, camera);
+  for (int x = 0; x < 160; ++x) {
+    EXPECT_EQ(out.class_id.at(x, 0), kPixelBackground) << x;
+    EXPECT_EQ(out.class_id.at(x, 89), kPixelGround) << x;
+  }
+  // Sky is blue (b > r), the ground grey; the colour buffer has the same orientation.
+  EXPECT_GT(out.color.at(80, 0)[2], out.color.at(80, 0)[0]);
+  EXPECT_NEAR(out.color.at(80, 89)[0], out.color.at(80, 89)[2], 25);
+  EXPECT_TRUE(std::isinf(out.depth.at(80, 0)));
+  EXPECT_GT(out.depth.at(80, 89), 0.0f);
+}
+
+TEST(GlBackend, LeftOfTheEgoIsLeftInTheImage) {
+  // A tall column 6 m ahead and 4 m to the left (+y) of the ego.
+  const GridSpec spec;
+  RenderScene scene;
+  scene.grid = OccupancyGrid::empty();
+  scene.ego.visible = false;
+  const auto column = spec.locate(Eigen::Vector3f(6.0f, 4.0f, 0.0f));
+  ASSERT_TRUE(column);
+  for (int k = 0; k < spec.nz; ++k) scene.grid.at(column->x(), column->y(), k) = 15;
+  const RenderOutput out =
+      gl_renderer().render(scene, camera_preset("front", spec, 320, 180));
+  int left = 0, right = 0;
+  for (int y = 0; y < 180; ++y)
+    for (int x = 0; x < 320; ++x)
+      if (out.class_id.at(x, y) == 15) (x < 160 ? left : right)++;
+  EXPECT_GT(left, 20);
+  EXPECT_EQ(right, 0);
+}
+
+TEST(GlBackend, SingleVoxelLandsOnItsProjectedPixelsAtItsDepth) {
+  const GridSpec spec;
+  RenderScene scene;
+  scene.ego.visible = false;
+  scene.background.ground_plane = false;
+  const int i = 125, j = 110, k = 4;  // 10 m ahead, 4 m left, 0.8 m above the grid's bottom
+  scene.grid = test::single_voxel_grid(i, j, k, 4);
+  for (const std::string& view : camera_preset_names()) {
+    const Camera camera = camera_preset(view, spec, 320, 180);
+    RenderScene s = scene;
+    s.quality.fast_bev = false;  // rasterise the top-down view too
+    const RenderOutput out = gl_renderer().render(s, camera);
+    // The voxel's centre projects onto a pixel showing the voxel at about the depth of its
+    // front face (within half a voxel diagonal of the centre's depth).
+    const auto projected = camera.project(spec.voxel_center(i, j, k));
+    ASSERT_TRUE(projected) << view;
+    const int px = int(projected->pixel.x()), py = int(projected->pixel.y());
+    ASSERT_TRUE(px >= 0 && py >= 0 && px < 320 && py < 180) << view;
+    EXPECT_EQ(out.class_id.at(px, py), 4) << view << " at " << px << "," << py;
+    EXPECT_NEAR(out.depth.at(px, py), projected->depth, 0.36f) << view;
+    int voxel_pixels = 0;
+    for (uint8_t v : out.class_id.values) voxel_pixels += v == 4;
+    for (size_t n = 0; n < out.class_id.values.size(); ++n)
+      EXPECT_TRUE(out.class_id.values[n] == 4 || out.class_id.values[n] == kPixelBackground);
+    EXPECT_GE(voxel_pixels, 1) << view;
+  }
+}
+
+TEST(GlBackend, EmptyGridShowsGroundSkyAndEgo) {
+  RenderScene scene;
+  scene.grid = OccupancyGrid::empty();
+  const RenderOutput out = gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, 320, 180));
+  const auto h = class_histogram(out.class_id);
+  for (const auto& [id, count] : h)
+    EXPECT_TRUE(id == kPixelGround || id == kPixelBackground || id == kPixelEgo) << id;
+  EXPECT_GT(h.count(kPixelEgo) ? h.at(kPixelEgo) : 0, 100);
+  write_png(test::output_file("empty_chase.png"), out.color);
+}
+
+TEST(GlBackend, FullGridIsOneBlock) {
+  RenderScene scene;
+  scene.grid = test::full_grid(15);
+  scene.ego.visible = false;
+  const RenderOutput out = gl_renderer().render(scene, camera_preset("overview", scene.grid.spec, 320, 180));
+  const auto h = class_histogram(out.class_id);
+  EXPECT_GT(h.count(15) ? h.at(15) : 0, 320 * 180 / 4);
+  for (const auto& [id, count] : h)  // the block, the floor around it and the sky
+    EXPECT_TRUE(id == 15 || id == kPixelGround || id == kPixelBackground) << id;
+  write_png(test::output_file("full_overview.png"), out.color);
+}
+
+TEST(GlBackend, TransparentBackgroundHasZeroAlphaOnlyWhereNothingIs) {
+  RenderScene scene;
+  scene.grid = test::single_voxel_grid(110, 100, 3, 4);
+  scene.background.kind = BackgroundKind::Transparent;
+  scene.background.ground_plane = false;
+  for (int supersample : {1, 2}) {
+    scene.quality.supersample = supersample;
+    const RenderOutput out = gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, 160, 90));
+    for (int y = 0; y < 90; ++y)
+      for (int x = 0; x < 160; ++x) {
+        const uint8_t id = out.class_id.at(x, y), alpha = out.color.at(x, y)[3];
+        if (id == kPixelBackground) EXPECT_LT(alpha, 255) << x << "," << y;
+        else EXPECT_GT(alpha, 0) << x << "," << y;
+      }
+  }
+}
+
+TEST(GlBackend, SkipsBuffersTheCallerDoesNotWant) {
+  RenderScene scene;
+  scene.grid = test::single_voxel_grid(110, 100, 3, 4);
+  scene.outputs.class_id = false;
+  scene.outputs.depth = false;
+  const RenderOutput out = gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, 64, 36));
+  EXPECT_EQ(out.color.width, 64);
+  EXPECT_TRUE(out.class_id.values.empty());
+  EXPECT_TRUE(out.depth.values.empty());
+}
+
+TEST(GlBackend, RejectsBadCamerasAndScenes) {
+  RenderScene scene;
+  scene.grid = OccupancyGrid::empty();
+  Camera camera = camera_preset("chase", scene.grid.spec, 64, 36);
+  camera.width = 0;
+  EXPECT_THROW(gl_renderer().render(scene, camera), Error);
+  camera = camera_preset("chase", scene.grid.spec, 64, 36);
+  camera.fov_y_deg = 190.0f;
+  EXPECT_THROW(gl_renderer().render(scene, camera), Error);
+  camera = camera_preset("chase", scene.grid.spec, 64, 36);
+  GridSpec other;
+  other.nz = 8;
+  scene.truth = OccupancyGrid::empty(other);
+  EXPECT_THROW(gl_renderer().render(scene, camera), Error);
+  // The renderer still works after rejecting input.
+  scene.truth.reset();
+  EXPECT_EQ(gl_renderer().render(scene, camera).color.width, 64);
+}
+
+TEST(GlBackend, RendersManySizesWithOneContext) {
+  RenderScene scene;
+  scene.grid = test::single_voxel_grid(110, 100, 3, 4);
+  for (auto [w, h] : {std::pair{64, 36}, {333, 77}, {17, 200}, {64, 36}}) {
+    const RenderOutput out = gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, w, h));
+    EXPECT_EQ(out.color.width, w);
+    EXPECT_EQ(out.class_id.height, h);
+  }
+}
+
 }  // namespace
 }  // namespace occ

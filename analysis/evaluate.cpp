@@ -44,6 +44,7 @@ ForecastEvaluation evaluate_forecasts(const Dataset& dataset,
   std::vector<OccupancyMetrics> occ(size_t(workers),
                                     OccupancyMetrics(m.horizon, options.convention));
   std::vector<PlanningMetrics> plan(size_t(workers), PlanningMetrics(m.horizon));
+  std::vector<size_t> no_trajectory(size_t(workers), 0);
   ProgressCounter progress(options.progress, total);
   const BevGrid bev_prototype;
 
@@ -66,7 +67,10 @@ ForecastEvaluation evaluate_forecasts(const Dataset& dataset,
           forecast_sample_path(forecast_dir, scene.name, s.current().token).string();
       for (int t = 0; t < m.horizon; ++t)
         occ[size_t(w)].add(t, fc.steps[size_t(t)], gt(s.frame + t + 1), where);
-      if (options.planning)
+      // Datasets converted without VAD infos have no ego future: planning skips those samples.
+      const bool has_gt_trajectory = s.current().ego_future.points.size() >= size_t(m.horizon);
+      if (!has_gt_trajectory) no_trajectory[size_t(w)]++;
+      if (options.planning && has_gt_trajectory)
         plan[size_t(w)].add(fc.ego_trajectory, s.current().ego_future,
                             future_obstacles(scene, s.frame, m.horizon, bev_prototype), where);
       // Frames no later sample of this scene needs are dropped to keep memory flat.
@@ -79,7 +83,8 @@ ForecastEvaluation evaluate_forecasts(const Dataset& dataset,
   result.planning = PlanningMetrics(m.horizon);
   for (const auto& o : occ) result.occupancy.merge(o);
   for (const auto& p : plan) result.planning.merge(p);
-  result.has_planning = options.planning;
+  for (size_t n : no_trajectory) result.samples_without_trajectory += n;
+  result.has_planning = options.planning && result.samples_without_trajectory < total;
   result.samples = total;
   result.seconds = seconds_since(t0);
   return result;

@@ -36,8 +36,9 @@ struct ForecastEvaluation {
   size_t samples = 0;
   OccupancyMetrics occupancy{6};
   PlanningMetrics planning{6};
-  bool has_planning = false;
-  double seconds = 0;  // wall time
+  bool has_planning = false;              // false when skipped or no sample has a GT trajectory
+  size_t samples_without_trajectory = 0;  // left out of the planning metrics
+  double seconds = 0;                     // wall time
 };
 
 // Scores every sample of the split (analysis/protocol.h with the manifest's history and horizon)

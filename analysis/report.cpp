@@ -148,6 +148,9 @@ std::string report_text(const EvalReport& r) {
   if (r.forecast && r.forecast->has_planning) {
     const PlanningMetrics& p = r.forecast->planning;
     o << "\nMotion planning (" << planning_convention_description(r.planning_convention) << ")\n";
+    if (r.forecast->samples_without_trajectory)
+      o << "  " << r.forecast->samples_without_trajectory
+        << " samples have no ground-truth ego trajectory and are not scored\n";
     o << pad("", 28, true) << pad("1s", 8) << pad("2s", 8) << pad("3s", 8) << pad("Avg", 8) << "\n";
     auto row = [&](const std::string& name, const HorizonColumns& c) {
       o << pad(name, 28, true);
@@ -210,6 +213,7 @@ std::string report_json(const EvalReport& r) {
     fj["notes"] = f.manifest.notes;
     fj["split"] = f.split;
     fj["samples"] = f.samples;
+    fj["samples_without_trajectory"] = f.samples_without_trajectory;
     fj["history_frames"] = f.manifest.history_frames;
     fj["horizon"] = f.manifest.horizon;
     fj["seconds"] = f.seconds;

@@ -206,6 +206,21 @@ TEST_F(BaselinesEval, MissingGroundTruthFrameNamesTheFile) {
   }
 }
 
+TEST_F(BaselinesEval, SamplesWithoutGroundTruthTrajectorySkipPlanningOnly) {
+  BaselineOptions o;
+  const auto dir = baseline(o, "copy");
+  Dataset d = dataset();  // same files, scene 0 without ego futures (Occ3D without VAD infos)
+  for (Frame& f : d.scenes[0].frames) f.ego_future = Trajectory{};
+  const ForecastEvaluation r = evaluate_forecasts(d, dir, {});
+  EXPECT_EQ(r.samples, 8u);
+  EXPECT_EQ(r.samples_without_trajectory, 4u);
+  EXPECT_TRUE(r.has_planning);
+  EXPECT_EQ(r.planning.samples(0), 4u);
+  EXPECT_EQ(r.occupancy.frames(0), 8u);
+  for (Frame& f : d.scenes[1].frames) f.ego_future = Trajectory{};
+  EXPECT_FALSE(evaluate_forecasts(d, dir, {}).has_planning);
+}
+
 TEST_F(BaselinesEval, ReportsNameTheConventionAndFollowThePaperLayout) {
   BaselineOptions o;
   EvalReport rep;

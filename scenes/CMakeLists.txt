@@ -6,10 +6,12 @@ add_library(occ_scenes STATIC
   classes.cpp
   dataset_json.cpp
   grid.cpp
+  info_json_fields.cpp
   npy.cpp
   npz.cpp
   occ3d_io.cpp
   scene.cpp
+  vad_infos.cpp
   voxel_mesh.cpp
   # The procedural world generator (generator.h).
   gen/geometry.cpp

@@ -1,0 +1,45 @@
+// Internal to occ_scenes (not a public header): typed access to the fields of occ_infos.json with
+// errors that name the file and the place in it, shared by the two frame dialects
+// (dataset_json.cpp: ours; vad_infos.cpp: VAD/OccWorld).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "scenes/error.h"
+
+namespace occ::info_json {
+
+using nlohmann::json;
+
+// Where in the info file a value sits, e.g. "$.scenes[0] (scene-0001).frames[3] (token ab12)".
+struct Context {
+  const std::string* file;
+  std::string path;
+  [[noreturn]] void fail(const std::string& what) const { throw Error(*file, path + ": " + what); }
+  Context at(const std::string& more) const { return Context{file, path + more}; }
+};
+
+double wrap_angle(double a);  // to [-pi, pi)
+
+const json& require(const json& obj, const char* key, const Context& ctx);
+std::string string_field(const json& obj, const char* key, const Context& ctx);
+// A finite number; `null` (how NaN leaves Python's json) and NaN are errors naming `what`.
+double finite_number(const json& v, const Context& ctx, const char* what);
+// Exactly n finite numbers (any count when n == 0).
+std::vector<double> numbers(const json& v, size_t n, const Context& ctx, const char* what);
+// A (rows, cols) matrix given as nested lists [[...], ...] or flat [...]; rows = 0 means any.
+std::vector<std::vector<double>> matrix(const json& v, size_t rows, size_t cols, const Context& ctx,
+                                        const char* what);
+// n booleans (or 0/1 numbers).
+std::vector<bool> flags(const json& v, size_t n, const Context& ctx, const char* what);
+// Translation (x, y, z) and quaternion (w, x, y, z; normalised, must be near unit length).
+Eigen::Isometry3d pose_from(const std::vector<double>& t, const std::vector<double>& q_wxyz,
+                            const Context& ctx);
+// Tokens and scene names are folder names under gts/.
+void check_name(const std::string& name, const Context& ctx, const char* what);
+
+}  // namespace occ::info_json

@@ -1,0 +1,200 @@
+// The VAD / OccWorld info dialect -> our ego frame (vad_infos.h).
+#include "scenes/vad_infos.h"
+
+#include <cmath>
+
+namespace occ::info_json {
+namespace {
+
+// nuScenes LIDAR_TOP calibration (identical across the dataset up to millimetres): used only when
+// a VAD-style frame omits lidar2ego_*. Rotation (w, x, y, z) is -90 deg about z: LiDAR x (right)
+// is ego -y, LiDAR y (forward) is ego +x.
+const Eigen::Vector3d kNominalLidarToEgoTranslation(0.943713, 0.0, 1.84023);
+const Eigen::Quaterniond kNominalLidarToEgoRotation(std::sqrt(0.5), 0.0, 0.0, -std::sqrt(0.5));
+
+std::optional<AgentStatus> status_from_nuscenes_attribute(const std::string& a) {
+  if (a.empty() || a == "None" || a == "none") return AgentStatus::None;
+  if (a == "vehicle.moving" || a == "pedestrian.moving") return AgentStatus::Moving;
+  if (a == "vehicle.stopped") return AgentStatus::Stopped;
+  if (a == "vehicle.parked") return AgentStatus::Parked;
+  if (a == "pedestrian.standing") return AgentStatus::Standing;
+  if (a == "pedestrian.sitting_lying_down") return AgentStatus::NotStanding;
+  if (a == "cycle.with_rider") return AgentStatus::WithRider;
+  if (a == "cycle.without_rider") return AgentStatus::WithoutRider;
+  return parse_status(a);
+}
+
+// Boxes of nuScenes categories outside the ten detection classes keep their raw taxonomy name
+// ("movable_object.debris", "animal") or "ignore" in mmdet3d infos; they are not agents.
+bool is_non_detection_name(const std::string& n) {
+  return n == "ignore" || n == "animal" || n.find('.') != std::string::npos;
+}
+
+}  // namespace
+
+Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, const Context& ctx) {
+  Frame frame;
+  frame.token = string_field(f, "token", ctx);
+
+  // Timestamps: microseconds since the epoch in nuScenes; ours are seconds from scene start.
+  if (f.contains("timestamp_us") || f.contains("timestamp")) {
+    const char* key = f.contains("timestamp_us") ? "timestamp_us" : "timestamp";
+    double us = finite_number(f[key], ctx, key);
+    if (!state.first_timestamp_us) state.first_timestamp_us = us;
+    frame.timestamp = (us - *state.first_timestamp_us) * 1e-6;
+  } else {
+    ctx.fail("missing field 'timestamp_us'");
+  }
+
+  frame.ego_to_global = pose_from(
+      numbers(require(f, "ego2global_translation", ctx), 3, ctx, "ego2global_translation"),
+      numbers(require(f, "ego2global_rotation", ctx), 4, ctx, "ego2global_rotation"), ctx);
+  Eigen::Isometry3d lidar_to_ego = Eigen::Isometry3d::Identity();
+  if (f.contains("lidar2ego_translation") || f.contains("lidar2ego_rotation")) {
+    lidar_to_ego = pose_from(
+        numbers(require(f, "lidar2ego_translation", ctx), 3, ctx, "lidar2ego_translation"),
+        numbers(require(f, "lidar2ego_rotation", ctx), 4, ctx, "lidar2ego_rotation"), ctx);
+  } else {
+    lidar_to_ego.linear() = kNominalLidarToEgoRotation.toRotationMatrix();
+    lidar_to_ego.translation() = kNominalLidarToEgoTranslation;
+  }
+  // Planar part of the LiDAR -> ego rotation, for offsets, velocities and yaws.
+  const Eigen::Matrix3d& R = lidar_to_ego.linear();
+  const double lidar_yaw = std::atan2(R(1, 0), R(0, 0));
+  const Eigen::Matrix2d R2 = Eigen::Rotation2Dd(lidar_yaw).toRotationMatrix();
+
+  // Ego future: per-step LiDAR-frame offsets -> cumulative ego-frame waypoints.
+  if (f.contains("gt_ego_fut_trajs")) {
+    auto offsets = matrix(f["gt_ego_fut_trajs"], size_t(kFutureSteps), 2, ctx, "gt_ego_fut_trajs");
+    std::vector<Eigen::Vector2d> off;
+    for (const auto& o : offsets) off.push_back(R2 * Eigen::Vector2d(o[0], o[1]));
+    frame.ego_future = Trajectory::from_offsets(off, CoordFrame::Ego);
+    if (f.contains("gt_ego_fut_masks"))
+      frame.ego_future.valid = flags(f["gt_ego_fut_masks"], size_t(kFutureSteps), ctx, "gt_ego_fut_masks");
+  }
+
+  // Command: VAD one-hot (right, left, straight), the same order as DrivingCommand.
+  if (f.contains("gt_ego_fut_cmd")) {
+    auto cmd = numbers(f["gt_ego_fut_cmd"], 3, ctx, "gt_ego_fut_cmd");
+    int best = 0;
+    for (int i = 1; i < 3; ++i)
+      if (cmd[size_t(i)] > cmd[size_t(best)]) best = i;
+    if (cmd[size_t(best)] <= 0) ctx.fail("gt_ego_fut_cmd is not a one-hot vector");
+    frame.command = DrivingCommand(best);
+  } else if (!frame.ego_future.points.empty()) {
+    frame.command = command_from_final_offset(frame.ego_future.points.back());
+  }
+
+  // Ego speed: explicit, else the CAN bus velocity (pose message: pos 3, orientation 4, accel 3,
+  // rotation rate 3, velocity 3), else the first future step.
+  if (f.contains("ego_speed")) {
+    frame.ego_speed = finite_number(f["ego_speed"], ctx, "ego_speed");
+  } else if (f.contains("can_bus") && f["can_bus"].is_array() && f["can_bus"].size() >= 16) {
+    auto can = numbers(f["can_bus"], 0, ctx, "can_bus");
+    frame.ego_speed = Eigen::Vector3d(can[13], can[14], can[15]).norm();
+  } else if (!frame.ego_future.points.empty() && frame.ego_future.valid[0]) {
+    frame.ego_speed = frame.ego_future.points[0].norm() / kStepSeconds;
+  }
+
+  // Agents.
+  if (f.contains("gt_boxes")) {
+    const json& boxes_json = f["gt_boxes"];
+    size_t cols = boxes_json.is_array() && !boxes_json.empty() && boxes_json[0].is_array()
+                      ? boxes_json[0].size() : 7;
+    if (cols < 7) ctx.fail("gt_boxes rows have " + std::to_string(cols) + " values, expected >= 7");
+    auto boxes = matrix(boxes_json, 0, cols, ctx, "gt_boxes");
+    const size_t n = boxes.size();
+    const json& names = require(f, "gt_names", ctx);
+    if (!names.is_array() || names.size() != n)
+      ctx.fail("gt_names has " + std::to_string(names.is_array() ? names.size() : 0) +
+               " entries for " + std::to_string(n) + " gt_boxes");
+    std::vector<std::vector<double>> velocity, fut, fut_mask;
+    if (f.contains("gt_velocity")) velocity = matrix(f["gt_velocity"], n, 2, ctx, "gt_velocity");
+    if (f.contains("gt_agent_fut_trajs")) {
+      // (N, 12) flat or (N, 6, 2) nested.
+      const json& ft = f["gt_agent_fut_trajs"];
+      if (ft.size() != n) ctx.fail("gt_agent_fut_trajs has " + std::to_string(ft.size()) +
+                                   " rows for " + std::to_string(n) + " gt_boxes");
+      for (size_t i = 0; i < n; ++i) {
+        std::vector<double> flat;
+        for (const auto& r : matrix(ft[i], size_t(kFutureSteps), 2, ctx, "gt_agent_fut_trajs"))
+          flat.insert(flat.end(), r.begin(), r.end());
+        fut.push_back(std::move(flat));
+      }
+    }
+    if (f.contains("gt_agent_fut_masks"))
+      fut_mask = matrix(f["gt_agent_fut_masks"], n, size_t(kFutureSteps), ctx, "gt_agent_fut_masks");
+    const json* attrs = f.contains("gt_attrs") ? &f["gt_attrs"] : nullptr;
+    if (attrs && (!attrs->is_array() || attrs->size() != n))
+      ctx.fail("gt_attrs must have one entry per gt_box");
+    const json* tracks = nullptr;
+    for (const char* key : {"instance_inds", "gt_ins_tokens", "instance_tokens"})
+      if (f.contains(key)) {
+        tracks = &f[key];
+        break;
+      }
+    if (tracks && (!tracks->is_array() || tracks->size() != n))
+      ctx.fail("instance ids must have one entry per gt_box");
+
+    for (size_t i = 0; i < n; ++i) {
+      Context actx = ctx.at(".gt_boxes[" + std::to_string(i) + "]");
+      if (!names[i].is_string()) actx.fail("gt_names entry is not a string");
+      std::string name = names[i].get<std::string>();
+      auto cat = parse_category(name);
+      if (!cat) {
+        if (is_non_detection_name(name)) continue;
+        actx.fail("unknown category '" + name + "'");
+      }
+      const auto& b = boxes[i];
+      AgentBox box;
+      box.category = *cat;
+      Eigen::Vector3d c_lidar(b[0], b[1], b[2]);
+      box.center_ego = lidar_to_ego * c_lidar;
+      double yaw_lidar;
+      if (box_format == BoxFormat::WlhSecond) {
+        box.size = Eigen::Vector3d(b[4], b[3], b[5]);
+        yaw_lidar = -b[6] - M_PI / 2;
+      } else {
+        box.size = Eigen::Vector3d(b[3], b[4], b[5]);
+        yaw_lidar = b[6];
+      }
+      if (box.size.minCoeff() <= 0) actx.fail("box size must be positive");
+      box.yaw_ego = wrap_angle(yaw_lidar + lidar_yaw);
+      Eigen::Vector2d v_lidar = Eigen::Vector2d::Zero();
+      if (!velocity.empty()) v_lidar = Eigen::Vector2d(velocity[i][0], velocity[i][1]);
+      else if (cols >= 9) v_lidar = Eigen::Vector2d(b[7], b[8]);
+      box.velocity_ego = R2 * v_lidar;
+      if (!fut.empty()) {
+        std::vector<Eigen::Vector2d> off;
+        for (int t = 0; t < kFutureSteps; ++t)
+          off.push_back(R2 * Eigen::Vector2d(fut[i][size_t(2 * t)], fut[i][size_t(2 * t + 1)]));
+        box.future = Trajectory::from_offsets(off, CoordFrame::Ego);
+        for (auto& p : box.future.points) p += box.center_ego.head<2>();
+        if (!fut_mask.empty())
+          for (int t = 0; t < kFutureSteps; ++t) box.future.valid[size_t(t)] = fut_mask[i][size_t(t)] != 0;
+      }
+      if (attrs) {
+        std::string a = (*attrs)[i].is_string() ? (*attrs)[i].get<std::string>() : "";
+        auto st = status_from_nuscenes_attribute(a);
+        if (!st) actx.fail("unknown attribute '" + a + "'");
+        box.status = *st;
+      }
+      if (tracks) {
+        const json& t = (*tracks)[i];
+        if (t.is_number_integer()) {
+          box.track_id = t.get<int>();
+        } else if (t.is_string()) {
+          auto [it, inserted] =
+              state.track_ids.emplace(t.get<std::string>(), int(state.track_ids.size()));
+          box.track_id = it->second;
+        } else {
+          actx.fail("instance id must be an integer or a token string");
+        }
+      }
+      frame.agents.push_back(std::move(box));
+    }
+  }
+  return frame;
+}
+
+}  // namespace occ::info_json

@@ -1,0 +1,239 @@
+// The tokenizer network from the inside (torch): shapes through every stage, the
+// straight-through estimator, the class head's supervision, Lovasz-softmax against hand-computed
+// values, state IO and resume == uninterrupted.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "model/internal/tokenizer_net.h"
+#include "model/train_tokenizer.h"
+#include "scenes/error.h"
+#include "scenes/occ3d_io.h"
+#include "tiny_config.h"
+
+namespace fs = std::filesystem;
+using namespace occ;
+using namespace occ::model;
+using namespace occ::model::testing;
+
+namespace {
+
+std::vector<OccupancyGrid> crops(int n, int size = 32) {
+  const OccupancyGrid full = read_labels_npz(real_sample());
+  std::vector<OccupancyGrid> out;
+  for (int i = 0; i < n; ++i) out.push_back(centre_crop(full, size, 9 * i - 12, 5 * i - 6));
+  return out;
+}
+
+VoxelBatch batch_of(const std::vector<OccupancyGrid>& grids, const TokenizerConfig& c) {
+  std::vector<const OccupancyGrid*> p;
+  for (const auto& g : grids) p.push_back(&g);
+  return make_voxel_batch(p, c);
+}
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("occ_model_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Tokenizer, ShapesThroughEveryStage) {
+  configure_torch_threads();
+  torch::manual_seed(0);
+  const TokenizerConfig c = tiny_config();
+  TokenizerNet net(c);
+  const auto grids = crops(2);
+  VoxelBatch b = batch_of(grids, c);
+  const int64_t P = int64_t(grids[0].occupied_count() + grids[1].occupied_count());
+  ASSERT_GT(P, 0);
+  EXPECT_EQ(b.point_pillar.size(0), P);  // only non-free voxels become points
+  EXPECT_EQ(b.labels.sizes(), (std::vector<int64_t>{2, 32, 32, 16}));
+
+  auto pillars = net->encoder->pillars(b);  // (B, C0, X, Y)
+  EXPECT_EQ(pillars.sizes(), (std::vector<int64_t>{2, 32, 32, 32}));
+  // Empty pillars stay exactly zero: nothing is computed for free voxels.
+  auto occupied_pillar = (b.labels != int64_t(kFree)).any(3);  // (B, X, Y)
+  auto empty_features = pillars.permute({0, 2, 3, 1}).index({occupied_pillar.logical_not()});
+  EXPECT_EQ(empty_features.abs().max().item<float>(), 0.f);
+
+  auto z = net->encoder(b);  // (B, c, h, w)
+  EXPECT_EQ(z.sizes(), (std::vector<int64_t>{2, 32, 8, 8}));
+  Quantized q = net->quantizer(z);
+  EXPECT_EQ(q.z_q.sizes(), z.sizes());
+  EXPECT_EQ(q.indices.sizes(), (std::vector<int64_t>{2, 8, 8}));
+  EXPECT_GE(q.indices.min().item<int64_t>(), 0);
+  EXPECT_LT(q.indices.max().item<int64_t>(), 64);
+  // The quantised values are codebook rows: the nearest ones.
+  auto flat = z.permute({0, 2, 3, 1}).reshape({-1, 32});
+  auto d = torch::cdist(flat, net->quantizer->codebook);
+  EXPECT_TRUE(torch::equal(d.argmin(1), q.indices.reshape(-1)));
+  EXPECT_TRUE(torch::allclose(q.z_q, net->quantizer->lookup(q.indices), 1e-5, 1e-6));
+
+  auto feats = net->decoder(q.z_q);  // (B, X, Y, Z, Cv)
+  EXPECT_EQ(feats.sizes(), (std::vector<int64_t>{2, 32, 32, 16, 8}));
+  ForwardOut out = forward_net(net, b);
+  EXPECT_EQ(out.geo_logits.sizes(), (std::vector<int64_t>{2 * 32 * 32 * 16, 2}));
+  auto labels = predict_labels(net, out.voxel_features, out.geo_logits);
+  EXPECT_EQ(labels.sizes(), (std::vector<int64_t>{2, 32, 32, 16}));
+  // Free exactly where the voxel head says free; a semantic class (0..16) elsewhere.
+  auto says_free = (out.geo_logits.argmax(1) == 0).view({2, 32, 32, 16});
+  EXPECT_TRUE(torch::equal(labels == int64_t(kFree), says_free));
+  // Decoding the token indices gives the same labels as the forward pass.
+  EXPECT_TRUE(torch::equal(decode_tokens(net, q.indices), labels));
+}
+
+TEST(Tokenizer, SwinWindowsAndRelativeBias) {
+  SwinBlock plain(32, 2, 4, 0, 2.0f, 8, 8), shifted(32, 2, 4, 2, 2.0f, 8, 8);
+  EXPECT_FALSE(plain->mask.defined());
+  ASSERT_TRUE(shifted->mask.defined());
+  EXPECT_EQ(shifted->mask.sizes(), (std::vector<int64_t>{4, 16, 16}));
+  // The top-left window was contiguous before the roll: nothing masked there.
+  EXPECT_EQ(shifted->mask[0].abs().max().item<float>(), 0.f);
+  // The bottom-right window mixes 4 regions: masked pairs exist.
+  EXPECT_LT(shifted->mask[3].min().item<float>(), -50.f);
+  // Relative positions: the diagonal is offset (0, 0), the table's centre.
+  auto idx = plain->attn->bias_index;
+  EXPECT_EQ(idx.sizes(), (std::vector<int64_t>{16, 16}));
+  EXPECT_TRUE(torch::all(idx.diagonal() == 3 * 7 + 3).item<bool>());
+  EXPECT_EQ(idx.max().item<int64_t>(), 7 * 7 - 1);
+  // Windows do not mix: a change at (3, 3) leaves every other window's output untouched.
+  torch::NoGradGuard ng;
+  using torch::indexing::Slice;
+  auto x = torch::randn({1, 32, 8, 8});
+  auto x2 = x.clone();
+  x2.index_put_({0, Slice(), 3, 3}, 5.0);
+  auto diff = (plain(x2) - plain(x)).abs().sum(1)[0];  // (8, 8)
+  EXPECT_GT(diff.index({Slice(0, 4), Slice(0, 4)}).sum().item<float>(), 0.f);
+  EXPECT_EQ(diff.index({Slice(4, 8), Slice()}).sum().item<float>(), 0.f);
+  EXPECT_EQ(diff.index({Slice(), Slice(4, 8)}).sum().item<float>(), 0.f);
+  // The shifted block's window around (3, 3) spans rows and columns 2..5: it reaches across the
+  // seams of the plain windows, but not further.
+  auto sdiff = (shifted(x2) - shifted(x)).abs().sum(1)[0];
+  EXPECT_GT(sdiff.index({Slice(4, 6), Slice(2, 6)}).sum().item<float>(), 0.f);
+  EXPECT_EQ(sdiff.index({Slice(6, 8), Slice()}).sum().item<float>(), 0.f);
+  EXPECT_EQ(sdiff.index({Slice(0, 2), Slice()}).sum().item<float>(), 0.f);
+}
+
+TEST(Tokenizer, StraightThroughPassesGradientsToTheEncoder) {
+  torch::manual_seed(1);
+  VectorQuantizer vq(16, 8, 0.25f);
+  auto z = torch::randn({2, 8, 3, 3}, torch::requires_grad());
+  Quantized q = vq(z);
+  auto w = torch::randn_like(q.z_q);
+  (q.z_q * w).sum().backward();
+  // d(z_q)/dz is the identity: the gradient reaches z unchanged.
+  EXPECT_TRUE(torch::allclose(z.grad(), w, 0, 0));
+  // The codebook gets no gradient through the straight-through path, only via the embedding loss.
+  EXPECT_FALSE(vq->codebook.grad().defined() && vq->codebook.grad().abs().sum().item<float>() != 0.f);
+  z.mutable_grad().zero_();
+  q = vq(z);
+  q.embed_loss.backward();
+  EXPECT_GT(vq->codebook.grad().abs().sum().item<float>(), 0.f);
+  EXPECT_GT(z.grad().abs().sum().item<float>(), 0.f);  // commitment pulls the encoder
+}
+
+TEST(Tokenizer, ClassHeadIsNotSupervisedOnFreeVoxels) {
+  torch::manual_seed(2);
+  const TokenizerConfig c = tiny_config();
+  TokenizerNet net(c);
+  const auto grids = crops(1);
+  VoxelBatch b = batch_of(grids, c);
+  ForwardOut out = forward_net(net, b);
+  out.voxel_features.retain_grad();
+  LossTerms t = tokenizer_loss(net, b, out);
+  (t.ce_sem + t.lovasz_sem).backward();
+  auto g = out.voxel_features.grad().abs().sum(-1);  // (B, X, Y, Z)
+  auto free = b.labels == int64_t(kFree);
+  EXPECT_EQ(g.index({free}).max().item<float>(), 0.f);
+  EXPECT_GT(g.index({free.logical_not()}).min().item<float>(), 0.f);
+}
+
+TEST(Lovasz, HandComputedBinaryCase) {
+  // p(occupied) = 0.8, 0.4, 0.3 for labels 1, 0, 1. Class 1: errors 0.7 (fg), 0.4, 0.2 (fg),
+  // Jaccard gradient 1/2, 1/6, 1/3 -> 0.48333; class 0: same order, gradient 1/2, 1/2, 0 -> 0.55.
+  auto p1 = torch::tensor({0.8, 0.4, 0.3}, torch::kFloat);
+  auto probs = torch::stack({1 - p1, p1}, 1);
+  auto labels = torch::tensor({1, 0, 1}, torch::kLong);
+  EXPECT_NEAR(lovasz_softmax(probs, labels).item<double>(), (0.35 + 0.4 / 6 + 0.2 / 3 + 0.55) / 2, 1e-6);
+}
+
+TEST(Lovasz, HandComputedMultiClassSkipsAbsentClasses) {
+  auto probs = torch::tensor({{0.7, 0.2, 0.1}, {0.25, 0.65, 0.1}, {0.5, 0.4, 0.1}, {0.1, 0.8, 0.1}}, torch::kFloat);
+  auto labels = torch::tensor({0, 1, 1, 0}, torch::kLong);
+  // Class 0: errors sorted 0.9 (fg), 0.5, 0.3 (fg), 0.25 with Jaccard gradient 1/2, 1/6, 1/3, 0
+  // -> 0.63333. Class 1: 0.8, 0.6 (fg), 0.35 (fg), 0.2 with 1/3, 1/3, 1/3, 0 -> 0.58333.
+  // Class 2 is absent and does not count.
+  EXPECT_NEAR(lovasz_softmax(probs, labels).item<double>(), (0.45 + 0.5 / 6 + 0.1 + (0.8 + 0.6 + 0.35) / 3) / 2, 1e-6);
+  // A perfect prediction has zero loss; a confidently wrong one the maximum, 1.
+  auto perfect = torch::one_hot(labels, 3).to(torch::kFloat);
+  EXPECT_NEAR(lovasz_softmax(perfect, labels).item<double>(), 0.0, 1e-7);
+  auto wrong = torch::one_hot(torch::tensor({2, 2, 2, 2}, torch::kLong), 3).to(torch::kFloat);
+  EXPECT_NEAR(lovasz_softmax(wrong, labels).item<double>(), 1.0, 1e-6);
+}
+
+TEST(Tokenizer, WeightsRoundTripAndBadFilesAreRejected) {
+  torch::manual_seed(3);
+  const TokenizerConfig c = tiny_config();
+  TokenizerNet a(c);
+  const SafeTensors st = tokenizer_weights(a, DType::F32, {{"step", "0"}});
+  const std::vector<uint8_t> bytes = serialize_safetensors(st);
+  TokenizerNet b = load_tokenizer_weights(parse_safetensors(bytes.data(), bytes.size(), "w"), "w");
+  auto pa = a->named_parameters(true), pb = b->named_parameters(true);
+  for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key();
+  SafeTensors wrong = st;
+  wrong.metadata["format"] = "something-else";
+  EXPECT_THROW(load_tokenizer_weights(wrong, "w"), Error);
+  SafeTensors missing = st;
+  missing.tensors.erase("quantizer.codebook");
+  try {
+    load_tokenizer_weights(missing, "w.safetensors");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing tensor quantizer.codebook"), std::string::npos) << e.what();
+  }
+  SafeTensors reshaped = st;
+  reshaped.tensors["voxel_head.weight"].shape = {1, 16};
+  EXPECT_THROW(load_tokenizer_weights(reshaped, "w"), Error);
+}
+
+TEST(Tokenizer, ResumeEqualsUninterrupted) {
+  const fs::path dir = temp_dir("resume");
+  write_text_atomic(dir / "tiny.json", tiny_config_json());
+  const FrameSource train = memory_frames(crops(3), "crops");
+  TrainTokenizerOptions o;
+  o.config = (dir / "tiny.json").string();
+  o.steps = 6;
+  o.batch = 2;
+  o.lr = 2e-3;
+  o.warmup = 2;
+  o.val_every = 0;
+  o.checkpoint_every = 100;
+  o.seed = 5;
+  o.out = dir / "full";
+  train_tokenizer(o, train, {});
+
+  o.out = dir / "split";
+  int calls = 0;
+  TrainCallbacks stop_after_3;
+  stop_after_3.should_stop = [&] { return ++calls == 3; };
+  EXPECT_EQ(train_tokenizer(o, train, {}, stop_after_3).steps_done, 3);
+  o.resume = true;
+  EXPECT_EQ(train_tokenizer(o, train, {}).steps_done, 6);
+
+  const SafeTensors full = read_safetensors(checkpoint_path(dir / "full"));
+  const SafeTensors split = read_safetensors(checkpoint_path(dir / "split"));
+  ASSERT_EQ(full.tensors.size(), split.tensors.size());
+  for (const auto& [name, t] : full.tensors) EXPECT_EQ(t.bytes, split.tensors.at(name).bytes) << name;
+  EXPECT_EQ(full.metadata.at("step"), "6");
+  // Dead codes were revived along the way, so revival is part of what resumes exactly.
+  EXPECT_EQ(full.metadata.at("revived"), split.metadata.at("revived"));
+  EXPECT_GT(std::stoi(full.metadata.at("revived")), 0);
+  // Resuming without a checkpoint is an error naming the file.
+  o.out = dir / "none";
+  EXPECT_THROW(train_tokenizer(o, train, {}), Error);
+  fs::remove_all(dir);
+}

@@ -163,9 +163,9 @@ Camera camera_preset(std::string_view name, const GridSpec& spec, int width, int
     cam.fov_y_deg = fov(50.0f);
   } else if (name == "overview") {
     const float extent = std::max(hi.x() - lo.x(), hi.y() - lo.y());
-    const float d = dist(1.05f * extent);
-    const float pitch = radians(42.0f);
-    cam.target = Eigen::Vector3f(centre.x() + 0.06f * extent, centre.y(), lo.z());
+    const float d = dist(0.78f * extent);
+    const float pitch = radians(46.0f);
+    cam.target = Eigen::Vector3f(centre.x() + 0.07f * extent, centre.y(), lo.z());
     cam.eye = cam.target + d * Eigen::Vector3f(-std::cos(pitch), 0.0f, std::sin(pitch));
     cam.fov_y_deg = fov(52.0f);
   } else {

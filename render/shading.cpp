@@ -66,15 +66,21 @@ Eigen::Vector3f sky_radiance(const LightRig& rig, const Eigen::Vector3f& dir) {
   const Eigen::Vector3f zenith(0.16f, 0.36f, 0.72f);
   const Eigen::Vector3f horizon(0.70f, 0.80f, 0.90f);
   const float up = std::max(0.0f, dir.z());
-  const float t = std::pow(up, 0.45f);
+  const float t = std::sqrt(up);
   Eigen::Vector3f sky = horizon * (1.0f - t) + zenith * t;
-  const float c = std::max(0.0f, dir.dot(rig.sun_dir));
-  sky += Eigen::Vector3f(1.0f, 0.9f, 0.7f) * (0.35f * std::pow(c, 12.0f) + 2.0f * std::pow(c, 900.0f));
+  // Sun glow (c^12, by squaring) and a small disk; most directions skip both.
+  const float c = dir.dot(rig.sun_dir);
+  if (c > 0.3f) {
+    const float c2 = c * c, c4 = c2 * c2, c12 = c4 * c4 * c4;
+    float glow = 0.35f * c12;
+    if (c > 0.9995f) glow += 2.0f;
+    sky += Eigen::Vector3f(1.0f, 0.9f, 0.7f) * glow;
+  }
   return sky;
 }
 
 Eigen::Vector3f apply_haze(const Eigen::Vector3f& color, float distance_m) {
-  const float k = 1.0f - std::exp(-distance_m * 0.0045f);
+  const float k = 1.0f - std::exp(-distance_m * 0.003f);
   const Eigen::Vector3f haze(0.70f, 0.80f, 0.90f);
   return color * (1.0f - k) + haze * k;
 }

@@ -61,7 +61,8 @@ inline void tangent_frame(const Eigen::Vector3f& n, Eigen::Vector3f& t, Eigen::V
 struct Surface {
   bool hit = false;          // anything but sky
   Eigen::Vector3f p, n, albedo;
-  float t = kInf;            // ray distance
+  float t = kInf;            // distance from the ray origin, metres
+  float depth = kInf;        // view depth (along the camera's forward axis)
   uint8_t pixel_class = kPixelBackground;
 };
 
@@ -97,8 +98,10 @@ inline void primary_ray(const Frame& f, float px, float py, Eigen::Vector3f& o, 
     o = f.eye + (nx * f.half_h * f.aspect) * f.right + (ny * f.half_h) * f.up;
     d = f.fwd;
   } else {
+    // Not normalised: Embree does not need unit directions, and with dot(d, fwd) = 1 the hit
+    // distance t is directly the view depth.
     o = f.eye;
-    d = (f.fwd + (nx * f.tan_y * f.aspect) * f.right + (ny * f.tan_y) * f.up).normalized();
+    d = f.fwd + (nx * f.tan_y * f.aspect) * f.right + (ny * f.tan_y) * f.up;
   }
 }
 
@@ -132,9 +135,11 @@ Surface resolve(const Frame& f, const RTCRayHit16& rh, int l) {
     const float tg = (f.geom.floor_z - o.z()) / d.z();
     if (tg > 0.0f) t_ground = tg;
   }
+  const float dlen = d.norm();
   if (geom != RTC_INVALID_GEOMETRY_ID && t <= t_ground) {
     s.hit = true;
-    s.t = t;
+    s.t = t * dlen;
+    s.depth = t * d.dot(f.fwd);
     s.p = o + t * d;
     Eigen::Vector3f n(rh.hit.Ng_x[l], rh.hit.Ng_y[l], rh.hit.Ng_z[l]);
     const float len = n.norm();
@@ -168,7 +173,8 @@ Surface resolve(const Frame& f, const RTCRayHit16& rh, int l) {
     }
   } else if (t_ground < kInf) {
     s.hit = true;
-    s.t = t_ground;
+    s.t = t_ground * dlen;
+    s.depth = t_ground * d.dot(f.fwd);
     s.p = o + t_ground * d;
     s.n = Eigen::Vector3f::UnitZ();
     s.albedo = f.ground_albedo;
@@ -284,8 +290,9 @@ void shade_packet(const Frame& f, RTCRayHit16& rh, const int* valid, int subsamp
         color[l] = Eigen::Vector3f::Zero();
         coverage[l] = 0.0f;
       } else {
-        color[l] = f.scene.background.kind == BackgroundKind::Solid ? f.solid_bg
-                                                                    : sky_radiance(f.rig, d);
+        color[l] = f.scene.background.kind == BackgroundKind::Solid
+                       ? f.solid_bg
+                       : sky_radiance(f.rig, d.normalized());
         coverage[l] = 1.0f;
       }
       continue;
@@ -458,13 +465,7 @@ class EmbreeRenderer final : public Renderer {
       if (f.scene.outputs.class_id) f.out->class_id.at(x, y) = centre[l].pixel_class;
       if (f.scene.outputs.depth) {
         // View depth: distance along the forward axis (ortho rays start on the image plane).
-        float depth = kInf;
-        if (centre[l].hit) {
-          Eigen::Vector3f ro, rd;
-          primary_ray(f, pxc[l] + 0.5f, pyc[l] + 0.5f, ro, rd);
-          depth = centre[l].t * rd.dot(f.fwd);
-        }
-        f.out->depth.at(x, y) = depth;
+        f.out->depth.at(x, y) = centre[l].depth;
       }
     }
   }

@@ -1,10 +1,13 @@
 // Helpers shared by the renderer tests: small synthetic grids and the real Occ3D sample.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
 #include "render/render_scene.h"
+#include "scenes/error.h"
 #include "scenes/grid.h"
 #include "scenes/occ3d_io.h"
 

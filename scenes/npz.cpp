@@ -67,6 +67,11 @@ struct Predeflated {
   zip_uint32_t crc = 0;
   zip_uint64_t offset = 0;
   zip_error_t error;
+
+  Predeflated() { zip_error_init(&error); }
+  ~Predeflated() { zip_error_fini(&error); }
+  Predeflated(const Predeflated&) = delete;
+  Predeflated& operator=(const Predeflated&) = delete;
 };
 
 zip_int64_t predeflated_callback(void* user, void* data, zip_uint64_t len, zip_source_cmd_t cmd) {
@@ -203,13 +208,13 @@ void write_npz(const std::filesystem::path& path, const std::map<std::string, Np
     return;
   }
   // Deflate the members before libzip sees them (see Predeflated).
+  // Declared before the archive so that it outlives it: zip_close reads these sources.
   std::vector<Predeflated> deflated(compress ? images.size() : 0);
   if (compress) {
     std::unique_ptr<libdeflate_compressor, CompressorFree> deflater(libdeflate_alloc_compressor(kDeflateLevel));
     if (!deflater) throw Error(where, "out of memory");
     for (size_t k = 0; k < images.size(); ++k) {
       Predeflated& p = deflated[k];
-      zip_error_init(&p.error);
       p.size = images[k].size();
       p.crc = uint32_t(libdeflate_crc32(0, images[k].data(), images[k].size()));
       p.data.resize(libdeflate_deflate_compress_bound(deflater.get(), images[k].size()));
@@ -219,13 +224,6 @@ void write_npz(const std::filesystem::path& path, const std::map<std::string, Np
       p.data.resize(n);
     }
   }
-  struct ErrorsFini {
-    std::vector<Predeflated>& v;
-    ~ErrorsFini() {
-      for (auto& p : v) zip_error_fini(&p.error);
-    }
-  } errors_fini{deflated};
-
   AtomicFile file(path);
   int code = 0;
   Archive za(zip_open(file.temp_path().c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code));

@@ -12,6 +12,14 @@ uniform mat4 u_light_matrix;
 uniform float u_shadow_texel;         // one shadow-map texel in uv units
 uniform float u_shadow_normal_offset; // metres along the normal before the look-up (acne)
 
+// shade_surface = albedo * (sun_light * sun_visibility + ambient_light * ao).
+void sun_and_sky_light(vec3 normal, out vec3 sun_light, out vec3 ambient_light) {
+  float ndotl = max(0.0, dot(normal, u_sun_dir));
+  float hemi = 0.5 + 0.5 * normal.z;
+  sun_light = u_sun_color * ndotl;
+  ambient_light = u_sky_color * hemi + u_bounce_color * (1.0 - hemi);
+}
+
 vec3 shade_surface(vec3 albedo, vec3 normal, float sun_visibility, float ao) {
   float ndotl = max(0.0, dot(normal, u_sun_dir));
   float hemi = 0.5 + 0.5 * normal.z;

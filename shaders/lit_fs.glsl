@@ -16,6 +16,8 @@ uniform float u_voxel_size;
 in vec3 v_world;
 in vec3 v_normal;
 in vec3 v_albedo;
+in vec3 v_sun_light;
+in vec3 v_ambient_light;
 flat in uint v_label;
 
 layout(location = 0) out vec4 o_color;
@@ -43,10 +45,10 @@ void main() {
     float u = (v_world.x + v_world.y + v_world.z) / 0.35;
     if (u - floor(u) < 0.5) albedo = u_albedo2[int(v_label & 0xFFu)];
   }
-  vec3 n = normalize(v_normal);
-  // Faces seen from behind (open meshes from model files) are lit like their front.
-  if (!gl_FrontFacing) n = -n;
-  vec3 c = shade_surface(albedo, n, sun_visibility(v_world, n), 1.0);
+  // Faces seen from behind (open meshes from model files) get the ambient light only.
+  vec3 n = gl_FrontFacing ? v_normal : -v_normal;
+  float sun = gl_FrontFacing ? sun_visibility(v_world, n) : 0.0;
+  vec3 c = albedo * (v_sun_light * sun + v_ambient_light);
   float distance_m = length(v_world - u_eye);
   if (u_voxel_edges == 1 && (v_label & kEdges) != 0u) c *= edge_factor(v_world, n, distance_m);
   if (u_haze == 1) c = apply_haze(c, distance_m);

@@ -11,6 +11,8 @@ invariant gl_Position;
 out vec3 v_world;
 out vec3 v_normal;
 out vec3 v_albedo;
+out vec3 v_sun_light;      // sun radiance times n.l, before shadowing
+out vec3 v_ambient_light;  // hemispherical sky light
 flat out uint v_label;
 
 void main() {
@@ -18,5 +20,8 @@ void main() {
   v_normal = a_normal;
   v_albedo = a_albedo;
   v_label = a_label;
+  // shade_surface's terms per vertex: voxel faces are flat, so this is exact for them and
+  // saves llvmpipe the work per pixel; tubes and the car get Gouraud shading.
+  sun_and_sky_light(normalize(a_normal), v_sun_light, v_ambient_light);
   gl_Position = u_view_projection * vec4(a_position, 1.0);
 }

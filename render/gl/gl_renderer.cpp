@@ -87,7 +87,7 @@ class GlRenderer final : public Renderer {
     // One lit program per shadow filter (SHADOW_TAPS in lighting.glsl).
     for (int v = 0; v < kLitVariants; ++v) {
       lit_variants_[v] = build_program(
-          gl_, {{"lit_vs.glsl"},
+          gl_, {{"lighting.glsl", "lit_vs.glsl"},
                 {"lighting.glsl", "lit_fs.glsl"},
                 "#define SHADOW_TAPS " + std::to_string(kShadowTaps[v]) + "\n"});
       set(gl_, lit_variants_[v].id(), "u_shadow_map", 0);

@@ -8,3 +8,8 @@ foreach(lib occ_analysis occ_render occ_exports occ_model)
     target_link_libraries(occ PRIVATE ${lib})
   endif()
 endforeach()
+# jemalloc (retain, no decay) for libtorch's big tensors: model/malloc_conf.cpp's malloc_conf
+# symbol must be linked into the executable itself, hence an object library linked directly.
+if(TARGET occ_malloc)
+  target_link_libraries(occ PRIVATE occ_malloc)
+endif()

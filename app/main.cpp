@@ -17,6 +17,11 @@ int main(int argc, char** argv) {
   occ::app::add_generate_command(app);
   occ::app::add_info_command(app);
 
+  // Model: the scene tokenizer (train, tokenize, reconstruct).
+  occ::app::add_train_command(app);
+  occ::app::add_tokenize_command(app);
+  occ::app::add_reconstruct_command(app);
+
   // Forecasts and their evaluation.
   occ::app::add_forecast_command(app);
   occ::app::add_eval_command(app);

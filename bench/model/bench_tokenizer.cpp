@@ -1,0 +1,90 @@
+// Tokenizer speed on the real Occ3D frame: encode, decode and one training step (batch 1) for the
+// default and paper configs, with the process's peak RSS. Weights are freshly initialised: the
+// work per frame does not depend on their values.
+//   bench_model --benchmark_filter=default   (the paper config takes minutes per iteration)
+#include <sys/resource.h>
+
+#include <benchmark/benchmark.h>
+#include <torch/optim/adamw.h>
+
+#include <filesystem>
+
+#include "model/internal/tokenizer_net.h"
+#include "scenes/occ3d_io.h"
+
+using namespace occ;
+using namespace occ::model;
+
+namespace {
+
+const OccupancyGrid& real_frame() {
+  static const OccupancyGrid g = read_labels_npz(std::filesystem::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz");
+  return g;
+}
+
+double peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+
+struct Fixture {
+  explicit Fixture(const std::string& config) : net(load_tokenizer_config(config)) {
+    configure_torch_threads();
+    net->eval();
+    batch = make_voxel_batch({&real_frame()}, net->config);
+  }
+  TokenizerNet net;
+  VoxelBatch batch;
+};
+
+void BM_Encode(benchmark::State& state, const std::string& config) {
+  Fixture f(config);
+  torch::NoGradGuard ng;
+  for (auto _ : state) {
+    VoxelBatch b = make_voxel_batch({&real_frame()}, f.net->config);
+    auto idx = f.net->quantizer(f.net->encoder(b)).indices;
+    benchmark::DoNotOptimize(idx.data_ptr());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+  state.counters["params_M"] = double(f.net->parameter_count()) / 1e6;
+}
+
+void BM_Decode(benchmark::State& state, const std::string& config) {
+  Fixture f(config);
+  torch::NoGradGuard ng;
+  auto idx = f.net->quantizer(f.net->encoder(f.batch)).indices;
+  for (auto _ : state) {
+    auto labels = decode_tokens(f.net, idx);
+    benchmark::DoNotOptimize(labels.data_ptr());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+}
+
+void BM_TrainStep(benchmark::State& state, const std::string& config) {
+  Fixture f(config);
+  f.net->train();
+  torch::optim::AdamW opt(f.net->parameters(), torch::optim::AdamWOptions(1e-4));
+  for (auto _ : state) {
+    ForwardOut out = forward_net(f.net, f.batch);
+    LossTerms loss = tokenizer_loss(f.net, f.batch, out);
+    opt.zero_grad();
+    loss.total.backward();
+    opt.step();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_Encode, default, std::string("default"))->Unit(benchmark::kMillisecond)->MinTime(3);
+BENCHMARK_CAPTURE(BM_Decode, default, std::string("default"))->Unit(benchmark::kMillisecond)->MinTime(3);
+BENCHMARK_CAPTURE(BM_TrainStep, default, std::string("default"))->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(BM_Encode, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_Decode, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_TrainStep, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->Iterations(2);
+
+BENCHMARK_MAIN();

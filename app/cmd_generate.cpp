@@ -36,8 +36,10 @@ void run_generate(const GenerateArgs& args) {
   };
   ProgressFn progress;
   if (!args.quiet) {
-    progress = [&](const GeneratorProgress& p) {
+    progress = [&, last = -1.0](const GeneratorProgress& p) mutable {
       const double t = elapsed();
+      if (t - last < 0.1 && p.frames_done != p.frames_total) return;  // at most 10 updates/s
+      last = t;
       const double fps = t > 0 ? p.frames_done / t : 0;
       const double eta = fps > 0 ? (p.frames_total - p.frames_done) / fps : 0;
       const int width = 30, fill = p.frames_total ? width * p.frames_done / p.frames_total : width;

@@ -340,7 +340,7 @@ class Layout {
   // Deep block interiors: lawns with scattered trees and bushes.
   void fill_interiors() {
     const Vec2 size = region_.max - region_.min;
-    const int count = int(size.x() * size.y() / 260.0);
+    const int count = int(size.x() * size.y() / 170.0);
     for (int i = 0; i < count; ++i) {
       const Vec2 c(rng_.uniform(region_.min.x(), region_.max.x()), rng_.uniform(region_.min.y(), region_.max.y()));
       const bool tree = rng_.chance(0.6);

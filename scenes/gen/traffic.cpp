@@ -184,6 +184,7 @@ struct Signal {
   int last = 0;
   std::vector<bool> demand;
   bool ped_demand = false;
+  int priority = -1;  // group of the ego when it waits here: served next (keeps scenes moving)
 
   void step(double dt) {
     t += dt;
@@ -191,7 +192,8 @@ struct Signal {
     bool any = false;
     for (bool d : demand) any = any || d;
     if (phase >= 0) {
-      if ((t >= kMinGreen && !demand[size_t(phase)]) || t >= kMaxGreen) {
+      const bool yield_to_ego = priority >= 0 && priority != phase && t >= kMinGreen;
+      if ((t >= kMinGreen && !demand[size_t(phase)]) || t >= kMaxGreen || yield_to_ego) {
         last = phase;
         phase = kAllRed;
         t = 0;
@@ -203,7 +205,10 @@ struct Signal {
         since_walk = 0;
       }
     } else if (t >= kClearance) {
-      if (ped_demand && (since_walk >= 30 || !any)) {
+      if (priority >= 0) {
+        phase = priority;
+        t = 0;
+      } else if (ped_demand && (since_walk >= 30 || !any)) {
         phase = kWalk;
         t = 0;
       } else if (any) {
@@ -458,11 +463,11 @@ class Simulation {
     ego.planned_exits = plan_.exits;
     ego.weights = {0.4, 0.4, 0.2};
     ego.s = plan_.s;
-    ego.v0 = rng_.uniform(9.0, 12.5);
+    ego.v0 = rng_.uniform(10.0, 13.0);
     ego.a_max = 1.8;
     ego.b = 2.5;
     ego.a_lat = 2.0;
-    ego.v = std::min(ego.v0, rng_.uniform(0.0, 9.0));
+    ego.v = std::min(ego.v0, rng_.uniform(3.0, 10.0));
     pose_on_path(ego.route.path, ego.s, &ego.pos, &ego.yaw);
   }
 
@@ -692,6 +697,7 @@ class Simulation {
     for (Signal& sg : signals_) {
       std::fill(sg.demand.begin(), sg.demand.end(), false);
       sg.ped_demand = false;
+      sg.priority = -1;
     }
     for (const Agent& a : agents_) {
       if (a.mover == Mover::Static || a.next_gate >= a.route.gates.size()) continue;
@@ -702,6 +708,7 @@ class Simulation {
         if (d < 2.0) sg.ped_demand = true;
       } else if (d < 40.0) {
         sg.demand[size_t(sg.group_of[size_t(g.approach)])] = true;
+        if (a.ego) sg.priority = sg.group_of[size_t(g.approach)];
       }
     }
   }
@@ -790,7 +797,16 @@ class Simulation {
         bool hit = false;
         for (size_t j : candidates_) {
           const Agent& o = agents_[j];
-          if (!o.box().contains(q, margin)) continue;
+          // Where the other agent is now, or will be within ~1.5 s if it keeps going straight:
+          // crossing traffic is seen before it is in the way.
+          bool in_way = o.box().contains(q, margin);
+          if (!in_way && o.v > 0.5) {
+            for (double tau : {0.75, 1.5}) {
+              const OrientedBox ahead = o.box_at(o.pos + direction(o.yaw) * (o.v * tau), o.yaw);
+              if (ahead.contains(q, margin) && d - a.half_length() < v * tau + 4.0) in_way = true;
+            }
+          }
+          if (!in_way) continue;
           const double v_lead = std::max(0.0, o.v * std::cos(o.yaw - a.yaw));
           interact(d - a.half_length() - (ped ? 0.1 : 0.3), o.mover == Mover::Static ? 0.0 : v_lead);
           hit = true;
@@ -897,7 +913,7 @@ EgoPlan plan_ego(const RoadNetwork& net, Rng& rng, double length) {
   plan.from_node = rng.chance(0.5) ? e.a : e.b;
   plan.lane = rng.range(0, e.lanes - 1);
   Route r = start_vehicle_route(net, plan.edge, plan.from_node, plan.lane);
-  plan.s = r.path.length() * rng.uniform(0.05, 0.45);
+  plan.s = r.path.length() * rng.uniform(0.0, 0.3);
   const TurnWeights w{0.4, 0.4, 0.2};
   while (r.path.length() - plan.s < length) {
     const int node = net.other_node(r.edge, r.from_node);

@@ -127,10 +127,12 @@ WorldMap rasterise_world(const RoadNetwork& net, const StaticWorld& world, const
           g = median ? kOtherFlat : kRoad;
         } else if (f < e.sidewalk) {
           g = kSidewalk;
+          // Raised past the curb: the surface is in layer 1 (as in the real sample, where 56 %
+          // of sidewalk voxels are in layer 1); the layer below is hidden, so it stays free.
           if (f > 0.8) col[1] = kSidewalk;
         }
       }
-      col[0] = g;
+      col[0] = g == kSidewalk && col[1] == kSidewalk ? kFree : g;
       map.ground(cx, cy) = g;
     }
 
@@ -168,6 +170,7 @@ WorldMap rasterise_world(const RoadNetwork& net, const StaticWorld& world, const
       const double edge = std::min(o.footprint.half_length - std::abs(u), o.footprint.half_width - std::abs(v));
       if (edge < 0.6) {
         fill_layers(col, o.occ_class, 0, o.z1);
+        map.ground(cx, cy) = kGroundBuilding;
       } else {
         std::memset(col, kFree, kColumnLayers);
         if (o.z1 / kLayerHeight < kColumnLayers) fill_layers(col, o.occ_class, o.z1 - 0.3, o.z1);

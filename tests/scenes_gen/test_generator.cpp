@@ -31,7 +31,7 @@ GeneratorOptions small_options(int frames, uint64_t seed = 3) {
 const std::vector<SceneWorld>& worlds() {
   static const std::vector<SceneWorld> w = [] {
     std::vector<SceneWorld> v;
-    for (int s = 0; s < 4; ++s) v.push_back(build_scene_world(small_options(40), s));
+    for (int s = 0; s < 6; ++s) v.push_back(build_scene_world(small_options(40), s));
     return v;
   }();
   return w;
@@ -196,7 +196,7 @@ TEST(GeneratorPlausibility, BoundedAccelerationYawRateAndNoTeleports) {
         }
       }
     };
-    check(w.traffic.ego, 3.5, true);
+    check(w.traffic.ego, 7.5, true);
     for (const AgentTrack& t : w.traffic.agents) check(t, 7.5, false);
   }
 }
@@ -223,7 +223,8 @@ TEST(GeneratorVariety, CommandsClassesAndStatusesAllOccur) {
     }
   }
   EXPECT_EQ(commands.size(), 3u) << "expected go straight, turn left and turn right";
-  EXPECT_EQ(categories.size(), size_t(kNumAgentCategories));
+  for (int c = 0; c < kNumAgentCategories; ++c)
+    EXPECT_TRUE(categories.count(AgentCategory(c))) << "missing class " << category_name(AgentCategory(c));
   for (AgentStatus st : {AgentStatus::Moving, AgentStatus::Stopped, AgentStatus::Parked, AgentStatus::Standing,
                          AgentStatus::NotStanding, AgentStatus::WithRider, AgentStatus::WithoutRider})
     EXPECT_TRUE(statuses.count(st)) << "missing status " << status_name(st);

@@ -22,6 +22,7 @@
 #include "render/camera.h"
 #include "render/renderer.h"
 #include "render/scene_geometry.h"
+#include "scenes/atomic_file.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
 
@@ -136,7 +137,10 @@ struct PanelJob {
 void run_figure(const FigureArgs& a) {
   auto t0 = std::chrono::steady_clock::now();
   if (a.outputs.empty()) throw Error("-o", "give at least one output file (.png, .pdf or .svg)");
-  for (const auto& o : a.outputs) page_format_for_path(o);
+  for (const auto& o : a.outputs) {
+    page_format_for_path(o);
+    AtomicFile probe(o);  // fails now, naming the path, if its folder cannot be made
+  }
   if (a.forecasts.empty()) throw Error("--forecast", "give at least one forecast folder");
   if (!a.labels.empty() && a.labels.size() != a.forecasts.size())
     throw Error("--label", std::to_string(a.labels.size()) + " labels for " + std::to_string(a.forecasts.size()) +

@@ -104,7 +104,10 @@ std::vector<double> classes_at(const EvalSeries& s, const std::string& when, con
 }
 
 void run_plot(const PlotArgs& a) {
-  for (const auto& o : a.outputs) page_format_for_path(o);
+  for (const auto& o : a.outputs) {
+    page_format_for_path(o);
+    AtomicFile probe(o);  // fails now, naming the path, if its folder cannot be made
+  }
   if (!a.labels.empty() && a.labels.size() != a.evals.size())
     throw Error("--label", std::to_string(a.labels.size()) + " labels for " + std::to_string(a.evals.size()) + " reports");
   if (a.theme != "light" && a.theme != "dark") throw Error("--theme", "expected light or dark");

@@ -1,0 +1,163 @@
+// The commands as a user runs them: `occ figure`, `occ export-mesh` and `occ plot` on a small
+// generated dataset with copy forecasts. The figure PNG is checked for its panel grid (rows x
+// columns of rendered panels found on the page's pixels), its SVG for one image per panel.
+#include <cstdlib>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "exports/png.h"
+#include "scenes/atomic_file.h"
+#include "tests/exports_fig/test_support.h"
+
+namespace occ {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kOcc = fs::path(OCC_BINARY_DIR) / "bin/occ";
+
+class Cli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!fs::exists(kOcc)) return;
+    dir_ = test::scratch_dir("cli");
+    std::string log;
+    // One short scene without masks (fast), and copy forecasts of its samples.
+    int rc = test::run_command(kOcc.string() + " generate -o " + (dir_ / "ds").string() +
+                                   " -n 2 --frames 12 --val-ratio 0.5 --no-lidar-mask --no-camera-mask -q --threads 2",
+                               &log);
+    ASSERT_EQ(rc, 0) << log;
+    rc = test::run_command(kOcc.string() + " forecast --method copy --data " + (dir_ / "ds").string() + " -o " +
+                               (dir_ / "copy").string() + " -q",
+                           &log);
+    ASSERT_EQ(rc, 0) << log;
+  }
+  void SetUp() override {
+    if (!fs::exists(kOcc)) GTEST_SKIP() << "occ not built at " << kOcc;
+  }
+  static std::string val_scene() {
+    for (const auto& e : fs::directory_iterator(dir_ / "copy"))
+      if (e.is_directory()) return e.path().filename().string();
+    return "";
+  }
+  static fs::path dir_;
+};
+fs::path Cli::dir_;
+
+bool is_white(const uint8_t* p) { return p[0] > 250 && p[1] > 250 && p[2] > 250; }
+
+// Runs of non-white pixels longer than min_len along a row (dy = 0) or a column of the image.
+int long_runs(const ImageRGBA& img, int x0, int y0, bool horizontal, int min_len) {
+  int runs = 0, len = 0;
+  int n = horizontal ? img.width : img.height;
+  for (int i = 0; i <= n; ++i) {
+    bool content = i < n && !is_white(horizontal ? img.at(i, y0) : img.at(x0, i));
+    if (content) {
+      ++len;
+    } else {
+      if (len >= min_len) ++runs;
+      len = 0;
+    }
+  }
+  return runs;
+}
+
+TEST_F(Cli, FigureHasRowsTimesColumnsOfPanels) {
+  std::string scene = val_scene();
+  ASSERT_FALSE(scene.empty());
+  fs::path png = dir_ / "figure.png", svg = dir_ / "figure.svg", pdf = dir_ / "figure.pdf";
+  std::string log;
+  int rc = test::run_command(kOcc.string() + " figure --data " + (dir_ / "ds").string() + " --sample " + scene +
+                                 "/4 -f " + (dir_ / "copy").string() +
+                                 " --steps 1,2,3 --quality draft --dpi 100 --view bev -q -o " + png.string() +
+                                 " -o " + svg.string() + " -o " + pdf.string(),
+                             &log);
+  ASSERT_EQ(rc, 0) << log;
+  ImageRGBA img = read_png(png);
+  EXPECT_EQ(img.width, 700);  // 7 in at 100 dpi
+  // Find the rows: scan down a column inside the first panel column (right of the row labels).
+  int x = img.width * 3 / 10;
+  int rows = long_runs(img, x, 0, false, 40);
+  EXPECT_EQ(rows, 3) << "ground truth, copy, diff";
+  // Find the columns: scan across the middle of the first panel row.
+  int y = -1;
+  for (int yy = 0, len = 0; yy < img.height; ++yy) {
+    len = is_white(img.at(x, yy)) ? 0 : len + 1;
+    if (len == 40) {
+      y = yy;
+      break;
+    }
+  }
+  ASSERT_GT(y, 0);
+  EXPECT_EQ(long_runs(img, 0, y, true, 40), 3) << "three time steps";
+  test::XmlSummary xml = test::parse_xml(svg);
+  ASSERT_TRUE(xml.well_formed) << xml.error;
+  EXPECT_EQ(xml.elements["image"], 9);
+  EXPECT_EQ(read_file(pdf).substr(0, 5), "%PDF-");
+}
+
+TEST_F(Cli, FigureRejectsBadStepsAndPathsClearly) {
+  std::string scene = val_scene();
+  std::string log;
+  std::string base = kOcc.string() + " figure --data " + (dir_ / "ds").string() + " --sample " + scene + "/4 -f " +
+                     (dir_ / "copy").string() + " -q";
+  EXPECT_EQ(test::run_command(base + " --steps 1,9 -o " + (dir_ / "x.png").string(), &log), 1);
+  EXPECT_NE(log.find("--steps: '9' is not a future step 1..6"), std::string::npos) << log;
+  EXPECT_EQ(test::run_command(base + " -o " + (dir_ / "x.jpg").string(), &log), 1);
+  EXPECT_NE(log.find("x.jpg: unknown figure format"), std::string::npos) << log;
+  write_text_atomic(dir_ / "blocker", "x");
+  EXPECT_EQ(test::run_command(base + " --steps 1 --quality draft -o " + (dir_ / "blocker/f.png").string(), &log), 1);
+  EXPECT_NE(log.find("blocker/f.png"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}
+
+TEST_F(Cli, ExportMeshOfADatasetFrameCarriesTheTrajectory) {
+  std::string scene = val_scene();
+  std::string log;
+  fs::path glb = dir_ / "frame.glb";
+  ASSERT_EQ(test::run_command(kOcc.string() + " export-mesh " + scene + "/1 --data " + (dir_ / "ds").string() +
+                                  " -o " + glb.string(),
+                              &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("ego trajectory"), std::string::npos) << log;
+  std::string bytes = read_file(glb);
+  EXPECT_EQ(bytes.substr(0, 4), "glTF");
+  EXPECT_NE(bytes.find("\"ego_future\""), std::string::npos);
+  EXPECT_NE(bytes.find("\"driveable_surface\""), std::string::npos);
+  EXPECT_EQ(test::run_command(kOcc.string() + " export-mesh " + scene + "/99 --data " + (dir_ / "ds").string() +
+                                  " -o " + glb.string(),
+                              &log),
+            1);
+  EXPECT_NE(log.find("out of range"), std::string::npos) << log;
+}
+
+TEST_F(Cli, PlotFromEvalReports) {
+  std::string log;
+  ASSERT_EQ(test::run_command(kOcc.string() + " eval --data " + (dir_ / "ds").string() + " -f " +
+                                  (dir_ / "copy").string() + " -o " + (dir_ / "eval").string() + " -q",
+                              &log),
+            0)
+      << log;
+  fs::path json = dir_ / "eval/eval-occworld.json";
+  ASSERT_TRUE(fs::exists(json)) << log;
+  fs::path svg = dir_ / "metrics.svg";
+  ASSERT_EQ(test::run_command(kOcc.string() + " plot -e " + json.string() + " -e " + json.string() +
+                                  " --label copy --label again -o " + svg.string(),
+                              &log),
+            0)
+      << log;
+  test::XmlSummary xml = test::parse_xml(svg);
+  ASSERT_TRUE(xml.well_formed) << xml.error;
+  EXPECT_GT(xml.elements["path"], 40);
+  write_text_atomic(dir_ / "broken.json", "{\"method\": \"x\"");
+  EXPECT_EQ(test::run_command(kOcc.string() + " plot -e " + (dir_ / "broken.json").string() + " -o " +
+                                  (dir_ / "b.svg").string(),
+                              &log),
+            1);
+  EXPECT_NE(log.find("broken.json: not valid JSON"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir_ / "b.svg"));
+}
+
+}  // namespace
+}  // namespace occ

@@ -27,10 +27,8 @@ struct SrgbTable {
     }
   }
 };
-const SrgbTable& srgb_table() {
-  static const SrgbTable table;
-  return table;
-}
+// Built once at start-up (no lazy-init guard in the per-pixel path).
+const SrgbTable kSrgbTable;
 
 }  // namespace
 
@@ -43,7 +41,7 @@ Eigen::Vector3f srgb_to_linear(Rgb c) {
 }
 
 uint8_t linear_to_srgb8(float linear) {
-  const auto& t = srgb_table();
+  const auto& t = kSrgbTable;
   if (!(linear > 0.0f)) return 0;
   const int i = int(linear * (SrgbTable::kSize / SrgbTable::kRange) + 0.5f);
   return t.lut[std::min(i, SrgbTable::kSize)];

@@ -35,7 +35,7 @@ TracedScene build_traced_scene(RTCDevice device, const SceneGeometry& g) {
   check(device, "creating a scene");
   RTCScene scene = out.scene.get();
   // Interactive-style build: the BVH is rebuilt every frame, so build speed matters most.
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
 
   if (!g.voxels.empty())
     attach_triangles(device, scene, kVoxels, g.voxels.positions, g.voxels.indices);

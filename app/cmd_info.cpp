@@ -24,7 +24,9 @@ struct InfoArgs {
   int sample_frames = 24;
 };
 
-double percent(uint64_t part, uint64_t whole) { return whole ? 100.0 * double(part) / double(whole) : 0.0; }
+double percent(uint64_t part, uint64_t whole) {
+  return whole ? 100.0 * double(part) / double(whole) : 0.0;
+}
 
 // A bar of eighth-blocks, `fraction` of `width` cells.
 std::string bar(double fraction, int width) {
@@ -38,8 +40,8 @@ std::string bar(double fraction, int width) {
 
 void print_grid(const GridSpec& g) {
   Eigen::Vector3f hi = g.max_corner();
-  std::printf("  grid       %d x %d x %d voxels of %.2f m: x [%g, %g) y [%g, %g) z [%g, %g) m\n", g.nx,
-              g.ny, g.nz, double(g.voxel_size), double(g.origin.x()), double(hi.x()),
+  std::printf("  grid       %d x %d x %d voxels of %.2f m: x [%g, %g) y [%g, %g) z [%g, %g) m\n",
+              g.nx, g.ny, g.nz, double(g.voxel_size), double(g.origin.x()), double(hi.x()),
               double(g.origin.y()), double(hi.y()), double(g.origin.z()), double(hi.z()));
 }
 
@@ -57,8 +59,9 @@ void print_histogram(const std::array<uint64_t, kNumClasses>& h, uint64_t frames
                   percent(h[size_t(c)], total));
     } else {
       double occ_share = percent(h[size_t(c)], occupied);
-      std::printf("  %2d %-20s %12.0f %7.2f %% %8.2f %%  %s\n", c, std::string(class_name(c)).c_str(),
-                  per_frame, percent(h[size_t(c)], total), occ_share, bar(occ_share / 100.0, 20).c_str());
+      std::printf("  %2d %-20s %12.0f %7.2f %% %8.2f %%  %s\n", c,
+                  std::string(class_name(c)).c_str(), per_frame, percent(h[size_t(c)], total),
+                  occ_share, bar(occ_share / 100.0, 20).c_str());
     }
   }
 }
@@ -69,14 +72,16 @@ void info_frame(const fs::path& labels) {
   print_grid(g.spec);
   const uint64_t total = g.spec.count();
   const uint64_t occupied = g.occupied_count();
-  std::printf("  occupied   %llu voxels (%.2f %%)\n", (unsigned long long)occupied, percent(occupied, total));
+  std::printf("  occupied   %llu voxels (%.2f %%)\n", (unsigned long long)occupied,
+              percent(occupied, total));
   struct MaskLine {
     const char* name;
     const char* seen;
     const std::vector<uint8_t>* mask;
   };
-  for (auto [name, seen, mask] : {MaskLine{"mask_lidar ", "observed by the LiDAR", &g.mask_lidar},
-                                  MaskLine{"mask_camera", "visible from the cameras", &g.mask_camera}}) {
+  for (auto [name, seen, mask] :
+       {MaskLine{"mask_lidar ", "observed by the LiDAR", &g.mask_lidar},
+        MaskLine{"mask_camera", "visible from the cameras", &g.mask_camera}}) {
     if (mask->empty()) {
       std::printf("  %s absent\n", name);
       continue;
@@ -122,7 +127,8 @@ void info_dataset(const fs::path& root, int sample_frames) {
     if (s.frames.size() > 1) duration += s.frames.back().timestamp - s.frames.front().timestamp;
   }
   std::printf("Dataset %s (%s)\n", root.string().c_str(), kDatasetInfoFile);
-  std::printf("  scenes     %zu, %zu frames (%.1f per scene), %.1f min of driving\n", ds.scenes.size(), frames,
+  std::printf("  scenes     %zu, %zu frames (%.1f per scene), %.1f min of driving\n",
+              ds.scenes.size(), frames,
               ds.scenes.empty() ? 0.0 : double(frames) / double(ds.scenes.size()), duration / 60.0);
   if (ds.splits.empty()) {
     std::printf("  splits     none\n");
@@ -132,7 +138,8 @@ void info_dataset(const fs::path& root, int sample_frames) {
       size_t n = 0;
       for (const Scene* s : ds.split(name)) n += s->frames.size();
       if (!line.empty()) line += ", ";
-      line += name + " " + std::to_string(members.size()) + " scenes / " + std::to_string(n) + " frames";
+      line += name + " " + std::to_string(members.size()) + " scenes / " + std::to_string(n) +
+              " frames";
     }
     std::printf("  splits     %s\n", line.c_str());
   }
@@ -147,12 +154,12 @@ void info_dataset(const fs::path& root, int sample_frames) {
       ++commands[size_t(f.command)];
     }
   Stats sp = stats_of(speeds);
-  std::printf("  ego speed  mean %.1f m/s (%.0f km/h), median %.1f, p95 %.1f, max %.1f m/s\n", sp.mean,
-              sp.mean * 3.6, sp.p50, sp.p95, sp.max);
+  std::printf("  ego speed  mean %.1f m/s (%.0f km/h), median %.1f, p95 %.1f, max %.1f m/s\n",
+              sp.mean, sp.mean * 3.6, sp.p50, sp.p95, sp.max);
   std::printf("  commands  ");
   for (auto c : {DrivingCommand::GoStraight, DrivingCommand::TurnLeft, DrivingCommand::TurnRight})
-    std::printf(" %s %.1f %%%s", std::string(command_name(c)).c_str(), percent(commands[size_t(c)], frames),
-                c == DrivingCommand::TurnRight ? "\n" : ",");
+    std::printf(" %s %.1f %%%s", std::string(command_name(c)).c_str(),
+                percent(commands[size_t(c)], frames), c == DrivingCommand::TurnRight ? "\n" : ",");
 
   // Agents by class and status.
   constexpr int kStatuses = 8;
@@ -172,7 +179,8 @@ void info_dataset(const fs::path& root, int sample_frames) {
     std::printf("  %-21s %8s", "class", "boxes");
     for (int st = 0; st < kStatuses; ++st)
       if (used[size_t(st)])
-        std::printf(" %13s", st == 0 ? "(no status)" : std::string(status_name(AgentStatus(st))).c_str());
+        std::printf(" %13s",
+                    st == 0 ? "(no status)" : std::string(status_name(AgentStatus(st))).c_str());
     std::printf("\n");
     for (int c = 0; c < kNumAgentCategories; ++c) {
       const auto& row = table[size_t(c)];
@@ -203,12 +211,14 @@ void info_dataset(const fs::path& root, int sample_frames) {
       camera += uint64_t(std::count(g.mask_camera.begin(), g.mask_camera.end(), uint8_t(1)));
     }
   }
-  std::printf("\n  classes over %zu of %zu frames (evenly spaced; --sample to change)\n", n, all.size());
+  std::printf("\n  classes over %zu of %zu frames (evenly spaced; --sample to change)\n", n,
+              all.size());
   print_histogram(hist, n);
   if (with_masks)
-    std::printf("  masks      %.0f lidar-observed and %.0f camera-visible voxels per frame (%llu frames)\n",
-                double(lidar) / double(with_masks), double(camera) / double(with_masks),
-                (unsigned long long)with_masks);
+    std::printf(
+        "  masks      %.0f lidar-observed and %.0f camera-visible voxels per frame (%llu frames)\n",
+        double(lidar) / double(with_masks), double(camera) / double(with_masks),
+        (unsigned long long)with_masks);
 }
 
 void run_info(const InfoArgs& args) {
@@ -216,13 +226,14 @@ void run_info(const InfoArgs& args) {
   std::error_code ec;
   if (!fs::exists(p, ec)) throw Error(args.path, "no such file or folder");
   if (fs::is_regular_file(p, ec)) {
-    if (p.filename() == kDatasetInfoFile) return info_dataset(p.parent_path().empty() ? "." : p.parent_path(),
-                                                              args.sample_frames);
+    if (p.filename() == kDatasetInfoFile)
+      return info_dataset(p.parent_path().empty() ? "." : p.parent_path(), args.sample_frames);
     return info_frame(p);
   }
   if (fs::is_regular_file(p / kDatasetInfoFile, ec)) return info_dataset(p, args.sample_frames);
   if (fs::is_regular_file(p / "labels.npz", ec)) return info_frame(p / "labels.npz");
-  if (fs::is_directory(p / "gts", ec)) return info_dataset(p, args.sample_frames);  // names what is missing
+  if (fs::is_directory(p / "gts", ec))
+    return info_dataset(p, args.sample_frames);  // names what is missing
   throw Error(args.path, std::string("neither a labels.npz frame nor a dataset folder (no ") +
                              kDatasetInfoFile + " or labels.npz inside)");
 }
@@ -239,7 +250,8 @@ void add_info_command(CLI::App& app) {
       "  A dataset (folder with gts/ and occ_infos.json): scenes, frames, splits, ego speed and\n"
       "  driving-command statistics, agents by class and status, and the class histogram over a\n"
       "  sample of frames.");
-  cmd->add_option("path", args->path, "labels.npz, a frame folder, a dataset folder or its occ_infos.json")
+  cmd->add_option("path", args->path,
+                  "labels.npz, a frame folder, a dataset folder or its occ_infos.json")
       ->required();
   cmd->add_option("--sample", args->sample_frames,
                   "dataset only: number of frames (evenly spaced) read for the class histogram")

@@ -29,8 +29,12 @@ constexpr int kFormatVersion = 1;
 // nothing physical is lost. Dividing by the integer scale gives the shortest decimal (0.7, not
 // 0.7000000000000001). Quaternions keep 12 decimals, so that reading and rewriting a file
 // reproduces it byte for byte.
-double round_to(double v, double scale) { return std::round(v * scale) / scale; }
-double round_m(double v) { return round_to(v, 1e4); }
+double round_to(double v, double scale) {
+  return std::round(v * scale) / scale;
+}
+double round_m(double v) {
+  return round_to(v, 1e4);
+}
 
 // ---- Our dialect ------------------------------------------------------------------------------
 
@@ -100,13 +104,14 @@ json write_agent(const AgentBox& b, const std::string& where) {
   if (!b.center_ego.allFinite() || !b.size.allFinite() || !std::isfinite(b.yaw_ego) ||
       !b.velocity_ego.allFinite())
     throw Error(where, "agent " + std::to_string(b.track_id) + " has a NaN value");
-  json a = {{"track_id", b.track_id},
-            {"category", std::string(category_name(b.category))},
-            {"status", std::string(status_name(b.status))},
-            {"center", {round_m(b.center_ego.x()), round_m(b.center_ego.y()), round_m(b.center_ego.z())}},
-            {"size", {round_m(b.size.x()), round_m(b.size.y()), round_m(b.size.z())}},
-            {"yaw", round_to(wrap_angle(b.yaw_ego), 1e5)},
-            {"velocity", {round_m(b.velocity_ego.x()), round_m(b.velocity_ego.y())}}};
+  json a = {
+      {"track_id", b.track_id},
+      {"category", std::string(category_name(b.category))},
+      {"status", std::string(status_name(b.status))},
+      {"center", {round_m(b.center_ego.x()), round_m(b.center_ego.y()), round_m(b.center_ego.z())}},
+      {"size", {round_m(b.size.x()), round_m(b.size.y()), round_m(b.size.z())}},
+      {"yaw", round_to(wrap_angle(b.yaw_ego), 1e5)},
+      {"velocity", {round_m(b.velocity_ego.x()), round_m(b.velocity_ego.y())}}};
   if (!b.future.points.empty()) a["future"] = write_trajectory(b.future, where);
   return a;
 }
@@ -130,11 +135,13 @@ Frame read_native_frame(const json& f, const Context& ctx) {
   if (f.contains("command")) {
     std::string c = f["command"].is_string() ? f["command"].get<std::string>() : "";
     auto cmd = parse_command(c);
-    if (!cmd) ctx.fail("unknown command '" + f["command"].dump() +
-                       "' (expected \"turn right\", \"turn left\" or \"go straight\")");
+    if (!cmd)
+      ctx.fail("unknown command '" + f["command"].dump() +
+               "' (expected \"turn right\", \"turn left\" or \"go straight\")");
     frame.command = *cmd;
   }
-  if (f.contains("ego_future")) frame.ego_future = read_trajectory(f["ego_future"], ctx.at(".ego_future"));
+  if (f.contains("ego_future"))
+    frame.ego_future = read_trajectory(f["ego_future"], ctx.at(".ego_future"));
   if (f.contains("agents")) {
     const json& agents = f["agents"];
     if (!agents.is_array()) ctx.fail("'agents' must be a list");
@@ -171,15 +178,18 @@ Dataset read_dataset(const fs::path& root) {
     if (!doc.is_object()) top.fail("the info file must hold a JSON object");
     if (doc.contains("format") && doc["format"] != kFormatName)
       top.fail("'format' is " + doc["format"].dump() + ", expected \"" + kFormatName + "\"");
-    if (doc.contains("version") && (!doc["version"].is_number_integer() ||
-                                    doc["version"].get<int>() > kFormatVersion))
+    if (doc.contains("version") &&
+        (!doc["version"].is_number_integer() || doc["version"].get<int>() > kFormatVersion))
       top.fail("'version' " + doc["version"].dump() + " is newer than this reader (" +
                std::to_string(kFormatVersion) + ")");
     BoxFormat box_format = BoxFormat::WlhSecond;
     if (doc.contains("box_format")) {
-      if (doc["box_format"] == "wlh_second") box_format = BoxFormat::WlhSecond;
-      else if (doc["box_format"] == "lwh") box_format = BoxFormat::Lwh;
-      else top.fail("'box_format' must be \"wlh_second\" or \"lwh\"");
+      if (doc["box_format"] == "wlh_second")
+        box_format = BoxFormat::WlhSecond;
+      else if (doc["box_format"] == "lwh")
+        box_format = BoxFormat::Lwh;
+      else
+        top.fail("'box_format' must be \"wlh_second\" or \"lwh\"");
     }
 
     const json& scenes = require(doc, "scenes", top);
@@ -200,11 +210,15 @@ Dataset read_dataset(const fs::path& root) {
         Context fctx = sctx.at(".frames[" + std::to_string(i) + "]");
         if (!f.is_object()) fctx.fail("frame must be an object");
         if (f.contains("token") && f["token"].is_string())
-          fctx = sctx.at(".frames[" + std::to_string(i) + "] (token " + f["token"].get<std::string>() + ")");
+          fctx = sctx.at(".frames[" + std::to_string(i) + "] (token " +
+                         f["token"].get<std::string>() + ")");
         Frame frame;
-        if (f.contains("ego_to_global")) frame = read_native_frame(f, fctx);
-        else if (f.contains("ego2global_translation")) frame = read_vad_frame(f, box_format, vad, fctx);
-        else fctx.fail("frame has neither 'ego_to_global' nor the VAD field 'ego2global_translation'");
+        if (f.contains("ego_to_global"))
+          frame = read_native_frame(f, fctx);
+        else if (f.contains("ego2global_translation"))
+          frame = read_vad_frame(f, box_format, vad, fctx);
+        else
+          fctx.fail("frame has neither 'ego_to_global' nor the VAD field 'ego2global_translation'");
         check_name(frame.token, fctx, "token");
         if (!tokens.insert(frame.token).second) fctx.fail("duplicate sample token");
         if (!scene.frames.empty() && !(frame.timestamp > scene.frames.back().timestamp))
@@ -274,7 +288,9 @@ void write_dataset_info(const Dataset& dataset, const fs::path& root) {
                     {"timestamp", round_to(f.timestamp, 1e6)},
                     {"ego_to_global",
                      {{"translation", {t.x(), t.y(), t.z()}},
-                      {"rotation", {round_to(q.w(), 1e12), round_to(q.x(), 1e12), round_to(q.y(), 1e12), round_to(q.z(), 1e12)}}}},
+                      {"rotation",
+                       {round_to(q.w(), 1e12), round_to(q.x(), 1e12), round_to(q.y(), 1e12),
+                        round_to(q.z(), 1e12)}}}},
                     {"ego_speed", round_m(f.ego_speed)},
                     {"command", std::string(command_name(f.command))}};
       if (!f.ego_future.points.empty()) frame["ego_future"] = write_trajectory(f.ego_future, where);

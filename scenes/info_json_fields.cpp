@@ -32,8 +32,7 @@ std::vector<double> numbers(const json& v, size_t n, const Context& ctx, const c
              std::to_string(n));
   std::vector<double> out;
   out.reserve(v.size());
-  for (size_t i = 0; i < v.size(); ++i)
-    out.push_back(finite_number(v[i], ctx, what));
+  for (size_t i = 0; i < v.size(); ++i) out.push_back(finite_number(v[i], ctx, what));
   return out;
 }
 
@@ -64,9 +63,12 @@ std::vector<bool> flags(const json& v, size_t n, const Context& ctx, const char*
              std::to_string(n));
   std::vector<bool> out;
   for (const auto& f : v) {
-    if (f.is_boolean()) out.push_back(f.get<bool>());
-    else if (f.is_number()) out.push_back(f.get<double>() != 0);
-    else ctx.fail(std::string(what) + " entries must be booleans or 0/1");
+    if (f.is_boolean())
+      out.push_back(f.get<bool>());
+    else if (f.is_number())
+      out.push_back(f.get<double>() != 0);
+    else
+      ctx.fail(std::string(what) + " entries must be booleans or 0/1");
   }
   return out;
 }

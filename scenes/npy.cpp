@@ -181,7 +181,9 @@ size_t NpyArray::element_count() const {
   return n;
 }
 
-size_t NpyArray::item_size() const { return descr_item_size(descr); }
+size_t NpyArray::item_size() const {
+  return descr_item_size(descr);
+}
 
 NpyArray parse_npy(const void* bytes, size_t size, const std::string& where) {
   const auto* p = static_cast<const uint8_t*>(bytes);
@@ -237,8 +239,8 @@ std::vector<uint8_t> serialize_npy(const NpyArray& array) {
                                      array.descr + " needs " +
                                      std::to_string(array.element_count() * item));
   // Keys sorted, each "'key': repr(value), ", as numpy's _write_array_header does.
-  std::string header = "{'descr': '" + array.descr + "', 'fortran_order': " +
-                       (array.fortran_order ? "True" : "False") +
+  std::string header = "{'descr': '" + array.descr +
+                       "', 'fortran_order': " + (array.fortran_order ? "True" : "False") +
                        ", 'shape': " + shape_repr(array.shape) + ", }";
   if (!array.shape.empty()) {
     size_t growth = array.fortran_order ? array.shape.back() : array.shape.front();
@@ -288,8 +290,8 @@ NpyArray make_u8_array(std::vector<size_t> shape, std::vector<uint8_t> values) {
   a.descr = "|u1";
   a.shape = std::move(shape);
   if (values.size() != a.element_count())
-    throw Error("make_u8_array", std::to_string(values.size()) + " values do not fill shape " +
-                                     shape_repr(a.shape));
+    throw Error("make_u8_array",
+                std::to_string(values.size()) + " values do not fill shape " + shape_repr(a.shape));
   a.data = std::move(values);
   return a;
 }

@@ -42,7 +42,9 @@ std::string zip_error_text(int code) {
   return s;
 }
 
-std::string archive_error(zip_t* z) { return zip_error_strerror(zip_get_error(z)); }
+std::string archive_error(zip_t* z) {
+  return zip_error_strerror(zip_get_error(z));
+}
 
 // Looks at the first bytes to tell "not a zip at all" from "a damaged zip".
 bool starts_like_zip(const std::filesystem::path& path) {
@@ -142,7 +144,8 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
     zip_stat_t st;
     zip_stat_init(&st);
     if (zip_stat_index(za.get(), zip_uint64_t(i), 0, &st) != 0)
-      throw Error(where, "cannot read zip entry " + std::to_string(i) + ": " + archive_error(za.get()));
+      throw Error(where,
+                  "cannot read zip entry " + std::to_string(i) + ": " + archive_error(za.get()));
     std::string name = st.name ? st.name : "";
     // numpy.load parses only .npy members; others are not arrays.
     if (!ends_with(name, ".npy")) continue;
@@ -152,7 +155,8 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
                           (st.valid & ZIP_STAT_COMP_SIZE) && (st.valid & ZIP_STAT_CRC);
     // Deflate expands at most ~1032:1; a larger declared size is a damaged (or hostile) header.
     const zip_uint64_t max_size = deflated ? st.comp_size * 1032 + 1024 : st.comp_size;
-    if ((st.valid & ZIP_STAT_COMP_SIZE) && (deflated || st.comp_method == ZIP_CM_STORE) && st.size > max_size)
+    if ((st.valid & ZIP_STAT_COMP_SIZE) && (deflated || st.comp_method == ZIP_CM_STORE) &&
+        st.size > max_size)
       throw Error(member_where, "damaged zip entry: it declares " + std::to_string(st.size) +
                                     " bytes from " + std::to_string(st.comp_size) + " compressed");
     buffer.resize(size_t(st.size));
@@ -167,8 +171,9 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
       if (!inflater) inflater.reset(libdeflate_alloc_decompressor());
       if (!inflater) throw Error(member_where, "out of memory");
       size_t actual = 0;
-      libdeflate_result r = libdeflate_deflate_decompress(inflater.get(), compressed.data(), compressed.size(),
-                                                          buffer.data(), buffer.size(), &actual);
+      libdeflate_result r =
+          libdeflate_deflate_decompress(inflater.get(), compressed.data(), compressed.size(),
+                                        buffer.data(), buffer.size(), &actual);
       if (r != LIBDEFLATE_SUCCESS || actual != buffer.size())
         throw Error(member_where, "damaged or truncated deflate data");
       if (uint32_t(libdeflate_crc32(0, buffer.data(), buffer.size())) != st.crc)
@@ -211,7 +216,8 @@ void write_npz(const std::filesystem::path& path, const std::map<std::string, Np
   // Declared before the archive so that it outlives it: zip_close reads these sources.
   std::vector<Predeflated> deflated(compress ? images.size() : 0);
   if (compress) {
-    std::unique_ptr<libdeflate_compressor, CompressorFree> deflater(libdeflate_alloc_compressor(kDeflateLevel));
+    std::unique_ptr<libdeflate_compressor, CompressorFree> deflater(
+        libdeflate_alloc_compressor(kDeflateLevel));
     if (!deflater) throw Error(where, "out of memory");
     for (size_t k = 0; k < images.size(); ++k) {
       Predeflated& p = deflated[k];
@@ -231,8 +237,9 @@ void write_npz(const std::filesystem::path& path, const std::map<std::string, Np
   size_t k = 0;
   for (const auto& [name, array] : members) {
     const size_t index = k++;
-    zip_source_t* src = compress ? zip_source_function(za.get(), predeflated_callback, &deflated[index])
-                                 : zip_source_buffer(za.get(), images[index].data(), images[index].size(), 0);
+    zip_source_t* src =
+        compress ? zip_source_function(za.get(), predeflated_callback, &deflated[index])
+                 : zip_source_buffer(za.get(), images[index].data(), images[index].size(), 0);
     if (!src) throw Error(where, "cannot add member " + name + ": " + archive_error(za.get()));
     zip_int64_t idx = zip_file_add(za.get(), (name + ".npy").c_str(), src, ZIP_FL_ENC_UTF_8);
     if (idx < 0) {

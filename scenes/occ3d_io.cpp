@@ -41,8 +41,8 @@ std::vector<uint8_t> take_member(std::map<std::string, NpyArray>& members, const
     throw Error(where, member + " has dtype " + a.descr + ", expected |u1 (uint8)");
   std::vector<size_t> expected = {size_t(spec.nx), size_t(spec.ny), size_t(spec.nz)};
   if (a.shape != expected)
-    throw Error(where, member + " has shape " + shape_text(a.shape) + ", expected " +
-                           shape_text(expected));
+    throw Error(
+        where, member + " has shape " + shape_text(a.shape) + ", expected " + shape_text(expected));
   if (a.fortran_order) fortran_to_c_order(a.data, spec);
   const uint8_t limit = is_mask ? 1 : kFree;
   // A branch-free max vectorises (this check is most of a frame's read time otherwise); the

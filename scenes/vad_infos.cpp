@@ -32,7 +32,8 @@ bool is_non_detection_name(const std::string& n) {
 
 }  // namespace
 
-Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, const Context& ctx) {
+Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state,
+                     const Context& ctx) {
   Frame frame;
   frame.token = string_field(f, "token", ctx);
 
@@ -70,7 +71,8 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
     for (const auto& o : offsets) off.push_back(R2 * Eigen::Vector2d(o[0], o[1]));
     frame.ego_future = Trajectory::from_offsets(off, CoordFrame::Ego);
     if (f.contains("gt_ego_fut_masks"))
-      frame.ego_future.valid = flags(f["gt_ego_fut_masks"], size_t(kFutureSteps), ctx, "gt_ego_fut_masks");
+      frame.ego_future.valid =
+          flags(f["gt_ego_fut_masks"], size_t(kFutureSteps), ctx, "gt_ego_fut_masks");
   }
 
   // Command: VAD one-hot (right, left, straight), the same order as DrivingCommand.
@@ -100,7 +102,8 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
   if (f.contains("gt_boxes")) {
     const json& boxes_json = f["gt_boxes"];
     size_t cols = boxes_json.is_array() && !boxes_json.empty() && boxes_json[0].is_array()
-                      ? boxes_json[0].size() : 7;
+                      ? boxes_json[0].size()
+                      : 7;
     if (cols < 7) ctx.fail("gt_boxes rows have " + std::to_string(cols) + " values, expected >= 7");
     auto boxes = matrix(boxes_json, 0, cols, ctx, "gt_boxes");
     const size_t n = boxes.size();
@@ -113,8 +116,9 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
     if (f.contains("gt_agent_fut_trajs")) {
       // (N, 12) flat or (N, 6, 2) nested.
       const json& ft = f["gt_agent_fut_trajs"];
-      if (ft.size() != n) ctx.fail("gt_agent_fut_trajs has " + std::to_string(ft.size()) +
-                                   " rows for " + std::to_string(n) + " gt_boxes");
+      if (ft.size() != n)
+        ctx.fail("gt_agent_fut_trajs has " + std::to_string(ft.size()) + " rows for " +
+                 std::to_string(n) + " gt_boxes");
       for (size_t i = 0; i < n; ++i) {
         std::vector<double> flat;
         for (const auto& r : matrix(ft[i], size_t(kFutureSteps), 2, ctx, "gt_agent_fut_trajs"))
@@ -123,7 +127,8 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
       }
     }
     if (f.contains("gt_agent_fut_masks"))
-      fut_mask = matrix(f["gt_agent_fut_masks"], n, size_t(kFutureSteps), ctx, "gt_agent_fut_masks");
+      fut_mask =
+          matrix(f["gt_agent_fut_masks"], n, size_t(kFutureSteps), ctx, "gt_agent_fut_masks");
     const json* attrs = f.contains("gt_attrs") ? &f["gt_attrs"] : nullptr;
     if (attrs && (!attrs->is_array() || attrs->size() != n))
       ctx.fail("gt_attrs must have one entry per gt_box");
@@ -161,8 +166,10 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
       if (box.size.minCoeff() <= 0) actx.fail("box size must be positive");
       box.yaw_ego = wrap_angle(yaw_lidar + lidar_yaw);
       Eigen::Vector2d v_lidar = Eigen::Vector2d::Zero();
-      if (!velocity.empty()) v_lidar = Eigen::Vector2d(velocity[i][0], velocity[i][1]);
-      else if (cols >= 9) v_lidar = Eigen::Vector2d(b[7], b[8]);
+      if (!velocity.empty())
+        v_lidar = Eigen::Vector2d(velocity[i][0], velocity[i][1]);
+      else if (cols >= 9)
+        v_lidar = Eigen::Vector2d(b[7], b[8]);
       box.velocity_ego = R2 * v_lidar;
       if (!fut.empty()) {
         std::vector<Eigen::Vector2d> off;
@@ -171,7 +178,8 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
         box.future = Trajectory::from_offsets(off, CoordFrame::Ego);
         for (auto& p : box.future.points) p += box.center_ego.head<2>();
         if (!fut_mask.empty())
-          for (int t = 0; t < kFutureSteps; ++t) box.future.valid[size_t(t)] = fut_mask[i][size_t(t)] != 0;
+          for (int t = 0; t < kFutureSteps; ++t)
+            box.future.valid[size_t(t)] = fut_mask[i][size_t(t)] != 0;
       }
       if (attrs) {
         std::string a = (*attrs)[i].is_string() ? (*attrs)[i].get<std::string>() : "";

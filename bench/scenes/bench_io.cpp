@@ -42,7 +42,8 @@ void BM_WriteLabelsNpz(benchmark::State& state) {
 BENCHMARK(BM_WriteLabelsNpz)->Unit(benchmark::kMillisecond);
 
 void BM_ParseNpyHeaderAndCopy(benchmark::State& state) {
-  std::vector<uint8_t> bytes = serialize_npy(make_u8_array({200, 200, 16}, std::vector<uint8_t>(640000, 17)));
+  std::vector<uint8_t> bytes =
+      serialize_npy(make_u8_array({200, 200, 16}, std::vector<uint8_t>(640000, 17)));
   for (auto _ : state) {
     NpyArray a = parse_npy(bytes.data(), bytes.size(), "bench");
     benchmark::DoNotOptimize(a.data.data());
@@ -62,7 +63,8 @@ Dataset synthetic_dataset(int scenes) {
       f.timestamp = 0.5 * i;
       f.ego_to_global.translate(Eigen::Vector3d(0.37 * i, 1.3 * s, 0.0));
       f.ego_speed = 7.123;
-      f.ego_future = Trajectory::from_offsets(std::vector<Eigen::Vector2d>(6, {3.21, 0.05}), CoordFrame::Ego);
+      f.ego_future =
+          Trajectory::from_offsets(std::vector<Eigen::Vector2d>(6, {3.21, 0.05}), CoordFrame::Ego);
       for (int k = 0; k < 30; ++k) {
         AgentBox a;
         a.track_id = k;
@@ -70,7 +72,8 @@ Dataset synthetic_dataset(int scenes) {
         a.size = Eigen::Vector3d(4.5, 1.9, 1.6);
         a.yaw_ego = 0.01 * k;
         a.velocity_ego = Eigen::Vector2d(5.5, 0.1);
-        a.future = Trajectory::from_offsets(std::vector<Eigen::Vector2d>(6, {2.75, 0.05}), CoordFrame::Ego);
+        a.future = Trajectory::from_offsets(std::vector<Eigen::Vector2d>(6, {2.75, 0.05}),
+                                            CoordFrame::Ego);
         f.agents.push_back(a);
       }
       scene.frames.push_back(f);

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
+#include <CLI/CLI.hpp>
 
 #include "app/commands.h"
 #include "scenes/atomic_file.h"
@@ -44,9 +44,12 @@ TEST(CmdInfo, RealFrameSummary) {
   EXPECT_NE(out.find("occupied   39092 voxels (6.11 %)"), std::string::npos) << out;
   EXPECT_NE(out.find("56601 voxels observed by the LiDAR"), std::string::npos) << out;
   EXPECT_NE(out.find("43355 voxels visible from the cameras"), std::string::npos) << out;
-  EXPECT_NE(out.find("16 vegetation                  18699    2.92 %    47.83 %"), std::string::npos) << out;
+  EXPECT_NE(out.find("16 vegetation                  18699    2.92 %    47.83 %"),
+            std::string::npos)
+      << out;
   EXPECT_NE(out.find("17 free                       600908   93.89 %"), std::string::npos) << out;
-  EXPECT_EQ(out.find(" bicycle "), std::string::npos) << "classes absent from the frame are not listed";
+  EXPECT_EQ(out.find(" bicycle "), std::string::npos)
+      << "classes absent from the frame are not listed";
   // The frame's folder works as well as the file.
   EXPECT_EQ(run_info({sample.parent_path().string()}), out);
 }
@@ -79,13 +82,20 @@ TEST(CmdInfo, DatasetSummary) {
   write_dataset_info(ds, dir.path());
   std::string out = run_info({dir.path().string(), "--sample", "3"});
   EXPECT_NE(out.find("scenes     2, 8 frames (4.0 per scene)"), std::string::npos) << out;
-  EXPECT_NE(out.find("train 1 scenes / 4 frames, val 1 scenes / 4 frames"), std::string::npos) << out;
-  EXPECT_NE(out.find("mean 5.0 m/s (18 km/h), median 5.0, p95 8.0, max 8.0 m/s"), std::string::npos) << out;
-  EXPECT_NE(out.find("go straight 75.0 %, turn left 25.0 %, turn right 0.0 %"), std::string::npos) << out;
+  EXPECT_NE(out.find("train 1 scenes / 4 frames, val 1 scenes / 4 frames"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("mean 5.0 m/s (18 km/h), median 5.0, p95 8.0, max 8.0 m/s"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("go straight 75.0 %, turn left 25.0 %, turn right 0.0 %"), std::string::npos)
+      << out;
   EXPECT_NE(out.find("agents: 8 boxes, 1.0 per frame"), std::string::npos) << out;
-  EXPECT_NE(out.find("pedestrian                   8             4             4"), std::string::npos) << out;
+  EXPECT_NE(out.find("pedestrian                   8             4             4"),
+            std::string::npos)
+      << out;
   EXPECT_NE(out.find("classes over 3 of 8 frames"), std::string::npos) << out;
-  EXPECT_NE(out.find(" 4 car                             1    0.00 %   100.00 %"), std::string::npos) << out;
+  EXPECT_NE(out.find(" 4 car                             1    0.00 %   100.00 %"),
+            std::string::npos)
+      << out;
   // The info file itself names the same dataset.
   EXPECT_EQ(run_info({(dir.path() / kDatasetInfoFile).string(), "--sample", "3"}), out);
 }

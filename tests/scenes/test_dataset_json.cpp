@@ -160,31 +160,49 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
     const char* fragment;
   };
   const std::vector<Case> cases = {
-      {"nan pose", [](json& d) { d["scenes"][0]["frames"][1]["ego_to_global"]["translation"][0] = nullptr; },
-       "scenes[0] (scene-0001).frames[1] (token tok01).ego_to_global: ego_to_global translation is NaN"},
-      {"zero quaternion", [](json& d) { d["scenes"][0]["frames"][0]["ego_to_global"]["rotation"] = {0, 0, 0, 0}; },
+      {"nan pose",
+       [](json& d) { d["scenes"][0]["frames"][1]["ego_to_global"]["translation"][0] = nullptr; },
+       "scenes[0] (scene-0001).frames[1] (token tok01).ego_to_global: ego_to_global translation is "
+       "NaN"},
+      {"zero quaternion",
+       [](json& d) {
+         d["scenes"][0]["frames"][0]["ego_to_global"]["rotation"] = {0, 0, 0, 0};
+       },
        "quaternion has norm"},
-      {"unknown category", [](json& d) { d["scenes"][1]["frames"][2]["agents"][0]["category"] = "spaceship"; },
+      {"unknown category",
+       [](json& d) { d["scenes"][1]["frames"][2]["agents"][0]["category"] = "spaceship"; },
        "agents[0]: unknown category 'spaceship'"},
-      {"unknown status", [](json& d) { d["scenes"][1]["frames"][2]["agents"][0]["status"] = "flying"; },
+      {"unknown status",
+       [](json& d) { d["scenes"][1]["frames"][2]["agents"][0]["status"] = "flying"; },
        "unknown status 'flying'"},
-      {"short centre", [](json& d) { d["scenes"][0]["frames"][0]["agents"][1]["center"] = {1, 2}; },
+      {"short centre",
+       [](json& d) {
+         d["scenes"][0]["frames"][0]["agents"][1]["center"] = {1, 2};
+       },
        "center has 2 values, expected 3"},
-      {"five waypoints", [](json& d) { d["scenes"][0]["frames"][0]["ego_future"]["points"].erase(5); },
+      {"five waypoints",
+       [](json& d) { d["scenes"][0]["frames"][0]["ego_future"]["points"].erase(5); },
        "trajectory has 5 points, expected 6"},
       {"valid size", [](json& d) { d["scenes"][0]["frames"][2]["ego_future"]["valid"].erase(0); },
        "valid has 5 entries"},
       {"negative size", [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["size"][1] = -1; },
        "size must be positive"},
-      {"command", [](json& d) { d["scenes"][0]["frames"][0]["command"] = "fly"; }, "unknown command"},
-      {"time order", [](json& d) { d["scenes"][0]["frames"][2]["timestamp"] = 0.2; }, "not in time order"},
-      {"duplicate token", [](json& d) { d["scenes"][1]["frames"][0]["token"] = "tok00"; }, "duplicate sample token"},
-      {"bad token", [](json& d) { d["scenes"][1]["frames"][0]["token"] = "../x"; }, "cannot be used as a folder name"},
-      {"split", [](json& d) { d["splits"]["val"] = {"scene-9999"}; }, "names unknown scene 'scene-9999'"},
-      {"no pose", [](json& d) { d["scenes"][0]["frames"][0].erase("ego_to_global"); }, "neither 'ego_to_global'"},
+      {"command", [](json& d) { d["scenes"][0]["frames"][0]["command"] = "fly"; },
+       "unknown command"},
+      {"time order", [](json& d) { d["scenes"][0]["frames"][2]["timestamp"] = 0.2; },
+       "not in time order"},
+      {"duplicate token", [](json& d) { d["scenes"][1]["frames"][0]["token"] = "tok00"; },
+       "duplicate sample token"},
+      {"bad token", [](json& d) { d["scenes"][1]["frames"][0]["token"] = "../x"; },
+       "cannot be used as a folder name"},
+      {"split", [](json& d) { d["splits"]["val"] = {"scene-9999"}; },
+       "names unknown scene 'scene-9999'"},
+      {"no pose", [](json& d) { d["scenes"][0]["frames"][0].erase("ego_to_global"); },
+       "neither 'ego_to_global'"},
       {"format", [](json& d) { d["format"] = "something-else"; }, "'format'"},
       {"version", [](json& d) { d["version"] = 99; }, "newer than this reader"},
-      {"wrong type", [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["status"] = 3; }, "malformed"},
+      {"wrong type", [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["status"] = 3; },
+       "malformed"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
@@ -238,15 +256,20 @@ json vad_frame(const std::string& token, double timestamp_us) {
       {"lidar2ego_translation", {0.943713, 0.0, 1.84023}},
       {"lidar2ego_rotation", {std::sqrt(0.5), 0.0, 0.0, -std::sqrt(0.5)}},
       // Forward 2 m per step, drifting right 0.5 m per step: ends 3 m to the right.
-      {"gt_ego_fut_trajs", {{0.5, 2.0}, {0.5, 2.0}, {0.5, 2.0}, {0.5, 2.0}, {0.5, 2.0}, {0.5, 2.0}}},
+      {"gt_ego_fut_trajs",
+       {{0.5, 2.0}, {0.5, 2.0}, {0.5, 2.0}, {0.5, 2.0}, {0.5, 2.0}, {0.5, 2.0}}},
       {"gt_ego_fut_masks", {1, 1, 1, 1, 1, 0}},
       {"gt_ego_fut_cmd", {1, 0, 0}},
-      {"gt_boxes", {{1.0, 10.0, -1.0, 2.0, 4.5, 1.6, -M_PI}, {0.0, -5.0, -1.0, 0.5, 0.5, 1.0, -M_PI / 2},
-                    {3.0, 3.0, -1.0, 0.5, 0.5, 1.0, 0.0}}},
+      {"gt_boxes",
+       {{1.0, 10.0, -1.0, 2.0, 4.5, 1.6, -M_PI},
+        {0.0, -5.0, -1.0, 0.5, 0.5, 1.0, -M_PI / 2},
+        {3.0, 3.0, -1.0, 0.5, 0.5, 1.0, 0.0}}},
       {"gt_names", {"car", "traffic_cone", "movable_object.debris"}},
       {"gt_velocity", {{0.0, 5.0}, {0.0, 0.0}, {0.0, 0.0}}},
-      {"gt_agent_fut_trajs", {std::vector<double>(12, 0.0), {1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0},
-                              std::vector<double>(12, 0.0)}},
+      {"gt_agent_fut_trajs",
+       {std::vector<double>(12, 0.0),
+        {1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0},
+        std::vector<double>(12, 0.0)}},
       {"gt_agent_fut_masks", {{1, 1, 1, 1, 1, 1}, {1, 1, 1, 0, 0, 0}, {0, 0, 0, 0, 0, 0}}},
       {"gt_ins_tokens", {"inst-a", "inst-b", "inst-c"}},
       {"gt_attrs", {"vehicle.moving", "", ""}},
@@ -332,7 +355,7 @@ TEST(DatasetJson, VadDefaultsAndErrors) {
     Dataset ds = read_dataset(dataset_with(dir, doc));
     const Frame& fr = ds.scenes[0].frames[0];
     EXPECT_NEAR(fr.agents[0].center_ego.x(), 10.943713, 1e-5);
-    EXPECT_NEAR(fr.agents[0].size.x(), 2.0, 1e-12);  // lwh: length first
+    EXPECT_NEAR(fr.agents[0].size.x(), 2.0, 1e-12);     // lwh: length first
     EXPECT_NEAR(fr.agents[0].yaw_ego, M_PI / 2, 1e-5);  // -pi (LiDAR) - pi/2 -> wraps to pi/2
     EXPECT_EQ(fr.command, DrivingCommand::TurnRight);   // from the final offset
     EXPECT_NEAR(fr.ego_speed, std::hypot(0.5, 2.0) / 0.5, 1e-5);
@@ -343,13 +366,25 @@ TEST(DatasetJson, VadDefaultsAndErrors) {
     const char* fragment;
   };
   const std::vector<Case> cases = {
-      {"nan pose", [](json& f) { f["ego2global_translation"][2] = nullptr; }, "ego2global_translation is NaN"},
-      {"unknown name", [](json& f) { f["gt_names"][1] = "ufo"; }, "gt_boxes[1]: unknown category 'ufo'"},
-      {"names count", [](json& f) { f["gt_names"].erase(0); }, "gt_names has 2 entries for 3 gt_boxes"},
+      {"nan pose", [](json& f) { f["ego2global_translation"][2] = nullptr; },
+       "ego2global_translation is NaN"},
+      {"unknown name", [](json& f) { f["gt_names"][1] = "ufo"; },
+       "gt_boxes[1]: unknown category 'ufo'"},
+      {"names count", [](json& f) { f["gt_names"].erase(0); },
+       "gt_names has 2 entries for 3 gt_boxes"},
       {"traj rows", [](json& f) { f["gt_ego_fut_trajs"].erase(0); }, "gt_ego_fut_trajs has 5 rows"},
-      {"agent traj", [](json& f) { f["gt_agent_fut_trajs"][0].erase(0); }, "gt_agent_fut_trajs has 11 values"},
-      {"cmd", [](json& f) { f["gt_ego_fut_cmd"] = {0, 0, 0}; }, "not a one-hot"},
-      {"box cols", [](json& f) { f["gt_boxes"][0] = {1, 2, 3}; }, "gt_boxes"},
+      {"agent traj", [](json& f) { f["gt_agent_fut_trajs"][0].erase(0); },
+       "gt_agent_fut_trajs has 11 values"},
+      {"cmd",
+       [](json& f) {
+         f["gt_ego_fut_cmd"] = {0, 0, 0};
+       },
+       "not a one-hot"},
+      {"box cols",
+       [](json& f) {
+         f["gt_boxes"][0] = {1, 2, 3};
+       },
+       "gt_boxes"},
       {"attr", [](json& f) { f["gt_attrs"][0] = "vehicle.flying"; }, "unknown attribute"},
   };
   for (const auto& c : cases) {

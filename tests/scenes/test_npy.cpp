@@ -13,7 +13,9 @@
 namespace occ {
 namespace {
 
-std::string as_string(const std::vector<uint8_t>& v) { return std::string(v.begin(), v.end()); }
+std::string as_string(const std::vector<uint8_t>& v) {
+  return std::string(v.begin(), v.end());
+}
 
 // An .npy image with an arbitrary header and version, for parser tests.
 std::vector<uint8_t> make_npy(int major, const std::string& header, const std::string& data) {
@@ -27,7 +29,9 @@ std::vector<uint8_t> make_npy(int major, const std::string& header, const std::s
   return std::vector<uint8_t>(s.begin(), s.end());
 }
 
-NpyArray parse(const std::vector<uint8_t>& v) { return parse_npy(v.data(), v.size(), "test.npy"); }
+NpyArray parse(const std::vector<uint8_t>& v) {
+  return parse_npy(v.data(), v.size(), "test.npy");
+}
 
 // numpy 1.24's np.save headers (python3 -c "np.save(buf, np.zeros((200,200,16),np.uint8))" ...).
 TEST(Npy, SerializeMatchesNumpyHeaderBytes) {
@@ -73,18 +77,21 @@ TEST(Npy, RoundTripThroughParse) {
 TEST(Npy, ParsesVersions1To3AndHeaderForms) {
   const std::string data = "\x01\x02\x03\x04";
   for (int major : {1, 2, 3}) {
-    NpyArray a = parse(make_npy(major, "{'descr': '|u1', 'fortran_order': False, 'shape': (4,), }\n", data));
+    NpyArray a =
+        parse(make_npy(major, "{'descr': '|u1', 'fortran_order': False, 'shape': (4,), }\n", data));
     EXPECT_EQ(a.shape, std::vector<size_t>{4}) << "version " << major;
     EXPECT_EQ(as_string(a.data), data);
   }
   // Key order, double quotes, no trailing comma, spaces, () and Python 2 long literals.
-  NpyArray b = parse(make_npy(1, "{\"shape\": (2, 2), \"fortran_order\": True, \"descr\": \"|u1\"}   \n", data));
+  NpyArray b = parse(
+      make_npy(1, "{\"shape\": (2, 2), \"fortran_order\": True, \"descr\": \"|u1\"}   \n", data));
   EXPECT_TRUE(b.fortran_order);
   EXPECT_EQ(b.shape, (std::vector<size_t>{2, 2}));
   NpyArray c = parse(make_npy(1, "{'descr': '<u4', 'fortran_order': False, 'shape': ()}\n", data));
   EXPECT_TRUE(c.shape.empty());
   EXPECT_EQ(c.element_count(), 1u);
-  NpyArray d = parse(make_npy(1, "{'descr': '|u1', 'fortran_order': False, 'shape': (4L,)}\n", data));
+  NpyArray d =
+      parse(make_npy(1, "{'descr': '|u1', 'fortran_order': False, 'shape': (4L,)}\n", data));
   EXPECT_EQ(d.shape, std::vector<size_t>{4});
 }
 
@@ -107,21 +114,29 @@ TEST(Npy, RejectsBadInputWithClearErrors) {
   expect_parse_error(truncated_header, "truncated .npy header");
   expect_parse_error(make_npy(1, hdr, "ab"), "truncated .npy data");
   expect_parse_error(make_npy(1, "{'descr': '|u1', 'shape': (4,)}\n", "abcd"), "must have");
-  expect_parse_error(make_npy(1, "{'descr': '|u1', 'fortran_order': False, 'shape': (4,), 'x': 1}\n", "abcd"),
-                     "unexpected key 'x'");
-  expect_parse_error(make_npy(1, "{'descr': [('a', '<i4')], 'fortran_order': False, 'shape': (1,)}\n", "abcd"),
-                     "structured dtypes");
-  expect_parse_error(make_npy(1, "{'descr': '|O', 'fortran_order': False, 'shape': (1,)}\n", "abcdefgh"),
-                     "object arrays");
-  expect_parse_error(make_npy(1, "{'descr': '<U8', 'fortran_order': False, 'shape': (1,)}\n", "abcd"),
-                     "unsupported dtype '<U8'");
+  expect_parse_error(
+      make_npy(1, "{'descr': '|u1', 'fortran_order': False, 'shape': (4,), 'x': 1}\n", "abcd"),
+      "unexpected key 'x'");
+  expect_parse_error(
+      make_npy(1, "{'descr': [('a', '<i4')], 'fortran_order': False, 'shape': (1,)}\n", "abcd"),
+      "structured dtypes");
+  expect_parse_error(
+      make_npy(1, "{'descr': '|O', 'fortran_order': False, 'shape': (1,)}\n", "abcdefgh"),
+      "object arrays");
+  expect_parse_error(
+      make_npy(1, "{'descr': '<U8', 'fortran_order': False, 'shape': (1,)}\n", "abcd"),
+      "unsupported dtype '<U8'");
   expect_parse_error(make_npy(1, "{'descr': '|u1', 'fortran_order': 0, 'shape': (4,)}\n", "abcd"),
                      "True or False");
-  expect_parse_error(make_npy(1, "{'descr': '|u1', 'fortran_order': False, 'shape': (-4,)}\n", "abcd"),
-                     "non-negative integers");
+  expect_parse_error(
+      make_npy(1, "{'descr': '|u1', 'fortran_order': False, 'shape': (-4,)}\n", "abcd"),
+      "non-negative integers");
   expect_parse_error(make_npy(1, "{'descr': '|u1', 'fortran_order': False, 'shape': (4,)", "abcd"),
                      "bad .npy header");
-  expect_parse_error(make_npy(1, "{'descr': '|u1', 'fortran_order': False, 'shape': (99999999999, 99999999999, 99999999999)}\n", ""),
+  expect_parse_error(make_npy(1,
+                              "{'descr': '|u1', 'fortran_order': False, 'shape': (99999999999, "
+                              "99999999999, 99999999999)}\n",
+                              ""),
                      "overflows");
 }
 

@@ -18,8 +18,8 @@ namespace occ {
 namespace {
 namespace fs = std::filesystem;
 
-#define REQUIRE_NUMPY()                                                                     \
-  const std::string python = test::python_with_numpy();                                      \
+#define REQUIRE_NUMPY()                                 \
+  const std::string python = test::python_with_numpy(); \
   if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy not available";
 
 // Runs a python script (written to dir/name) with args; returns the exit status and output.
@@ -128,8 +128,9 @@ print('ok')
   ASSERT_EQ(r.status, 0) << r.output;
 
   const std::map<std::string, std::pair<std::string, std::vector<size_t>>> expected = {
-      {"u1", {"|u1", {200, 200, 16}}}, {"f4", {"<f4", {7, 5}}},     {"f8be", {">f8", {9}}},
-      {"i8s", {"<i8", {}}},            {"b1", {"|b1", {4, 4}}},     {"fortran", {"<i2", {3, 4, 5}}},
+      {"u1", {"|u1", {200, 200, 16}}}, {"f4", {"<f4", {7, 5}}},
+      {"f8be", {">f8", {9}}},          {"i8s", {"<i8", {}}},
+      {"b1", {"|b1", {4, 4}}},         {"fortran", {"<i2", {3, 4, 5}}},
       {"empty", {"<u2", {0, 3}}}};
   auto stored = read_npz(dir.path() / "stored.npz");
   auto deflated = read_npz(dir.path() / "deflated.npz");
@@ -234,16 +235,20 @@ pickle.dump({'infos': [Evil()]}, open(d + '/evil.pkl', 'wb'))
 
   const std::string converter = std::string(OCC_SOURCE_DIR) + "/scripts/convert_nuscenes_infos.py";
   const fs::path root = dir.path() / "occ3d";
-  std::string cmd = python + " " + converter + " --split train=" + (dir.path() / "train.pkl").string() +
-                    " --split val=" + (dir.path() / "val.pkl").string() + " -o " +
-                    (root / kDatasetInfoFile).string() + " >" + (dir.path() / "conv.out").string() + " 2>&1";
+  std::string cmd =
+      python + " " + converter + " --split train=" + (dir.path() / "train.pkl").string() +
+      " --split val=" + (dir.path() / "val.pkl").string() + " -o " +
+      (root / kDatasetInfoFile).string() + " >" + (dir.path() / "conv.out").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(dir.path() / "conv.out");
   EXPECT_NE(read_file(dir.path() / "conv.out").find("3 scenes, 5 frames"), std::string::npos)
       << read_file(dir.path() / "conv.out");
 
   // gts/ for the converted infos; then the dataset reads like a generated one.
-  for (auto [scene, token] : {std::pair{"scene-0001", "a0"}, {"scene-0001", "a1"}, {"scene-0002", "b0"},
-                              {"scene-0003", "c0"}, {"scene-0003", "c1"}})
+  for (auto [scene, token] : {std::pair{"scene-0001", "a0"},
+                              {"scene-0001", "a1"},
+                              {"scene-0002", "b0"},
+                              {"scene-0003", "c0"},
+                              {"scene-0003", "c1"}})
     write_labels_npz(root / "gts" / scene / token / "labels.npz", OccupancyGrid::empty());
   Dataset ds = read_dataset(root);
   ASSERT_EQ(ds.scenes.size(), 3u);
@@ -284,8 +289,8 @@ pickle.dump({'infos': [Evil()]}, open(d + '/evil.pkl', 'wb'))
 
   // The restricted unpickler refuses anything but numpy and plain containers.
   cmd = python + " " + converter + " --split train=" + (dir.path() / "evil.pkl").string() + " -o " +
-        (dir.path() / "evil" / kDatasetInfoFile).string() + " >" + (dir.path() / "evil.out").string() +
-        " 2>&1";
+        (dir.path() / "evil" / kDatasetInfoFile).string() + " >" +
+        (dir.path() / "evil.out").string() + " 2>&1";
   EXPECT_NE(std::system(cmd.c_str()), 0);
   std::string out = read_file(dir.path() / "evil.out");
   EXPECT_NE(out.find("refusing to load global"), std::string::npos) << out;

@@ -21,9 +21,9 @@ TEST(Occ3dIo, RealSampleHistogramAndMasks) {
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "real sample not found at " << path;
   OccupancyGrid g = read_labels_npz(path);
   ASSERT_EQ(g.semantics.size(), 640000u);
-  const std::map<int, uint64_t> expected = {{0, 169},    {1, 82},     {3, 974},   {4, 1749},
-                                            {6, 83},     {11, 8433},  {13, 2610}, {14, 1007},
-                                            {15, 5286},  {16, 18699}, {17, 600908}};
+  const std::map<int, uint64_t> expected = {{0, 169},   {1, 82},     {3, 974},    {4, 1749},
+                                            {6, 83},    {11, 8433},  {13, 2610},  {14, 1007},
+                                            {15, 5286}, {16, 18699}, {17, 600908}};
   ClassHistogram h = g.histogram();
   for (int c = 0; c < kNumClasses; ++c) {
     uint64_t want = expected.count(c) ? expected.at(c) : 0;
@@ -124,11 +124,13 @@ TEST(Occ3dIo, RejectsBadFrames) {
                       "missing member semantics.npy");
   // Wrong dtype.
   expect_labels_error(
-      write("f4.npz", {{"semantics", NpyArray{"<f4", shape, false, std::vector<uint8_t>(640000 * 4)}}}),
+      write("f4.npz",
+            {{"semantics", NpyArray{"<f4", shape, false, std::vector<uint8_t>(640000 * 4)}}}),
       "dtype <f4");
   // Wrong shape.
   expect_labels_error(
-      write("shape.npz", {{"semantics", make_u8_array({200, 200, 15}, std::vector<uint8_t>(600000, 17))}}),
+      write("shape.npz",
+            {{"semantics", make_u8_array({200, 200, 15}, std::vector<uint8_t>(600000, 17))}}),
       "shape (200, 200, 15)");
   expect_labels_error(write("flat.npz", {{"semantics", make_u8_array({640000}, free_voxels)}}),
                       "shape (640000,)");

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "analysis/forecast_io.h"
 #include "app/commands.h"
 #include "exports/png.h"
 #include "render/camera.h"
@@ -26,7 +27,7 @@ namespace fs = std::filesystem;
 struct RenderArgs {
   std::string input, output, diff, backend = "embree", view = "chase", size = "1920x1080";
   std::string palette = "occworld", mask = "show", diff_mode = "all", trajectory = "auto";
-  std::string background = "sky", ego_model, eye, target, up = "0,0,1";
+  std::string background = "sky", ego_model, eye, target, up = "0,0,1", plan;
   float yaw = 0, pitch = 30, distance = 0, fov = 0;
   float sun_azimuth = 135, sun_elevation = 50, sun = 1.0f, ambient = 0.45f;
   bool no_shadows = false, ao = false, no_ego = false, no_ground = false, no_edges = false;
@@ -161,6 +162,14 @@ void run_render(const RenderArgs& a) {
     scene.trajectories.push_back(ego_future_overlay(traj_frame->ego_future, Rgb{230, 25, 75},
                                                     TrajectoryStyle::Solid, "ground truth"));
 
+  if (!a.plan.empty()) {
+    // The forecast's predicted ego path, in the ego frame of its last observed frame (which
+    // should be FRAME, so that it shares a frame with the ground-truth future).
+    const Forecast f = read_forecast_file(a.plan);
+    scene.trajectories.push_back(ego_future_overlay(
+        f.ego_trajectory, Rgb{255, 176, 0}, TrajectoryStyle::Dashed, "forecast"));
+  }
+
   scene.ego.visible = !a.no_ego;
   scene.ego.model_path = a.ego_model;
   scene.light.sun_azimuth_deg = a.sun_azimuth;
@@ -287,6 +296,9 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--trajectory", args->trajectory,
                   "ego future from the dataset: auto (when known), gt (required) or none")
       ->capture_default_str();
+  cmd->add_option("--plan", args->plan,
+                  "a forecast.npz whose predicted ego trajectory is overlaid (amber, dashed); "
+                  "FRAME should be that forecast's last observed frame");
   cmd->add_option("--yaw", args->yaw, "orbit: azimuth in degrees (0 = from behind)")->capture_default_str();
   cmd->add_option("--pitch", args->pitch, "orbit: elevation in degrees")->capture_default_str();
   cmd->add_option("--distance", args->distance, "chase/orbit/overview: metres from the target (0 = preset)");

@@ -101,6 +101,12 @@ class GlRenderer final : public Renderer {
     description_ = "gl: " + context_->description() + ", shaders " + shader_source_location();
   }
 
+  // GL names belong to their context: bind ours before the members delete theirs, in case
+  // another renderer's context is current on this thread.
+  ~GlRenderer() override { context_->make_current(); }
+  GlRenderer(const GlRenderer&) = delete;
+  GlRenderer& operator=(const GlRenderer&) = delete;
+
   Backend backend() const override { return Backend::GL; }
   std::string description() const override { return description_; }
 

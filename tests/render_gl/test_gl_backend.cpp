@@ -183,6 +183,21 @@ TEST(GlBackend, RejectsBadCamerasAndScenes) {
   EXPECT_EQ(gl_renderer().render(scene, camera).color.width, 64);
 }
 
+TEST(GlBackend, TwoRenderersInOneProcessKeepTheirOwnObjects) {
+  RenderScene scene;
+  scene.grid = test::single_voxel_grid(110, 100, 3, 4);
+  const Camera camera = camera_preset("chase", scene.grid.spec, 96, 54);
+  const RenderOutput before = gl_renderer().render(scene, camera);
+  {
+    auto second = create_renderer(Backend::GL);
+    const RenderOutput other = second->render(scene, camera);
+    EXPECT_EQ(other.color.pixels, before.color.pixels);
+  }  // destroyed while the shared renderer lives on
+  const RenderOutput after = gl_renderer().render(scene, camera);
+  EXPECT_EQ(after.color.pixels, before.color.pixels);
+  EXPECT_EQ(after.class_id.values, before.class_id.values);
+}
+
 TEST(GlBackend, RendersManySizesWithOneContext) {
   RenderScene scene;
   scene.grid = test::single_voxel_grid(110, 100, 3, 4);

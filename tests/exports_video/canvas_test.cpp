@@ -7,11 +7,15 @@
 
 #include "exports/canvas.h"
 #include "scenes/error.h"
+#include "temp_cleanup.h"
 
 namespace fs = std::filesystem;
 using namespace occ;
 
 namespace {
+
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new occ::test::ScratchCleanup("occ_canvas_test_"));
 
 constexpr uint32_t kBg = 0xf0f0f0ff;
 

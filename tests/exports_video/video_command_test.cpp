@@ -11,6 +11,7 @@
 #include "app/video_pipeline.h"
 #include "exports/png.h"
 #include "probe.h"
+#include "temp_cleanup.h"
 #include "scenes/error.h"
 #include "scenes/generator.h"
 #include "scenes/occ3d_io.h"
@@ -24,6 +25,9 @@ using occ::test::have_tool;
 using occ::test::probe_video;
 
 namespace {
+
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new occ::test::ScratchCleanup("occ_video_cmd_test_"));
 
 constexpr int kFrames = 12;
 

@@ -10,6 +10,7 @@
 #include "exports/png.h"
 #include "exports/video_writer.h"
 #include "probe.h"
+#include "temp_cleanup.h"
 #include "scenes/error.h"
 
 namespace fs = std::filesystem;
@@ -18,6 +19,9 @@ using occ::test::have_tool;
 using occ::test::probe_video;
 
 namespace {
+
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new occ::test::ScratchCleanup("occ_video_test_"));
 
 fs::path fresh_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("occ_video_test_" + std::to_string(::getpid())) / name;

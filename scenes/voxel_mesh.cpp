@@ -1,6 +1,7 @@
 #include "scenes/voxel_mesh.h"
 
 #include <array>
+#include <utility>
 
 #include "scenes/error.h"
 
@@ -10,14 +11,14 @@ namespace {
 constexpr int16_t kNoFace = -1;
 
 // Emits one rectangle of the plane `axis` = plane_coord (voxel units) covering [u0, u1] x [v0, v1]
-// on the in-plane axes u = axis + 1, v = axis + 2 (mod 3), facing `sign` along axis.
+// on the in-plane axes ua, va, facing `sign` along axis.
 struct QuadEmitter {
   const GridSpec& spec;
   float seal;  // metres
   VoxelMesh& mesh;
 
-  void emit(int axis, int sign, int plane_coord, int u0, int u1, int v0, int v1, uint8_t label) {
-    const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
+  void emit(int axis, int ua, int va, int sign, int plane_coord, int u0, int u1, int v0, int v1,
+            uint8_t label) {
     const float s = spec.voxel_size;
     std::array<float, 4> us = {u0 * s - seal, u1 * s + seal, u1 * s + seal, u0 * s - seal};
     std::array<float, 4> vs = {v0 * s - seal, v0 * s - seal, v1 * s + seal, v1 * s + seal};
@@ -32,8 +33,10 @@ struct QuadEmitter {
       mesh.positions.push_back(p);
       mesh.normals.push_back(normal);
     }
-    // (u, v, axis) is right-handed, so corners 0-1-2-3 wind counter-clockwise seen from +axis.
-    if (sign > 0) {
+    // When (ua, va, axis) is right-handed, corners 0-1-2-3 wind counter-clockwise seen from
+    // +axis; otherwise the order flips.
+    const bool right_handed = ua == (axis + 1) % 3;
+    if ((sign > 0) == right_handed) {
       mesh.indices.insert(mesh.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
     } else {
       mesh.indices.insert(mesh.indices.end(), {base, base + 2, base + 1, base, base + 3, base + 2});
@@ -63,7 +66,10 @@ VoxelMesh build_voxel_mesh(const GridSpec& spec, const uint8_t* labels, uint8_t 
   std::vector<int16_t> mask;
 
   for (int axis = 0; axis < 3; ++axis) {
-    const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
+    // The in-plane axis with the smaller stride runs fastest (v), so mask building reads memory
+    // mostly in order.
+    int ua = (axis + 1) % 3, va = (axis + 2) % 3;
+    if (strides[ua] < strides[va]) std::swap(ua, va);
     const int nd = dims[axis], nu = dims[ua], nv = dims[va];
     const size_t sd = strides[axis], su = strides[ua], sv = strides[va];
     mask.assign(size_t(nu) * nv, kNoFace);
@@ -114,7 +120,7 @@ VoxelMesh build_voxel_mesh(const GridSpec& spec, const uint8_t* labels, uint8_t 
                 for (int t = 0; t < w; ++t) r[t] = kNoFace;
               }
             }
-            emitter.emit(axis, sign, plane, u, u + h, v, v + w, uint8_t(label));
+            emitter.emit(axis, ua, va, sign, plane, u, u + h, v, v + w, uint8_t(label));
             v += w;
           }
         }

@@ -408,7 +408,8 @@ std::string report_markdown(const EvalReport& r) {
 std::string report_latex(const EvalReport& r) {
   std::ostringstream o;
   const std::string name = latex_escape(method_label(r));
-  o << "% occ eval: " << latex_escape(convention_description(r.convention)) << "\n";
+  o << "% occ eval: " << latex_escape(convention_description(r.convention)) << "\n"
+    << "% needs \\usepackage{multirow}\n";
   if (r.forecast || r.reconstruction) {
     std::vector<double> none;
     const auto mi =
@@ -425,7 +426,10 @@ std::string report_latex(const EvalReport& r) {
     o << " & " << fmt(recon_iou(r));
     for (double v : io) o << " & " << fmt(v);
     o << " \\\\\n\\cline{1-12}\n\\end{tabular}\n\\caption{4D occupancy forecasting ("
-      << latex_escape(std::string(convention_name(r.convention))) << " convention).}\n"
+      << (r.convention == MetricConvention::OccWorld
+              ? "OccWorld convention: no visibility mask, absent classes score 1"
+              : "Occ3D convention: camera mask, nanmean over classes")
+      << ").}\n"
       << "\\label{tab:forecasting}\n\\end{table*}\n\n";
   }
   if (r.forecast && r.forecast->has_planning) {
@@ -440,10 +444,11 @@ std::string report_latex(const EvalReport& r) {
     for (double v :
          as_array(collision_columns(p, r.planning_convention, ObstacleSet::VehiclesAndPedestrians)))
       o << " & " << fmt(v);
-    o << " \\\\\n\\cline{1-11}\n\\end{tabular}\n\\caption{Motion planning ("
-      << latex_escape(std::string(planning_convention_name(r.planning_convention)))
-      << " convention; collisions with vehicles and "
-         "pedestrians).}\n\\label{tab:planning}\n\\end{table*}\n\n";
+    o << " \\\\\n\\cline{1-11}\n\\end{tabular}\n\\caption{Motion planning: L2 and collision "
+      << (r.planning_convention == PlanningConvention::AtTime
+              ? "at t (UniAD convention)"
+              : "averaged up to t (ST-P3 convention)")
+      << "; collisions with vehicles and pedestrians.}\n\\label{tab:planning}\n\\end{table*}\n\n";
   }
   if (r.qa) {
     o << "\\begin{table*}[!h]\n\\centering\n\\begin{tabular}{c|c|ccc|ccc|ccc|ccc|ccc|c}\n\\hline\n"

@@ -244,7 +244,7 @@ TEST_F(BaselinesEval, ReportsNameTheConventionAndFollowThePaperLayout) {
   const std::string tex = read_file(root() / "reports" / "eval.tex");
   EXPECT_NE(tex.find("\\begin{tabular}{l|c|ccccc|ccccc}"), std::string::npos);
   EXPECT_NE(tex.find("\\begin{tabular}{l|cc|cccc|cccc}"), std::string::npos);
-  EXPECT_NE(tex.find("occ3d"), std::string::npos);
+  EXPECT_NE(tex.find("Occ3D convention"), std::string::npos);
   const std::string md = read_file(root() / "reports" / "eval.md");
   EXPECT_NE(md.find("mask_camera"), std::string::npos);
   const std::string csv = read_file(root() / "reports" / "eval.csv");

@@ -316,13 +316,15 @@ float estimate_ego_ground(const OccupancyGrid& grid) {
   return tops[tops.size() / 2];
 }
 
-SceneGeometry build_scene_geometry(const RenderScene& scene) {
+SceneGeometry build_scene_geometry(const RenderScene& scene, bool voxel_mesh) {
   scene.validate();
   SceneGeometry g;
-  const std::vector<uint8_t> labels = display_labels(scene);
-  VoxelMeshOptions mesh_options;
-  mesh_options.bottom_faces = false;
-  g.voxels = build_voxel_mesh(scene.grid.spec, labels.data(), kLabelEmpty, mesh_options);
+  if (voxel_mesh) {
+    const std::vector<uint8_t> labels = display_labels(scene);
+    VoxelMeshOptions mesh_options;
+    mesh_options.bottom_faces = false;
+    g.voxels = build_voxel_mesh(scene.grid.spec, labels.data(), kLabelEmpty, mesh_options);
+  }
   g.materials = make_materials(scene);
   g.floor_z = scene.grid.spec.origin.z();
   const OccupancyGrid& ground_source = scene.truth ? *scene.truth : scene.grid;

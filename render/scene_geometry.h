@@ -80,7 +80,8 @@ struct SceneGeometry {
 };
 
 // Validates the scene, then builds everything a backend draws. Throws occ::Error.
-SceneGeometry build_scene_geometry(const RenderScene& scene);
+// `voxel_mesh` = false skips the mesh (the BEV path reads the labels directly).
+SceneGeometry build_scene_geometry(const RenderScene& scene, bool voxel_mesh = true);
 
 // Ground height near the ego: top of the flat classes (11..14) in the columns around the
 // origin, or the grid's bottom (origin z) when there are none.

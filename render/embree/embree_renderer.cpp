@@ -58,13 +58,24 @@ inline void tangent_frame(const Eigen::Vector3f& n, Eigen::Vector3f& t, Eigen::V
   b = Eigen::Vector3f(bb, sign + n.y() * n.y() * a, -n.y());
 }
 
+// Trivially constructible on purpose: arrays of 16 are made per packet, and resolve() /
+// miss() set every field that is read.
 struct Surface {
-  bool hit = false;          // anything but sky
+  bool hit;                  // anything but sky
   Eigen::Vector3f p, n, albedo;
-  float t = kInf;            // distance from the ray origin, metres
-  float depth = kInf;        // view depth (along the camera's forward axis)
-  uint8_t pixel_class = kPixelBackground;
+  float t;                   // distance from the ray origin, metres
+  float depth;               // view depth (along the camera's forward axis)
+  uint8_t pixel_class;
 };
+
+inline Surface miss() {
+  Surface s;
+  s.hit = false;
+  s.t = kInf;
+  s.depth = kInf;
+  s.pixel_class = kPixelBackground;
+  return s;
+}
 
 // Everything one frame needs, shared read-only by the workers.
 struct Frame {
@@ -124,7 +135,7 @@ RTCRay16 empty_packet() {
 
 // Resolves what lane l of a traced packet sees (geometry, ground plane or sky).
 Surface resolve(const Frame& f, const RTCRayHit16& rh, int l) {
-  Surface s;
+  Surface s = miss();
   const Eigen::Vector3f o(rh.ray.org_x[l], rh.ray.org_y[l], rh.ray.org_z[l]);
   const Eigen::Vector3f d(rh.ray.dir_x[l], rh.ray.dir_y[l], rh.ray.dir_z[l]);
   float t = rh.ray.tfar[l];
@@ -210,7 +221,7 @@ void shade_packet(const Frame& f, RTCRayHit16& rh, const int* valid, int subsamp
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   rtcIntersect16(valid, f.traced.scene.get(), &ctx, &rh);
 
-  for (int l = 0; l < kLanes; ++l) surf[l] = valid[l] ? resolve(f, rh, l) : Surface{};
+  for (int l = 0; l < kLanes; ++l) surf[l] = valid[l] ? resolve(f, rh, l) : miss();
 
   // Step: sun visibility from one shadow ray per lit lane.
   float sun_vis[kLanes];
@@ -323,9 +334,10 @@ class EmbreeRenderer final : public Renderer {
   RenderOutput render(const RenderScene& scene, const Camera& camera) override {
     const auto t0 = std::chrono::steady_clock::now();
     camera.validate();
-    const SceneGeometry geom = build_scene_geometry(scene);
+    const bool bev = scene.quality.fast_bev && is_top_down(camera);
+    const SceneGeometry geom = build_scene_geometry(scene, /*voxel_mesh=*/!bev);
     RenderOutput out;
-    if (scene.quality.fast_bev && is_top_down(camera)) {
+    if (bev) {
       out = render_bev(scene, geom, camera);
     } else {
       const embree::TracedScene traced = embree::build_traced_scene(device_.get(), geom);
@@ -448,7 +460,7 @@ class EmbreeRenderer final : public Renderer {
       rtcInitIntersectContext(&ctx);
       ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
       rtcIntersect16(valid, f.traced.scene.get(), &ctx, &rh);
-      for (int l = 0; l < kLanes; ++l) centre[l] = valid[l] ? resolve(f, rh, l) : Surface{};
+      for (int l = 0; l < kLanes; ++l) centre[l] = valid[l] ? resolve(f, rh, l) : miss();
     }
     const float inv = 1.0f / float(ss * ss);
     for (int l = 0; l < kLanes; ++l) {

@@ -80,23 +80,36 @@ void render_view(benchmark::State& state, const char* view, const Setup& setup) 
       1000.0 * double(std::clock() - cpu_start) / CLOCKS_PER_SEC / iterations;
 }
 
-void BM_ChaseShadows(benchmark::State& s) { render_view(s, "chase", {}); }
+void BM_ChaseShadows(benchmark::State& s) {
+  render_view(s, "chase", {});
+}
 void BM_ChaseShadowsWithBuffers(benchmark::State& s) {
   render_view(s, "chase", {true, true, true, 1});
 }
-void BM_ChaseNoShadows(benchmark::State& s) { render_view(s, "chase", {true, false, false, 1}); }
-void BM_ChaseShadowsMsaa(benchmark::State& s) { render_view(s, "chase", {true, true, false, 2}); }
+void BM_ChaseNoShadows(benchmark::State& s) {
+  render_view(s, "chase", {true, false, false, 1});
+}
+void BM_ChaseShadowsMsaa(benchmark::State& s) {
+  render_view(s, "chase", {true, true, false, 2});
+}
 void BM_SampleChaseShadows(benchmark::State& s) {
   render_view(s, "chase", {false, true, false, 1});
 }
 void BM_SampleChaseShadowsWithBuffers(benchmark::State& s) {
   render_view(s, "chase", {false, true, true, 1});
 }
-void BM_Overview(benchmark::State& s) { render_view(s, "overview", {}); }
-void BM_Front(benchmark::State& s) { render_view(s, "front", {}); }
-void BM_Bev(benchmark::State& s) { render_view(s, "bev", {}); }
+void BM_Overview(benchmark::State& s) {
+  render_view(s, "overview", {});
+}
+void BM_Front(benchmark::State& s) {
+  render_view(s, "front", {});
+}
+void BM_Bev(benchmark::State& s) {
+  render_view(s, "bev", {});
+}
 
-#define OCC_GL_BENCH(fn, w, h) BENCHMARK(fn)->Args({w, h})->Unit(benchmark::kMillisecond)->UseRealTime()
+#define OCC_GL_BENCH(fn, w, h) \
+  BENCHMARK(fn)->Args({w, h})->Unit(benchmark::kMillisecond)->UseRealTime()
 OCC_GL_BENCH(BM_ChaseShadows, 1920, 1080);
 OCC_GL_BENCH(BM_ChaseShadowsWithBuffers, 1920, 1080);
 OCC_GL_BENCH(BM_ChaseNoShadows, 1920, 1080);

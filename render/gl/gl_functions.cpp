@@ -10,22 +10,28 @@ namespace {
 
 const char* error_name(GLenum error) {
   switch (error) {
-    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
-    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
-    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
-    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
-    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
-    default: return "unknown GL error";
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    default:
+      return "unknown GL error";
   }
 }
 
 }  // namespace
 
 GlFunctions::GlFunctions(const GlContext& context) {
-#define OCC_GL_LOAD(type, name)                                                      \
-  name = reinterpret_cast<type>(context.proc_address("gl" #name));                   \
-  if (name == nullptr)                                                               \
-    throw Error("GL", "the context lacks gl" #name " (GL 4.5 core is required)");
+#define OCC_GL_LOAD(type, name)                                                           \
+  name = reinterpret_cast<type>(context.proc_address("gl" #name));                        \
+  if (name == nullptr) throw Error("GL", "the context lacks gl" #name " (GL 4.5 core is " \
+                                                                      "required)");
   OCC_GL_FUNCTIONS(OCC_GL_LOAD)
 #undef OCC_GL_LOAD
 }

@@ -73,8 +73,8 @@ GlMeshData scene_mesh_data(const SceneGeometry& geometry) {
   return out;
 }
 
-void append_ground(GlMeshData& data, float floor_z, const Eigen::Vector2f& centre,
-                   float half_size, const Eigen::Vector3f& albedo) {
+void append_ground(GlMeshData& data, float floor_z, const Eigen::Vector2f& centre, float half_size,
+                   const Eigen::Vector3f& albedo) {
   const uint32_t base = uint32_t(data.vertices.size());
   const Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
   for (int c = 0; c < 4; ++c) {

@@ -38,8 +38,8 @@ GlMeshData scene_mesh_data(const SceneGeometry& geometry);
 
 // Appends the ground plane z = floor_z as one quad `half_size` metres around `centre` (drawn
 // with depth clamping, so it reaches the horizon like the ray tracer's infinite plane).
-void append_ground(GlMeshData& data, float floor_z, const Eigen::Vector2f& centre,
-                   float half_size, const Eigen::Vector3f& albedo);
+void append_ground(GlMeshData& data, float floor_z, const Eigen::Vector2f& centre, float half_size,
+                   const Eigen::Vector3f& albedo);
 
 // The mesh on the GPU: one vertex array over an interleaved vertex buffer and an index buffer;
 // upload() replaces their contents.

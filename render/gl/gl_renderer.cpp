@@ -8,8 +8,8 @@
 //      quality.supersample >= 2 it renders into a 4x MSAA target instead (own depth, no
 //      pre-pass) and is resolved by a blit; llvmpipe's MSAA costs about 4x;
 //   4. read back. Top-down orthographic cameras take the exact per-column BEV path instead
-//      (render/bev.h, shared with Embree) unless quality.fast_bev is off. Camera passes use an upper-left clip origin, so GL's rows come out top row
-//      first and nothing is flipped.
+//      (render/bev.h, shared with Embree) unless quality.fast_bev is off. Camera passes use an
+//      upper-left clip origin, so GL's rows come out top row first and nothing is flipped.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -57,7 +57,9 @@ void set(const GlFunctions& gl, GLuint p, const char* name, const Eigen::Matrix4
   gl.ProgramUniformMatrix4fv(p, gl.GetUniformLocation(p, name), 1, GL_FALSE, m.data());
 }
 
-Eigen::Vector3f srgb_unit(Rgb c) { return Eigen::Vector3f(c.r, c.g, c.b) / 255.0f; }
+Eigen::Vector3f srgb_unit(Rgb c) {
+  return Eigen::Vector3f(c.r, c.g, c.b) / 255.0f;
+}
 
 // Straight alpha from the premultiplied colour an MSAA resolve over a transparent background
 // leaves at silhouette edges.
@@ -72,8 +74,8 @@ void unpremultiply(ImageRGBA& image) {
 
 // What one frame draws, in index ranges of the uploaded mesh.
 struct DrawRanges {
-  uint32_t voxels = 0;      // [0, voxels): closed voxel mesh (back faces culled)
-  uint32_t casters = 0;     // [voxels, casters): ego and trajectories
+  uint32_t voxels = 0;   // [0, voxels): closed voxel mesh (back faces culled)
+  uint32_t casters = 0;  // [voxels, casters): ego and trajectories
   uint32_t ground_first = 0, ground_count = 0;
 };
 
@@ -86,10 +88,10 @@ class GlRenderer final : public Renderer {
         shadow_map_(gl_, kShadowMapSize) {
     // One lit program per shadow filter (SHADOW_TAPS in lighting.glsl).
     for (int v = 0; v < kLitVariants; ++v) {
-      lit_variants_[v] = build_program(
-          gl_, {{"lighting.glsl", "lit_vs.glsl"},
-                {"lighting.glsl", "lit_fs.glsl"},
-                "#define SHADOW_TAPS " + std::to_string(kShadowTaps[v]) + "\n"});
+      lit_variants_[v] =
+          build_program(gl_, {{"lighting.glsl", "lit_vs.glsl"},
+                              {"lighting.glsl", "lit_fs.glsl"},
+                              "#define SHADOW_TAPS " + std::to_string(kShadowTaps[v]) + "\n"});
       set(gl_, lit_variants_[v].id(), "u_shadow_map", 0);
     }
     sky_ = build_program(gl_, {{"sky_vs.glsl"}, {"lighting.glsl", "sky_fs.glsl"}});
@@ -117,8 +119,9 @@ class GlRenderer final : public Renderer {
     if (scene.quality.fast_bev && is_top_down(camera)) {
       // The exact per-column path both backends share (render/bev.h): same pixels, no GL.
       RenderOutput out = render_bev(scene, geometry, camera);
-      out.milliseconds = std::chrono::duration<double, std::milli>(
-                             std::chrono::steady_clock::now() - start).count();
+      out.milliseconds =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
       return out;
     }
     GlMeshData mesh_data = scene_mesh_data(geometry);

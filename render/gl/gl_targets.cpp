@@ -11,13 +11,12 @@ namespace {
 void check_complete(const GlFunctions& gl, GLuint fbo, const char* name) {
   const GLenum status = gl.CheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER);
   if (status != GL_FRAMEBUFFER_COMPLETE)
-    throw Error("GL", std::string(name) + " framebuffer is incomplete (status 0x" +
-                          [&] {
-                            char hex[16];
-                            std::snprintf(hex, sizeof hex, "%04X", status);
-                            return std::string(hex);
-                          }() +
-                          ")");
+    throw Error(
+        "GL", std::string(name) + " framebuffer is incomplete (status 0x" + [&] {
+          char hex[16];
+          std::snprintf(hex, sizeof hex, "%04X", status);
+          return std::string(hex);
+        }() + ")");
 }
 
 Texture texture_2d(const GlFunctions& gl, GLenum format, int width, int height) {

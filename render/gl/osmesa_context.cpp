@@ -42,7 +42,8 @@ class OsmesaContext final : public GlContext {
                            0};
     context_ = OSMesaCreateContextAttribs(attribs, nullptr);
     if (context_ == nullptr)
-      throw Error(kWhere, "cannot create a GL 4.5 core context (is libosmesa6 with llvmpipe installed?)");
+      throw Error(kWhere,
+                  "cannot create a GL 4.5 core context (is libosmesa6 with llvmpipe installed?)");
     make_current();
     using GetString = const unsigned char* (*)(unsigned);
     auto get_string = reinterpret_cast<GetString>(proc_address("glGetString"));
@@ -75,6 +76,8 @@ class OsmesaContext final : public GlContext {
 
 }  // namespace
 
-std::unique_ptr<GlContext> create_osmesa_context() { return std::make_unique<OsmesaContext>(); }
+std::unique_ptr<GlContext> create_osmesa_context() {
+  return std::make_unique<OsmesaContext>();
+}
 
 }  // namespace occ::gl

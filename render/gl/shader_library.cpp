@@ -88,7 +88,9 @@ std::string shader_module_source(const std::string& name) {
   return read_text(dir / name);
 }
 
-std::string compiled_in_shader_source(const std::string& name) { return embedded_source(name); }
+std::string compiled_in_shader_source(const std::string& name) {
+  return embedded_source(name);
+}
 
 std::string shader_source_location() {
   fs::path dir = shader_dir();

@@ -29,6 +29,8 @@ RenderScene scene_with_trajectories(OccupancyGrid grid);
 
 // Where tests leave their images for people to look at (build-gl/test_output/render_gl/...).
 std::filesystem::path test_output_dir();
-inline std::filesystem::path output_file(const std::string& name) { return test_output_dir() / name; }
+inline std::filesystem::path output_file(const std::string& name) {
+  return test_output_dir() / name;
+}
 
 }  // namespace occ::test

@@ -38,8 +38,8 @@ ImageRGBA disagreement_image(const RenderOutput& gl, const RenderOutput& embree)
   return image;
 }
 
-void expect_backends_agree(const RenderScene& scene, const std::string& name, int width,
-                           int height, const std::vector<std::string>& views = camera_preset_names()) {
+void expect_backends_agree(const RenderScene& scene, const std::string& name, int width, int height,
+                           const std::vector<std::string>& views = camera_preset_names()) {
   if (!backend_available(Backend::Embree)) GTEST_SKIP() << "Embree backend not built";
   static std::unique_ptr<Renderer> gl = create_renderer(Backend::GL);
   static std::unique_ptr<Renderer> embree = create_renderer(Backend::Embree);
@@ -86,7 +86,8 @@ TEST(BackendAgreement, DiffViewEveryPreset) {
   const GridSpec& s = truth->spec;
   for (int i = 0; i < s.nx; ++i)
     for (int j = 0; j < s.ny; ++j)
-      for (int k = 0; k < s.nz; ++k) forecast.at(i, j, k) = truth->at(std::min(s.nx - 1, i + 2), j, k);
+      for (int k = 0; k < s.nz; ++k)
+        forecast.at(i, j, k) = truth->at(std::min(s.nx - 1, i + 2), j, k);
   RenderScene scene = fast_scene(forecast);
   scene.truth = *truth;
   expect_backends_agree(scene, "diff", 320, 180);

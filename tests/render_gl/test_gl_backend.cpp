@@ -75,8 +75,7 @@ TEST(GlBackend, LeftOfTheEgoIsLeftInTheImage) {
   const auto column = spec.locate(Eigen::Vector3f(6.0f, 4.0f, 0.0f));
   ASSERT_TRUE(column);
   for (int k = 0; k < spec.nz; ++k) scene.grid.at(column->x(), column->y(), k) = 15;
-  const RenderOutput out =
-      gl_renderer().render(scene, camera_preset("front", spec, 320, 180));
+  const RenderOutput out = gl_renderer().render(scene, camera_preset("front", spec, 320, 180));
   int left = 0, right = 0;
   for (int y = 0; y < 180; ++y)
     for (int x = 0; x < 320; ++x)
@@ -116,7 +115,8 @@ TEST(GlBackend, SingleVoxelLandsOnItsProjectedPixelsAtItsDepth) {
 TEST(GlBackend, EmptyGridShowsGroundSkyAndEgo) {
   RenderScene scene;
   scene.grid = OccupancyGrid::empty();
-  const RenderOutput out = gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, 320, 180));
+  const RenderOutput out =
+      gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, 320, 180));
   const auto h = class_histogram(out.class_id);
   for (const auto& [id, count] : h)
     EXPECT_TRUE(id == kPixelGround || id == kPixelBackground || id == kPixelEgo) << id;
@@ -128,7 +128,8 @@ TEST(GlBackend, FullGridIsOneBlock) {
   RenderScene scene;
   scene.grid = test::full_grid(15);
   scene.ego.visible = false;
-  const RenderOutput out = gl_renderer().render(scene, camera_preset("overview", scene.grid.spec, 320, 180));
+  const RenderOutput out =
+      gl_renderer().render(scene, camera_preset("overview", scene.grid.spec, 320, 180));
   const auto h = class_histogram(out.class_id);
   EXPECT_GT(h.count(15) ? h.at(15) : 0, 320 * 180 / 4);
   for (const auto& [id, count] : h)  // the block, the floor around it and the sky
@@ -143,12 +144,15 @@ TEST(GlBackend, TransparentBackgroundHasZeroAlphaOnlyWhereNothingIs) {
   scene.background.ground_plane = false;
   for (int supersample : {1, 2}) {
     scene.quality.supersample = supersample;
-    const RenderOutput out = gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, 160, 90));
+    const RenderOutput out =
+        gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, 160, 90));
     for (int y = 0; y < 90; ++y)
       for (int x = 0; x < 160; ++x) {
         const uint8_t id = out.class_id.at(x, y), alpha = out.color.at(x, y)[3];
-        if (id == kPixelBackground) EXPECT_LT(alpha, 255) << x << "," << y;
-        else EXPECT_GT(alpha, 0) << x << "," << y;
+        if (id == kPixelBackground)
+          EXPECT_LT(alpha, 255) << x << "," << y;
+        else
+          EXPECT_GT(alpha, 0) << x << "," << y;
       }
   }
 }
@@ -158,7 +162,8 @@ TEST(GlBackend, SkipsBuffersTheCallerDoesNotWant) {
   scene.grid = test::single_voxel_grid(110, 100, 3, 4);
   scene.outputs.class_id = false;
   scene.outputs.depth = false;
-  const RenderOutput out = gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, 64, 36));
+  const RenderOutput out =
+      gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, 64, 36));
   EXPECT_EQ(out.color.width, 64);
   EXPECT_TRUE(out.class_id.values.empty());
   EXPECT_TRUE(out.depth.values.empty());
@@ -202,7 +207,8 @@ TEST(GlBackend, RendersManySizesWithOneContext) {
   RenderScene scene;
   scene.grid = test::single_voxel_grid(110, 100, 3, 4);
   for (auto [w, h] : {std::pair{64, 36}, {333, 77}, {17, 200}, {64, 36}}) {
-    const RenderOutput out = gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, w, h));
+    const RenderOutput out =
+        gl_renderer().render(scene, camera_preset("chase", scene.grid.spec, w, h));
     EXPECT_EQ(out.color.width, w);
     EXPECT_EQ(out.class_id.height, h);
   }

@@ -40,10 +40,11 @@ void expect_matches_golden(const RenderScene& scene, const std::string& view,
   const ImageCompare cmp = compare_images(out.color, golden, kTolerance);
   const auto allowed = int64_t(kMaxDifferingShare * kWidth * kHeight);
   if (!cmp.within(allowed))
-    write_png(test::output_file(name + "_diff.png"), difference_image(out.color, golden, kTolerance));
-  EXPECT_TRUE(cmp.within(allowed)) << name << ": " << cmp.differing_pixels << " pixels differ (max "
-                                   << allowed << "), max channel difference "
-                                   << cmp.max_channel_difference;
+    write_png(test::output_file(name + "_diff.png"),
+              difference_image(out.color, golden, kTolerance));
+  EXPECT_TRUE(cmp.within(allowed))
+      << name << ": " << cmp.differing_pixels << " pixels differ (max " << allowed
+      << "), max channel difference " << cmp.max_channel_difference;
 }
 
 TEST(GlGolden, RealSampleChase) {
@@ -80,9 +81,12 @@ TEST(GlGolden, DiffErrorsOnly) {
     for (int j = 0; j < s.ny; ++j)
       for (int k = 0; k < s.nz; ++k) {
         uint8_t& v = forecast.at(i, j, k);
-        if (k >= 6 && (i + j) % 3 == 0) v = kFree;
-        else if (v == 16 && i % 2 == 0) v = 15;
-        else if (v == kFree && k == 1 && (i * 7 + j) % 97 == 0) v = 4;  // false positives
+        if (k >= 6 && (i + j) % 3 == 0)
+          v = kFree;
+        else if (v == 16 && i % 2 == 0)
+          v = 15;
+        else if (v == kFree && k == 1 && (i * 7 + j) % 97 == 0)
+          v = 4;  // false positives
       }
   RenderScene scene = test::scene_with_trajectories(forecast);
   scene.truth = *truth;

@@ -3,7 +3,9 @@
 // time stamps, legend, per-frame mIoU/IoU captions and trajectories. How the frames walk through
 // the forecasts is described in docs/RENDERING.md ("Videos").
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <future>
@@ -361,6 +363,8 @@ VideoResult make_video(const VideoJob& job) {
 
   // Step 4: per video frame: load forecasts, score, render panels, compose, encode.
   for (size_t si = 0; si < steps.size(); ++si) {
+    if (job.cancel && job.cancel->load())
+      throw Error(job.output.string(), "interrupted; no video written");
     const VideoStep& step = steps[si];
     const Frame& frame = scene.frames[size_t(step.frame)];
     const OccupancyGrid& gt = truth.at(step.frame);
@@ -503,6 +507,32 @@ VideoResult make_video(const VideoJob& job) {
 
 namespace {
 
+// Ctrl-C / SIGTERM during `occ video`: stop at the next frame and unwind, so the temporary output
+// is removed instead of being left beside the destination. The one process-wide flag a signal
+// handler can set.
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted.store(true); }
+
+// Installs the handlers for the lifetime of one run and restores the previous ones.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    g_interrupted.store(false);
+    old_int_ = std::signal(SIGINT, on_interrupt);
+    old_term_ = std::signal(SIGTERM, on_interrupt);
+  }
+  ~InterruptGuard() {
+    std::signal(SIGINT, old_int_);
+    std::signal(SIGTERM, old_term_);
+  }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  void (*old_int_)(int) = SIG_DFL;
+  void (*old_term_)(int) = SIG_DFL;
+};
+
 struct VideoArgs {
   std::string data, scene, output, layout = "side-by-side", view = "chase", backend = "gl";
   std::string size = "1920x1080", walk = "rolling", palette = "occworld", metric = "occworld";
@@ -583,6 +613,8 @@ void run_video(const VideoArgs& a) {
                    fps > 0 ? (total - done) / fps : 0.0, tty && done != total ? "" : "\n");
       std::fflush(stderr);
     };
+  InterruptGuard guard;
+  job.cancel = &g_interrupted;
   const VideoResult r = make_video(job);
   std::printf("wrote %s: %lld frames, %dx%d, %s, %.1f s (%.1f frames/s; render %.0f ms/frame, "
               "compose %.0f, encode %.0f, load %.0f)\n",

@@ -2,6 +2,7 @@
 // command runs. Implemented in app/cmd_video.cpp.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -44,6 +45,9 @@ struct VideoJob {
   bool trajectories = true;
   // Progress: called after each frame with (done, total); empty = silent.
   std::function<void(int64_t done, int64_t total)> progress;
+  // Checked before every frame: when it becomes true the run stops with an occ::Error and the
+  // partial output is removed (the command sets it from SIGINT/SIGTERM).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct VideoResult {

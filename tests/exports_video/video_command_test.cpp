@@ -224,3 +224,19 @@ TEST(VideoCommand, ATruncatedForecastMidVideoNamesTheFileAndLeavesNoVideo) {
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename(), "fc") << "left behind: " << e.path();
 }
+
+TEST(VideoCommand, CancelledRunStopsAndRemovesItsOutput) {
+  const fs::path dir = out_dir("cancel");
+  VideoJob job = small_job(dir / "c.mp4");
+  std::atomic<bool> cancel{false};
+  job.cancel = &cancel;
+  int64_t frames_done = 0;
+  job.progress = [&](int64_t done, int64_t) {
+    frames_done = done;
+    if (done == 3) cancel = true;  // as SIGINT does in the command
+  };
+  const std::string err = error_of([&] { app::make_video(job); });
+  EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
+  EXPECT_LT(frames_done, kFrames);
+  EXPECT_TRUE(fs::is_empty(dir)) << "no video and no temporary left";
+}

@@ -12,6 +12,7 @@
 //      upper-left clip origin, so GL's rows come out top row first and nothing is flipped.
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -100,7 +101,9 @@ class GlRenderer final : public Renderer {
     // The sky triangle comes from gl_VertexID; core GL still needs a bound vertex array.
     empty_vertex_array_ = make_vertex_array(gl_);
     gl_.check("creating the GL renderer");
-    description_ = "gl: " + context_->description() + ", shaders " + shader_source_location();
+    const char* threads = std::getenv("LP_NUM_THREADS");  // set by create_osmesa_context()
+    description_ = "gl: " + context_->description() + ", LP_NUM_THREADS=" +
+                   (threads ? threads : "default") + ", shaders " + shader_source_location();
   }
 
   // GL names belong to their context: bind ours before the members delete theirs, in case

@@ -60,6 +60,22 @@ inline void tangent_frame(const Eigen::Vector3f& n, Eigen::Vector3f& t, Eigen::V
 
 // Trivially constructible on purpose: arrays of 16 are made per packet, and resolve() /
 // miss() set every field that is read.
+// One cosine-weighted hemisphere direction in the local frame: radius r = sqrt(u) in the tangent
+// plane at azimuth phi, height z = sqrt(1 - u).
+struct AoSample {
+  float r, z, cos_phi, sin_phi;
+};
+
+std::vector<AoSample> ao_samples(int n) {
+  std::vector<AoSample> out;
+  for (const auto& h : hammersley(n)) {
+    const float phi = 2.0f * kPi * h.y();
+    out.push_back({std::sqrt(h.x()), std::sqrt(std::max(0.0f, 1.0f - h.x())), std::cos(phi),
+                   std::sin(phi)});
+  }
+  return out;
+}
+
 struct Surface {
   bool hit;                  // anything but sky
   Eigen::Vector3f p, n, albedo;
@@ -90,7 +106,7 @@ struct Frame {
   bool shadows = true, ao = false, edges = true;
   int ao_samples = 0;
   float ao_radius = 1.0f;
-  std::vector<Eigen::Vector2f> ao_pattern;
+  std::vector<AoSample> ao_pattern;
   std::vector<Eigen::Vector3f> sun_dirs;  // per subsample (jittered over the sun disk)
   float pixel_angle = 0.0f;               // radians per pixel (perspective), metres (ortho)
   Eigen::Vector3f eye, fwd, right, up;
@@ -255,13 +271,15 @@ void shade_packet(const Frame& f, RTCRayHit16& rh, const int* valid, int subsamp
   if (f.ao) {
     float unoccluded[kLanes] = {};
     Eigen::Vector3f tang[kLanes], bitang[kLanes];
-    float rot[kLanes];
+    float rot_c[kLanes], rot_s[kLanes];  // per-pixel rotation of the pattern, as cos/sin
     alignas(64) int ao_valid[kLanes];
     for (int l = 0; l < kLanes; ++l) {
       ao_valid[l] = valid[l] && surf[l].hit ? -1 : 0;
       if (ao_valid[l]) {
         tangent_frame(surf[l].n, tang[l], bitang[l]);
-        rot[l] = pixel_noise(px[l] * 4.0f + subsample, py[l] * 4.0f + subsample * 7.0f);
+        const float rot = 2.0f * kPi * pixel_noise(px[l] * 4.0f + subsample, py[l] * 4.0f + subsample * 7.0f);
+        rot_c[l] = std::cos(rot);
+        rot_s[l] = std::sin(rot);
       }
     }
     for (int j = 0; j < f.ao_samples; ++j) {
@@ -270,11 +288,12 @@ void shade_packet(const Frame& f, RTCRayHit16& rh, const int* valid, int subsamp
       for (int l = 0; l < kLanes; ++l) {
         v[l] = ao_valid[l];
         if (!v[l]) continue;
-        const Eigen::Vector2f& h = f.ao_pattern[j];
-        const float phi = 2.0f * kPi * (h.y() + rot[l]);
-        const float rr = std::sqrt(h.x());
-        const Eigen::Vector3f d = (rr * std::cos(phi)) * tang[l] + (rr * std::sin(phi)) * bitang[l] +
-                                  std::sqrt(std::max(0.0f, 1.0f - h.x())) * surf[l].n;
+        // Sample j's azimuth phi_j plus the pixel's rotation, by the angle-addition formulas
+        // (one sincos per pixel instead of one per ray).
+        const AoSample& h = f.ao_pattern[j];
+        const float c = h.cos_phi * rot_c[l] - h.sin_phi * rot_s[l];
+        const float sn = h.sin_phi * rot_c[l] + h.cos_phi * rot_s[l];
+        const Eigen::Vector3f d = (h.r * c) * tang[l] + (h.r * sn) * bitang[l] + h.z * surf[l].n;
         const Eigen::Vector3f o = surf[l].p + 2e-3f * surf[l].n;
         r.org_x[l] = o.x(), r.org_y[l] = o.y(), r.org_z[l] = o.z();
         r.dir_x[l] = d.x(), r.dir_y[l] = d.y(), r.dir_z[l] = d.z();
@@ -364,7 +383,7 @@ class EmbreeRenderer final : public Renderer {
     f.ao = scene.quality.ambient_occlusion;
     f.ao_samples = scene.quality.ao_samples;
     f.ao_radius = scene.quality.ao_radius;
-    f.ao_pattern = hammersley(f.ao_samples);
+    f.ao_pattern = ao_samples(f.ao_samples);
     f.edges = scene.quality.voxel_edges;
     f.eye = cam.eye;
     f.fwd = cam.forward();

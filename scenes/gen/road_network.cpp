@@ -46,7 +46,7 @@ Polyline RoadNetwork::connector(int in_edge, int in_lane, int node, int out_edge
   const double turn = std::abs(wrap_angle(h3 - h0));
   const double d = (p3 - p0).norm();
   // Squarer than a circular arc for 90-degree turns, so the car clears the curb corner.
-  const double k = d * (0.33 + 0.22 * std::min(1.0, turn / (kPi / 2)));
+  const double k = d * (0.33 + 0.29 * std::min(1.4, turn / (kPi / 2)));
   return Polyline(cubic_bezier(p0, p0 + k * direction(h0), p3 - k * direction(h3), p3, 14));
 }
 

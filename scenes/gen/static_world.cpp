@@ -87,12 +87,17 @@ RoadFieldValue RoadField::at(const Vec2& p) const {
     }
   }
   if (e1 < 0) return {};
-  return {combine(v1, e1, v2, e2), e1};
+  return {combine(v1, e1, v2, e2), e1, v1, v2, e1, e2};
 }
 
 bool RoadField::is_interior(const Vec2& p, double margin) const {
+  // Outside the road and outside both nearest roads' sidewalk bands (where a wide and a narrow
+  // sidewalk meet at a corner, the wider one wins).
   const RoadFieldValue f = at(p);
-  return f.edge < 0 || f.value >= net_.edges[size_t(f.edge)].sidewalk + margin;
+  if (f.edge < 0) return true;
+  if (f.value < 0) return false;
+  if (f.value < net_.edges[size_t(f.e1)].sidewalk + margin) return false;
+  return f.e2 < 0 || f.v2 >= net_.edges[size_t(f.e2)].sidewalk + margin;
 }
 
 namespace {

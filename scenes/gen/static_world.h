@@ -56,8 +56,10 @@ struct Region {
 // all roads with curb fillets where two roads meet at an angle; and the nearest road. Shared by
 // the layout and the rasteriser so both agree on where the road ends.
 struct RoadFieldValue {
-  double value = 1e9;
-  int edge = -1;
+  double value = 1e9;  // combined field
+  int edge = -1;       // nearest road
+  double v1 = 1e9, v2 = 1e9;  // per-road distances beyond the half width, nearest two roads
+  int e1 = -1, e2 = -1;
 };
 class RoadField {
  public:

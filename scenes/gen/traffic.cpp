@@ -116,8 +116,14 @@ std::vector<Vec2> corner_points(const Vec2& A, const Vec2& dA, const Vec2& B, co
   if (std::abs(cr) < 0.25) return {A, B};
   const double tA = cross2(B - A, dB) / cr, tB = cross2(B - A, dA) / cr;
   if (tA > 0 && tB < 0) {
+    // Inner corner: along the sidewalk to near the corner point C, round it tightly, go on.
     const Vec2 C = A + tA * dA;
-    return cubic_bezier(A, A + (C - A) * (2.0 / 3), B + (C - B) * (2.0 / 3), B, 8);
+    const double r = std::min({2.0, tA, -tB});
+    const Vec2 P = C - dA * r, Q = C + dB * r;
+    std::vector<Vec2> pts{A};
+    for (const Vec2& p : cubic_bezier(P, P + (C - P) * (2.0 / 3), Q + (C - Q) * (2.0 / 3), Q, 6)) pts.push_back(p);
+    pts.push_back(B);
+    return pts;
   }
   // Outer corner: follow the sidewalk around the node at the walking line's distance.
   const Vec2 A0 = A + std::max(0.0, (node - A).dot(dA)) * dA;
@@ -464,7 +470,7 @@ class Simulation {
     ego.weights = {0.4, 0.4, 0.2};
     ego.s = plan_.s;
     ego.v0 = rng_.uniform(10.0, 13.0);
-    ego.a_max = 1.8;
+    ego.a_max = 2.0;
     ego.b = 2.5;
     ego.a_lat = 2.0;
     ego.v = std::min(ego.v0, rng_.uniform(3.0, 10.0));
@@ -502,7 +508,10 @@ class Simulation {
               double yaw;
               pose_on_path(line, s, &pos, &yaw);
               const OrientedBox b{pos, yaw, t.size.x() / 2, t.size.y() / 2};
-              if ((pos - agents_[0].pos).norm() > 14 && is_free(b, 1.0)) {
+              // Keep the ego's own lane clear ahead at the start, so scenes open with driving.
+              const bool ego_lane = int(ei) == plan_.edge && from == plan_.from_node && lane == plan_.lane &&
+                                    s > plan_.s - 15 && s < plan_.s + 70;
+              if (!ego_lane && (pos - agents_[0].pos).norm() > 14 && is_free(b, 1.0)) {
                 Agent& a = add_agent(c, t.size, Mover::Vehicle);
                 a.route = start_vehicle_route(net_, int(ei), from, lane);
                 a.s = s;
@@ -682,7 +691,9 @@ class Simulation {
             VehicleType t = random_vehicle_size(c, rng_);
             if (st == AgentStatus::NotStanding) t.size.z() = rng_.uniform(1.0, 1.3);
             if (st == AgentStatus::WithoutRider) t.size.z() = c == AgentCategory::Bicycle ? 1.1 : 1.25;
-            const Vec2 q = line.point_at(s - 8 + g * (t.size.x() + 0.4));
+            const double sq = s - 8 + g * (t.size.x() + 0.4);
+            if (sq < e.stop_a + 2 || sq > len - e.stop_b - 2) continue;  // not into the corners
+            const Vec2 q = line.point_at(sq);
             const OrientedBox b{q, yaw, t.size.x() / 2, t.size.y() / 2};
             if (clear_of_sidewalk_obstacles(b) && is_free(b, 0.3)) add_static(c, t.size, q, wrap_angle(yaw), st);
           }
@@ -774,8 +785,10 @@ class Simulation {
       const Gate& g = a.route.gates[a.next_gate];
       const double d = g.s - a.s - a.half_length();
       const bool open = gate_open(a, g);
+      // Commit once close to an open gate (then a signal change no longer stops the agent in
+      // the intersection); a closed gate not yet committed to is a stop line.
       if (!a.committed && open && (ped ? d < 0.5 : d < v * v / 6.0 + 2.0)) a.committed = true;
-      if (!a.committed && d < 60) interact(d, 0.0);
+      if (!a.committed && !open && d < 60) interact(d, 0.0);
     }
 
     // Step 2: anything in the corridor ahead along the path.
@@ -913,7 +926,7 @@ EgoPlan plan_ego(const RoadNetwork& net, Rng& rng, double length) {
   plan.from_node = rng.chance(0.5) ? e.a : e.b;
   plan.lane = rng.range(0, e.lanes - 1);
   Route r = start_vehicle_route(net, plan.edge, plan.from_node, plan.lane);
-  plan.s = r.path.length() * rng.uniform(0.0, 0.3);
+  plan.s = r.path.length() * rng.uniform(0.0, 0.15);
   const TurnWeights w{0.4, 0.4, 0.2};
   while (r.path.length() - plan.s < length) {
     const int node = net.other_node(r.edge, r.from_node);

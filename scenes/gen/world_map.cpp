@@ -125,7 +125,9 @@ WorldMap rasterise_world(const RoadNetwork& net, const StaticWorld& world, const
           const bool median = e.median > 0 && b.lat1 < e.median / 2 && b.s1 > e.stop_a + 1 &&
                               b.s1 < e.center.length() - e.stop_b - 1;
           g = median ? kOtherFlat : kRoad;
-        } else if (f < e.sidewalk) {
+        } else if (f < e.sidewalk || (b.e2 >= 0 && b.v2 < net.edges[size_t(b.e2)].sidewalk)) {
+          // The union of both nearest roads' sidewalk bands: where a wide and a narrow sidewalk
+          // meet at a corner, the wider one wins (no lawn notch in the corner).
           g = kSidewalk;
           // Raised past the curb: the surface is in layer 1 (as in the real sample, where 56 %
           // of sidewalk voxels are in layer 1); the layer below is hidden, so it stays free.

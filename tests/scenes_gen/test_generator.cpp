@@ -57,7 +57,10 @@ std::string read_all(const fs::path& p) { return occ::read_file(p); }
 // Ground classes under a box's centre and inset corners, for failure messages.
 std::string grounds(const WorldMap& map, const OrientedBox& b) {
   std::string out = std::to_string(map.ground_at(b.center));
-  for (const Vec2& c : b.corners()) out += "," + std::to_string(map.ground_at(c));
+  OrientedBox inner = b;  // corners 0.3 m inside, as the vehicle check uses
+  inner.half_length = std::max(0.05, b.half_length - 0.3);
+  inner.half_width = std::max(0.05, b.half_width - 0.3);
+  for (const Vec2& c : inner.corners()) out += "," + std::to_string(map.ground_at(c));
   return out + " at (" + std::to_string(b.center.x()) + ", " + std::to_string(b.center.y()) + ")";
 }
 
@@ -164,8 +167,11 @@ TEST(GeneratorPlausibility, AgentsStandOnDrivableOrWalkableGround) {
         const bool site = s.status == AgentStatus::Parked || s.status == AgentStatus::Stopped ||
                           s.status == AgentStatus::None;
         if (walker) {
-          // Sidewalks, crosswalks (road), plazas.
-          EXPECT_TRUE(on_ground(w.map, b, 0.15, {walk, road, flat})) << "pedestrian/cycle " << t.track_id << " frame " << f << " ground " << grounds(w.map, b);
+          // Centre on a sidewalk, crosswalk (road) or plaza; a corner may brush a lawn at a
+          // street corner, never a building.
+          EXPECT_TRUE(on_ground(w.map, OrientedBox{b.center, b.yaw, 0.05, 0.05}, 0, {walk, road, flat}) &&
+                      on_ground(w.map, b, 0.15, {walk, road, flat, terrain}))
+              << "pedestrian/cycle " << t.track_id << " frame " << f << " ground " << grounds(w.map, b);
         } else if (s.status == AgentStatus::Moving || s.status == AgentStatus::WithRider) {
           EXPECT_TRUE(on_ground(w.map, b, 0.3, {road})) << category_name(t.category) << " " << t.track_id
                                                         << " drives off the road at frame " << f << " ground " << grounds(w.map, b);

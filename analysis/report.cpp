@@ -101,7 +101,8 @@ HorizonColumns horizon_columns(const std::vector<double>& s) {
 
 std::string report_text(const EvalReport& r) {
   std::ostringstream o;
-  o << "Metric convention: " << convention_description(r.convention) << "\n";
+  if (r.forecast || r.reconstruction)
+    o << "Metric convention: " << convention_description(r.convention) << "\n";
   if (r.forecast) {
     const ForecastEvaluation& f = *r.forecast;
     o << "Forecasts: method \"" << method_label(r) << "\" from " << r.forecast_dir << ", "
@@ -165,7 +166,7 @@ std::string report_text(const EvalReport& r) {
   }
   if (r.qa) {
     const QaAccuracy& q = *r.qa;
-    o << "\nNuScenes-QA accuracy (%) from " << r.qa_file << "\n";
+    o << (o.tellp() > 0 ? "\n" : "") << "NuScenes-QA accuracy (%) from " << r.qa_file << "\n";
     o << pad("", 12, true) << pad("H0", 8) << pad("H1", 8) << pad("all", 8) << "\n";
     for (int t = 0; t < kNumQaTypes; ++t) {
       o << pad(std::string(qa_type_name(QaType(t))), 12, true);

@@ -102,7 +102,10 @@ void run_eval(const EvalArgs& a) {
   std::printf("%s", report_text(report).c_str());
   std::string out = a.out;
   if (out.empty()) out = !a.forecast.empty() ? a.forecast : !a.recon.empty() ? a.recon : ".";
-  const std::string stem = a.name.empty() ? "eval-" + std::string(convention_name(*conv)) : a.name;
+  const bool occupancy = report.forecast || report.reconstruction;
+  const std::string stem = !a.name.empty() ? a.name
+                           : occupancy     ? "eval-" + std::string(convention_name(*conv))
+                                           : "eval-qa";
   const auto paths = write_reports(report, out, stem);
   std::printf("\nreports:");
   for (const auto& p : paths) std::printf(" %s", p.string().c_str());
@@ -121,7 +124,8 @@ void add_eval_command(CLI::App& app) {
       "Planning: L2 and ST-P3 footprint collision rate (0.5 m BEV grid, GT-collision excluded),\n"
       "obstacles vehicles+pedestrians and vehicles only. Reconstruction (--recon) scores single\n"
       "frames; --qa scores NuScenes-QA answers per type and hop. See docs/ANALYSIS.md.\n"
-      "Writes OUT/NAME.json, .csv, .md, .tex (default OUT = the forecast folder).");
+      "Writes OUT/NAME.json, .csv, .md, .tex (default OUT = the forecast folder, NAME =\n"
+      "eval-<convention>, or eval-qa for QA alone).");
   cmd->add_option("--data", args->data,
                   "dataset root with the ground truth (occ_infos.json, gts/)");
   cmd->add_option("--forecast,-f", args->forecast,

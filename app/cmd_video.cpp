@@ -252,7 +252,10 @@ VideoResult make_video(const VideoJob& job) {
   const auto t_start = Clock::now();
   VideoResult result;
 
-  // Step 1: the dataset, the scene and the forecast folders.
+  // Step 1: the output's format (fail before any work), the dataset, the scene and the forecasts.
+  if (!video_format_for_path(job.output))
+    throw Error(job.output.string(), "unknown video format '" + job.output.extension().string() +
+                                         "'; use .mp4, .gif or a folder (ending in /) for PNG frames");
   const Dataset dataset = read_dataset(job.data);
   const Scene* scene_ptr = dataset.find_scene(job.scene);
   if (!scene_ptr) {

@@ -58,7 +58,7 @@ VideoCompositor::VideoCompositor(int width, int height, int panel_count,
     : width_(width),
       height_(height),
       // Text scales with the frame; wide-but-short and narrow frames scale by their tighter side.
-      s_(std::clamp(std::min(height / 1080.0, width / 1700.0), 0.3, 4.0)),
+      s_(std::clamp(std::min(height / 1080.0, width / 1280.0), 0.3, 4.0)),
       legend_(std::move(legend)),
       canvas_(Canvas::raster(std::max(width, 1), std::max(height, 1), kChrome)) {
   if (panel_count < 1) throw Error("video layout", "needs at least one panel");

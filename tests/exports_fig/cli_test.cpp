@@ -2,6 +2,10 @@
 // generated dataset with copy forecasts. The figure PNG is checked for its panel grid (rows x
 // columns of rendered panels found on the page's pixels), its SVG for one image per panel.
 #include <cstdlib>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -20,29 +24,46 @@ class Cli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     if (!fs::exists(kOcc)) return;
-    dir_ = test::scratch_dir("cli");
+    // The fixture (two short scenes without masks, copy forecasts) is shared by the test processes
+    // ctest starts, and rebuilt when the occ binary changes.
+    fixture_ = fs::path(OCC_BINARY_DIR) / "test_outputs/exports_fig/cli_fixture";
+    const std::string stamp = std::to_string(fs::last_write_time(kOcc).time_since_epoch().count());
+    std::error_code ec;
+    fs::create_directories(fixture_.parent_path(), ec);
+    // ctest -j runs these tests in parallel processes: one builds the fixture, the others wait.
+    int lock = ::open((fixture_.string() + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+    ASSERT_GE(lock, 0);
+    ::flock(lock, LOCK_EX);
+    struct Unlock {
+      int fd;
+      ~Unlock() { ::close(fd); }
+    } unlock{lock};
+    if (fs::exists(fixture_ / "stamp") && read_file(fixture_ / "stamp") == stamp) return;
+    fs::remove_all(fixture_, ec);
     std::string log;
-    // One short scene without masks (fast), and copy forecasts of its samples.
-    int rc = test::run_command(kOcc.string() + " generate -o " + (dir_ / "ds").string() +
+    int rc = test::run_command(kOcc.string() + " generate -o " + (fixture_ / "ds").string() +
                                    " -n 2 --frames 12 --val-ratio 0.5 --no-lidar-mask --no-camera-mask -q --threads 2",
                                &log);
     ASSERT_EQ(rc, 0) << log;
-    rc = test::run_command(kOcc.string() + " forecast --method copy --data " + (dir_ / "ds").string() + " -o " +
-                               (dir_ / "copy").string() + " -q",
+    rc = test::run_command(kOcc.string() + " forecast --method copy --data " + (fixture_ / "ds").string() + " -o " +
+                               (fixture_ / "copy").string() + " -q",
                            &log);
     ASSERT_EQ(rc, 0) << log;
+    write_text_atomic(fixture_ / "stamp", stamp);
   }
   void SetUp() override {
     if (!fs::exists(kOcc)) GTEST_SKIP() << "occ not built at " << kOcc;
+    // Each test its own output folder: ctest -j runs them at the same time.
+    dir_ = test::scratch_dir(std::string("cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
   }
   static std::string val_scene() {
-    for (const auto& e : fs::directory_iterator(dir_ / "copy"))
+    for (const auto& e : fs::directory_iterator(fixture_ / "copy"))
       if (e.is_directory()) return e.path().filename().string();
     return "";
   }
-  static fs::path dir_;
+  static fs::path dir_, fixture_;
 };
-fs::path Cli::dir_;
+fs::path Cli::dir_, Cli::fixture_;
 
 bool is_white(const uint8_t* p) { return p[0] > 250 && p[1] > 250 && p[2] > 250; }
 
@@ -67,8 +88,8 @@ TEST_F(Cli, FigureHasRowsTimesColumnsOfPanels) {
   ASSERT_FALSE(scene.empty());
   fs::path png = dir_ / "figure.png", svg = dir_ / "figure.svg", pdf = dir_ / "figure.pdf";
   std::string log;
-  int rc = test::run_command(kOcc.string() + " figure --data " + (dir_ / "ds").string() + " --sample " + scene +
-                                 "/4 -f " + (dir_ / "copy").string() +
+  int rc = test::run_command(kOcc.string() + " figure --data " + (fixture_ / "ds").string() + " --sample " + scene +
+                                 "/4 -f " + (fixture_ / "copy").string() +
                                  " --steps 1,2,3 --quality draft --dpi 100 --view bev -q -o " + png.string() +
                                  " -o " + svg.string() + " -o " + pdf.string(),
                              &log);
@@ -99,8 +120,8 @@ TEST_F(Cli, FigureHasRowsTimesColumnsOfPanels) {
 TEST_F(Cli, FigureRejectsBadStepsAndPathsClearly) {
   std::string scene = val_scene();
   std::string log;
-  std::string base = kOcc.string() + " figure --data " + (dir_ / "ds").string() + " --sample " + scene + "/4 -f " +
-                     (dir_ / "copy").string() + " -q";
+  std::string base = kOcc.string() + " figure --data " + (fixture_ / "ds").string() + " --sample " + scene + "/4 -f " +
+                     (fixture_ / "copy").string() + " -q";
   EXPECT_EQ(test::run_command(base + " --steps 1,9 -o " + (dir_ / "x.png").string(), &log), 1);
   EXPECT_NE(log.find("--steps: '9' is not a future step 1..6"), std::string::npos) << log;
   EXPECT_EQ(test::run_command(base + " -o " + (dir_ / "x.jpg").string(), &log), 1);
@@ -115,7 +136,7 @@ TEST_F(Cli, ExportMeshOfADatasetFrameCarriesTheTrajectory) {
   std::string scene = val_scene();
   std::string log;
   fs::path glb = dir_ / "frame.glb";
-  ASSERT_EQ(test::run_command(kOcc.string() + " export-mesh " + scene + "/1 --data " + (dir_ / "ds").string() +
+  ASSERT_EQ(test::run_command(kOcc.string() + " export-mesh " + scene + "/1 --data " + (fixture_ / "ds").string() +
                                   " -o " + glb.string(),
                               &log),
             0)
@@ -125,7 +146,7 @@ TEST_F(Cli, ExportMeshOfADatasetFrameCarriesTheTrajectory) {
   EXPECT_EQ(bytes.substr(0, 4), "glTF");
   EXPECT_NE(bytes.find("\"ego_future\""), std::string::npos);
   EXPECT_NE(bytes.find("\"driveable_surface\""), std::string::npos);
-  EXPECT_EQ(test::run_command(kOcc.string() + " export-mesh " + scene + "/99 --data " + (dir_ / "ds").string() +
+  EXPECT_EQ(test::run_command(kOcc.string() + " export-mesh " + scene + "/99 --data " + (fixture_ / "ds").string() +
                                   " -o " + glb.string(),
                               &log),
             1);
@@ -134,8 +155,8 @@ TEST_F(Cli, ExportMeshOfADatasetFrameCarriesTheTrajectory) {
 
 TEST_F(Cli, PlotFromEvalReports) {
   std::string log;
-  ASSERT_EQ(test::run_command(kOcc.string() + " eval --data " + (dir_ / "ds").string() + " -f " +
-                                  (dir_ / "copy").string() + " -o " + (dir_ / "eval").string() + " -q",
+  ASSERT_EQ(test::run_command(kOcc.string() + " eval --data " + (fixture_ / "ds").string() + " -f " +
+                                  (fixture_ / "copy").string() + " -o " + (dir_ / "eval").string() + " -q",
                               &log),
             0)
       << log;

@@ -1,6 +1,7 @@
 // Mesh export: files read back by assimp with the counts written, glTF passes the Khronos
 // validator, materials carry class names and palette colours, glTF is Y-up through its root node,
 // tubes are closed, failures leave nothing behind and bad paths say what is wrong.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -227,6 +228,22 @@ TEST(MeshExport, RealOcc3dFrameValidates) {
   const aiScene* s = importer.ReadFile((dir / "real.glb").string(), 0);
   ASSERT_TRUE(s) << importer.GetErrorString();
   EXPECT_EQ(faces_in(s), r.triangles);
+  // Metres in the ego frame, seen through the Y-up root: x in [-40, 40], up in [-1, 5.4] (plus the
+  // ego box and path near the origin), -y in [-40, 40].
+  aiVector3D lo(1e9f, 1e9f, 1e9f), hi(-1e9f, -1e9f, -1e9f);
+  for (unsigned m = 0; m < s->mNumMeshes; ++m)
+    for (unsigned v = 0; v < s->mMeshes[m]->mNumVertices; ++v) {
+      aiVector3D p = s->mRootNode->mTransformation * s->mMeshes[m]->mVertices[v];
+      lo.x = std::min(lo.x, p.x), lo.y = std::min(lo.y, p.y), lo.z = std::min(lo.z, p.z);
+      hi.x = std::max(hi.x, p.x), hi.y = std::max(hi.y, p.y), hi.z = std::max(hi.z, p.z);
+    }
+  EXPECT_GE(lo.x, -40.001f);
+  EXPECT_LE(hi.x, 40.001f);
+  EXPECT_GE(lo.y, -1.001f);
+  EXPECT_LE(hi.y, 5.401f);
+  EXPECT_GE(lo.z, -40.001f);
+  EXPECT_LE(hi.z, 40.001f);
+  EXPECT_GT(hi.x - lo.x, 70.0f) << "the real frame spans most of the 80 m grid";
   if (!test::have_program("node")) return;
   std::string modules = find_gltf_validator();
   if (modules.empty()) return;

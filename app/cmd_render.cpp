@@ -72,8 +72,9 @@ LoadedFrame load_frame(const std::string& arg) {
   const size_t c2 = arg.rfind(':');
   const size_t c1 = c2 == std::string::npos || c2 == 0 ? std::string::npos : arg.rfind(':', c2 - 1);
   if (c1 == std::string::npos)
-    throw Error(arg, "no such file; expected a labels.npz, a folder holding one, or "
-                     "DATASET_DIR:SCENE:FRAME_INDEX");
+    throw Error(arg,
+                "no such file; expected a labels.npz, a folder holding one, or "
+                "DATASET_DIR:SCENE:FRAME_INDEX");
   const std::string root = arg.substr(0, c1), scene_name = arg.substr(c1 + 1, c2 - c1 - 1),
                     key = arg.substr(c2 + 1);
   const Dataset ds = read_dataset(root);
@@ -124,7 +125,8 @@ TrajectoryOverlay ego_future_overlay(const Trajectory& t, Rgb color, TrajectoryS
                                      const std::string& label) {
   TrajectoryOverlay o;
   for (size_t i = 0; i < t.points.size(); ++i)
-    if (i >= t.valid.size() || t.valid[i]) o.points.emplace_back(float(t.points[i].x()), float(t.points[i].y()));
+    if (i >= t.valid.size() || t.valid[i])
+      o.points.emplace_back(float(t.points[i].x()), float(t.points[i].y()));
   o.color = color;
   o.style = style;
   o.label = label;
@@ -156,8 +158,9 @@ void run_render(const RenderArgs& a) {
   if (a.trajectory != "auto" && a.trajectory != "gt" && a.trajectory != "none")
     throw Error("--trajectory", "expected auto, gt or none, got '" + a.trajectory + "'");
   if (a.trajectory == "gt" && !traj_frame)
-    throw Error(a.input, "--trajectory gt needs a dataset frame (DATASET_DIR:SCENE:INDEX or a "
-                         "labels.npz inside a dataset)");
+    throw Error(a.input,
+                "--trajectory gt needs a dataset frame (DATASET_DIR:SCENE:INDEX or a "
+                "labels.npz inside a dataset)");
   if (a.trajectory != "none" && traj_frame && !traj_frame->ego_future.points.empty())
     scene.trajectories.push_back(ego_future_overlay(traj_frame->ego_future, Rgb{230, 25, 75},
                                                     TrajectoryStyle::Solid, "ground truth"));
@@ -166,8 +169,8 @@ void run_render(const RenderArgs& a) {
     // The forecast's predicted ego path, in the ego frame of its last observed frame (which
     // should be FRAME, so that it shares a frame with the ground-truth future).
     const Forecast f = read_forecast_file(a.plan);
-    scene.trajectories.push_back(ego_future_overlay(
-        f.ego_trajectory, Rgb{255, 176, 0}, TrajectoryStyle::Dashed, "forecast"));
+    scene.trajectories.push_back(ego_future_overlay(f.ego_trajectory, Rgb{255, 176, 0},
+                                                    TrajectoryStyle::Dashed, "forecast"));
   }
 
   scene.ego.visible = !a.no_ego;
@@ -209,7 +212,8 @@ void run_render(const RenderArgs& a) {
     scene.background.kind = BackgroundKind::Solid;
     scene.background.color = *c;
   } else {
-    throw Error("--background", "expected sky, white, transparent or #RRGGBB, got '" + a.background + "'");
+    throw Error("--background",
+                "expected sky, white, transparent or #RRGGBB, got '" + a.background + "'");
   }
 
   // Step 2: the camera.
@@ -246,7 +250,8 @@ void run_render(const RenderArgs& a) {
   if (!a.compare.empty()) {
     std::error_code ec;
     if (a.update || !fs::exists(a.compare, ec)) {
-      if (!a.update) throw Error(a.compare, "reference image does not exist (use --update to create it)");
+      if (!a.update)
+        throw Error(a.compare, "reference image does not exist (use --update to create it)");
       write_png(a.compare, out.color);
       std::fprintf(stderr, "occ render: updated reference %s\n", a.compare.c_str());
       return;
@@ -263,8 +268,8 @@ void run_render(const RenderArgs& a) {
       const fs::path diff_path = fs::path(a.compare).replace_extension(".diff.png");
       write_png(diff_path, difference_image(out.color, ref, a.tolerance));
       throw Error(a.compare, std::to_string(cmp.differing_pixels) + " pixels differ (threshold " +
-                                 std::to_string(a.threshold) + "); difference image: " +
-                                 diff_path.string());
+                                 std::to_string(a.threshold) +
+                                 "); difference image: " + diff_path.string());
     }
   } else if (a.output.empty()) {
     throw Error("occ render", "nothing to do: give -o OUT.png and/or --compare REF.png");
@@ -299,9 +304,11 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--plan", args->plan,
                   "a forecast.npz whose predicted ego trajectory is overlaid (amber, dashed); "
                   "FRAME should be that forecast's last observed frame");
-  cmd->add_option("--yaw", args->yaw, "orbit: azimuth in degrees (0 = from behind)")->capture_default_str();
+  cmd->add_option("--yaw", args->yaw, "orbit: azimuth in degrees (0 = from behind)")
+      ->capture_default_str();
   cmd->add_option("--pitch", args->pitch, "orbit: elevation in degrees")->capture_default_str();
-  cmd->add_option("--distance", args->distance, "chase/orbit/overview: metres from the target (0 = preset)");
+  cmd->add_option("--distance", args->distance,
+                  "chase/orbit/overview: metres from the target (0 = preset)");
   cmd->add_option("--fov", args->fov, "vertical field of view in degrees (0 = preset)");
   cmd->add_option("--eye", args->eye, "custom view: camera position X,Y,Z (ego frame, metres)");
   cmd->add_option("--target", args->target, "custom view: look-at point X,Y,Z");
@@ -314,7 +321,8 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--ambient", args->ambient, "sky light intensity")->capture_default_str();
   cmd->add_flag("--no-shadows", args->no_shadows, "no sun shadows");
   cmd->add_flag("--ao", args->ao, "ray-traced ambient occlusion (Embree)");
-  cmd->add_option("--ao-samples", args->ao_samples, "AO rays per sample (1..64)")->capture_default_str();
+  cmd->add_option("--ao-samples", args->ao_samples, "AO rays per sample (1..64)")
+      ->capture_default_str();
   cmd->add_option("--ssaa", args->ssaa, "supersampling per axis (1..4; 2 = 4 samples per pixel)")
       ->capture_default_str();
   cmd->add_option("--quality", args->quality,
@@ -334,7 +342,8 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--tolerance", args->tolerance,
                   "golden mode: per-channel difference that still counts as equal")
       ->capture_default_str();
-  cmd->add_flag("--update", args->update, "golden mode: rewrite the reference instead of comparing");
+  cmd->add_flag("--update", args->update,
+                "golden mode: rewrite the reference instead of comparing");
   cmd->callback([args]() { run_render(*args); });
 }
 

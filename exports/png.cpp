@@ -148,11 +148,11 @@ ImageRGBA read_png(const std::filesystem::path& path) {
 
 ImageCompare compare_images(const ImageRGBA& a, const ImageRGBA& b, int tolerance) {
   ImageCompare result;
-  result.same_size = a.width == b.width && a.height == b.height &&
-                     a.pixels.size() == b.pixels.size();
+  result.same_size =
+      a.width == b.width && a.height == b.height && a.pixels.size() == b.pixels.size();
   if (!result.same_size) {
-    result.differing_pixels = std::max<int64_t>(int64_t(a.width) * a.height,
-                                                int64_t(b.width) * b.height);
+    result.differing_pixels =
+        std::max<int64_t>(int64_t(a.width) * a.height, int64_t(b.width) * b.height);
     return result;
   }
   const size_t n = size_t(a.width) * a.height;

@@ -57,7 +57,8 @@ void rasterise_overlay(const Camera& cam, const TriangleMesh& mesh, const Eigen:
       s[k] = pr->pixel;
     }
     if (!ok) continue;
-    const float area = (s[1] - s[0]).x() * (s[2] - s[0]).y() - (s[1] - s[0]).y() * (s[2] - s[0]).x();
+    const float area =
+        (s[1] - s[0]).x() * (s[2] - s[0]).y() - (s[1] - s[0]).y() * (s[2] - s[0]).x();
     if (std::abs(area) < 1e-9f) continue;
     const Eigen::Vector3f n = (p[1] - p[0]).cross(p[2] - p[0]).normalized();
     if (n.z() <= 0.0f) continue;  // only faces that look up are seen from above
@@ -71,7 +72,8 @@ void rasterise_overlay(const Camera& cam, const TriangleMesh& mesh, const Eigen:
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const Eigen::Vector2f q(x + 0.5f, y + 0.5f);
-        auto edge = [](const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c) {
+        auto edge = [](const Eigen::Vector2f& a, const Eigen::Vector2f& b,
+                       const Eigen::Vector2f& c) {
           return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
         };
         const float w0 = edge(s[1], s[2], q) / area, w1 = edge(s[2], s[0], q) / area;
@@ -151,11 +153,12 @@ RenderOutput render_bev(const RenderScene& scene, const SceneGeometry& geom, con
       Eigen::Vector3f albedo = m.albedo;
       if (m.pattern == SurfacePattern::Stripes && ((i + j) & 1)) albedo = m.albedo2;
       const Eigen::Vector3f col = shade_surface(rig, albedo, up, 1.0f, ao) * lift;
-      column_rgba[c] = uint32_t(linear_to_srgb8(col.x())) | uint32_t(linear_to_srgb8(col.y())) << 8 |
+      column_rgba[c] = uint32_t(linear_to_srgb8(col.x())) |
+                       uint32_t(linear_to_srgb8(col.y())) << 8 |
                        uint32_t(linear_to_srgb8(col.z())) << 16 | 0xFF000000u;
     }
-  const Eigen::Vector3f ground = shade_surface(rig, srgb_to_linear(scene.background.ground_color),
-                                               up, 1.0f, 1.0f);
+  const Eigen::Vector3f ground =
+      shade_surface(rig, srgb_to_linear(scene.background.ground_color), up, 1.0f, 1.0f);
   const uint32_t ground_rgba = uint32_t(linear_to_srgb8(ground.x())) |
                                uint32_t(linear_to_srgb8(ground.y())) << 8 |
                                uint32_t(linear_to_srgb8(ground.z())) << 16 | 0xFF000000u;

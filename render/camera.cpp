@@ -10,9 +10,13 @@ namespace occ {
 namespace {
 
 constexpr float kPi = 3.14159265358979f;
-float radians(float deg) { return deg * kPi / 180.0f; }
+float radians(float deg) {
+  return deg * kPi / 180.0f;
+}
 
-bool finite(const Eigen::Vector3f& v) { return v.allFinite(); }
+bool finite(const Eigen::Vector3f& v) {
+  return v.allFinite();
+}
 
 }  // namespace
 
@@ -38,9 +42,15 @@ void Camera::validate() const {
   if (!std::isfinite(far_clip) || far_clip <= near_clip) fail("far clip must exceed near clip");
 }
 
-Eigen::Vector3f Camera::forward() const { return (target - eye).normalized(); }
-Eigen::Vector3f Camera::right() const { return forward().cross(up).normalized(); }
-Eigen::Vector3f Camera::true_up() const { return right().cross(forward()); }
+Eigen::Vector3f Camera::forward() const {
+  return (target - eye).normalized();
+}
+Eigen::Vector3f Camera::right() const {
+  return forward().cross(up).normalized();
+}
+Eigen::Vector3f Camera::true_up() const {
+  return right().cross(forward());
+}
 
 Eigen::Matrix4f Camera::view_matrix() const {
   const Eigen::Vector3f f = forward(), r = right(), u = true_up();
@@ -91,7 +101,8 @@ std::optional<Camera::Projected> Camera::project(const Eigen::Vector3f& world) c
     ndc_y = d.dot(true_up()) / hh;
   }
   Projected p;
-  p.pixel = Eigen::Vector2f((ndc_x + 1.0f) * 0.5f * float(width), (1.0f - ndc_y) * 0.5f * float(height));
+  p.pixel =
+      Eigen::Vector2f((ndc_x + 1.0f) * 0.5f * float(width), (1.0f - ndc_y) * 0.5f * float(height));
   p.depth = depth;
   return p;
 }
@@ -125,9 +136,7 @@ Camera camera_preset(std::string_view name, const GridSpec& spec, int width, int
   const Eigen::Vector3f centre = 0.5f * (lo + hi);
   const float ground = options.ego_height;
   if (!std::isfinite(ground)) throw Error("camera", "ego height is not finite");
-  auto fov = [&](float preset) {
-    return options.fov_y_deg > 0.0f ? options.fov_y_deg : preset;
-  };
+  auto fov = [&](float preset) { return options.fov_y_deg > 0.0f ? options.fov_y_deg : preset; };
   auto dist = [&](float preset) { return options.distance > 0.0f ? options.distance : preset; };
 
   if (name == "bev") {

@@ -60,11 +60,11 @@ struct Camera {
 
 // Options for the presets (0 or NaN leaves the preset's own choice).
 struct PresetOptions {
-  float yaw_deg = 0.0f;       // orbit: azimuth about the ego, 0 = from behind, 90 = from the left
-  float pitch_deg = 30.0f;    // orbit: elevation above the horizon
-  float distance = 0.0f;      // orbit/chase: metres from the ego (0 = preset default)
-  float fov_y_deg = 0.0f;     // perspective presets: override the vertical fov
-  float ego_height = 0.0f;    // z of the ground under the ego (front/chase eye heights add to it)
+  float yaw_deg = 0.0f;     // orbit: azimuth about the ego, 0 = from behind, 90 = from the left
+  float pitch_deg = 30.0f;  // orbit: elevation above the horizon
+  float distance = 0.0f;    // orbit/chase: metres from the ego (0 = preset default)
+  float fov_y_deg = 0.0f;   // perspective presets: override the vertical fov
+  float ego_height = 0.0f;  // z of the ground under the ego (front/chase eye heights add to it)
 };
 
 // "bev"      top-down orthographic over the whole grid, x (forward) up in the image, y (left) left.

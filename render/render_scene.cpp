@@ -9,9 +9,12 @@ namespace occ {
 
 std::string_view mask_mode_name(MaskMode m) {
   switch (m) {
-    case MaskMode::Show: return "show";
-    case MaskMode::Dim: return "dim";
-    case MaskMode::Hide: return "hide";
+    case MaskMode::Show:
+      return "show";
+    case MaskMode::Dim:
+      return "dim";
+    case MaskMode::Hide:
+      return "hide";
   }
   return "show";
 }
@@ -23,7 +26,9 @@ std::optional<MaskMode> parse_mask_mode(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view diff_mode_name(DiffMode m) { return m == DiffMode::All ? "all" : "errors"; }
+std::string_view diff_mode_name(DiffMode m) {
+  return m == DiffMode::All ? "all" : "errors";
+}
 
 std::optional<DiffMode> parse_diff_mode(std::string_view name) {
   if (name == "all") return DiffMode::All;

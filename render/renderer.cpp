@@ -5,7 +5,9 @@
 
 namespace occ {
 
-std::string_view backend_name(Backend b) { return b == Backend::Embree ? "embree" : "gl"; }
+std::string_view backend_name(Backend b) {
+  return b == Backend::Embree ? "embree" : "gl";
+}
 
 std::optional<Backend> parse_backend(std::string_view name) {
   if (name == "embree") return Backend::Embree;

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include <assimp/Importer.hpp>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include "render/renderer.h"
 #include "render/shading.h"
@@ -45,7 +45,8 @@ void add_frustum(TriangleMesh& m, float bx0, float bx1, float by0, float by1, fl
 void add_cylinder(TriangleMesh& m, const Eigen::Vector3f& a, const Eigen::Vector3f& b, float r,
                   int sides, const Eigen::Vector3f& color) {
   const Eigen::Vector3f axis = (b - a).normalized();
-  Eigen::Vector3f t = std::abs(axis.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX();
+  Eigen::Vector3f t =
+      std::abs(axis.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX();
   const Eigen::Vector3f u = axis.cross(t).normalized(), v = axis.cross(u);
   const uint32_t base = uint32_t(m.positions.size());
   for (int s = 0; s < sides; ++s) {
@@ -93,7 +94,8 @@ void add_sphere(TriangleMesh& m, const Eigen::Vector3f& centre, float r, int sli
     const float th = kPi * i / stacks;
     for (int j = 0; j <= slices; ++j) {
       const float ph = 2.0f * kPi * j / slices;
-      const Eigen::Vector3f n(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      const Eigen::Vector3f n(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
+                              std::cos(th));
       m.positions.push_back(centre + r * n);
       m.normals.push_back(n);
     }
@@ -171,10 +173,14 @@ std::vector<uint8_t> display_labels(const RenderScene& scene) {
 
 Rgb diff_color(uint8_t diff_label) {
   switch (diff_label) {
-    case kPixelWrongClass: return {240, 228, 66};     // Okabe-Ito yellow
-    case kPixelFalsePositive: return {213, 94, 0};    // vermillion
-    case kPixelFalseNegative: return {0, 114, 178};   // blue
-    default: return {128, 128, 128};
+    case kPixelWrongClass:
+      return {240, 228, 66};  // Okabe-Ito yellow
+    case kPixelFalsePositive:
+      return {213, 94, 0};  // vermillion
+    case kPixelFalseNegative:
+      return {0, 114, 178};  // blue
+    default:
+      return {128, 128, 128};
   }
 }
 
@@ -328,8 +334,8 @@ SceneGeometry build_scene_geometry(const RenderScene& scene, bool voxel_mesh) {
   g.materials = make_materials(scene);
   g.floor_z = scene.grid.spec.origin.z();
   const OccupancyGrid& ground_source = scene.truth ? *scene.truth : scene.grid;
-  g.ground_z = std::isfinite(scene.ego.ground_z) ? scene.ego.ground_z
-                                                   : estimate_ego_ground(ground_source);
+  g.ground_z =
+      std::isfinite(scene.ego.ground_z) ? scene.ego.ground_z : estimate_ego_ground(ground_source);
 
   if (scene.ego.visible) {
     g.ego = scene.ego.model_path.empty() ? builtin_car_mesh(scene.ego.size)
@@ -370,8 +376,8 @@ SceneGeometry build_scene_geometry(const RenderScene& scene, bool voxel_mesh) {
         float t = 0.0f;
         while (t < len) {
           const float phase = std::fmod(along + t, period);
-          const float step = phase < dash ? std::min(dash - phase, len - t)
-                                          : std::min(period - phase, len - t);
+          const float step =
+              phase < dash ? std::min(dash - phase, len - t) : std::min(period - phase, len - t);
           if (phase < dash && step > 1e-4f)
             tg.segments.push_back({a + (b - a) * (t / len), a + (b - a) * ((t + step) / len)});
           t += std::max(step, 1e-4f);

@@ -47,7 +47,7 @@ struct TriangleMesh {
   std::vector<Eigen::Vector3f> positions;
   std::vector<Eigen::Vector3f> normals;  // per vertex
   std::vector<uint32_t> indices;
-  std::vector<Eigen::Vector3f> colors;   // per triangle, linear RGB; empty = one colour
+  std::vector<Eigen::Vector3f> colors;  // per triangle, linear RGB; empty = one colour
   void append(const TriangleMesh& other);
   size_t triangle_count() const { return indices.size() / 3; }
 };
@@ -70,13 +70,13 @@ struct TrajectoryGeometry {
 TriangleMesh triangulate_trajectory(const TrajectoryGeometry& trajectory, int sides = 12);
 
 struct SceneGeometry {
-  VoxelMesh voxels;            // triangle_class = display labels
+  VoxelMesh voxels;  // triangle_class = display labels
   MaterialTable materials;
-  TriangleMesh ego;            // in the grid frame, placed on the ground; empty when hidden
+  TriangleMesh ego;  // in the grid frame, placed on the ground; empty when hidden
   Eigen::Vector3f ego_color{0.8f, 0.8f, 0.8f};  // linear
   std::vector<TrajectoryGeometry> trajectories;
-  float ground_z = 0.0f;       // ground height under the ego (trajectories, ego)
-  float floor_z = -1.0f;       // the background ground plane (grid bottom)
+  float ground_z = 0.0f;  // ground height under the ego (trajectories, ego)
+  float floor_z = -1.0f;  // the background ground plane (grid bottom)
 };
 
 // Validates the scene, then builds everything a backend draws. Throws occ::Error.

@@ -51,8 +51,9 @@ LightRig make_light_rig(const LightOptions& light) {
   LightRig rig;
   const float az = light.sun_azimuth_deg * kPi / 180.0f;
   const float el = light.sun_elevation_deg * kPi / 180.0f;
-  rig.sun_dir = Eigen::Vector3f(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
-                                std::sin(el)).normalized();
+  rig.sun_dir =
+      Eigen::Vector3f(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el))
+          .normalized();
   // Warm sun, cool sky: the contrast between lit and shadowed faces reads as daylight.
   rig.sun_color = light.sun_intensity * Eigen::Vector3f(0.78f, 0.74f, 0.66f);
   rig.sky_color = light.ambient_intensity * Eigen::Vector3f(0.80f, 0.88f, 1.0f);

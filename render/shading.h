@@ -18,10 +18,10 @@ Eigen::Vector3f srgb_to_linear(Rgb c);
 uint8_t linear_to_srgb8(float linear);
 
 struct LightRig {
-  Eigen::Vector3f sun_dir;      // unit vector towards the sun
-  Eigen::Vector3f sun_color;    // radiance scale of direct light
-  Eigen::Vector3f sky_color;    // ambient from above
-  Eigen::Vector3f bounce_color; // ambient from below (ground bounce)
+  Eigen::Vector3f sun_dir;       // unit vector towards the sun
+  Eigen::Vector3f sun_color;     // radiance scale of direct light
+  Eigen::Vector3f sky_color;     // ambient from above
+  Eigen::Vector3f bounce_color;  // ambient from below (ground bounce)
 };
 LightRig make_light_rig(const LightOptions& light);
 

@@ -53,22 +53,35 @@ void render_loop(benchmark::State& state, const char* view, int w, int h, bool s
   scene.quality.ambient_occlusion = ao;
   scene.quality.supersample = ss;
   scene.trajectories.push_back(TrajectoryOverlay{});
-  scene.trajectories.back().points = {{2, 0}, {4.5f, 0.2f}, {7, 0.5f}, {9.5f, 1}, {12, 1.6f}, {14.5f, 2.4f}};
+  scene.trajectories.back().points = {{2, 0},    {4.5f, 0.2f}, {7, 0.5f},
+                                      {9.5f, 1}, {12, 1.6f},   {14.5f, 2.4f}};
   const Camera cam = camera_preset(view, scene.grid.spec, w, h);
   for (auto _ : state) {
     RenderOutput out = embree().render(scene, cam);
     benchmark::DoNotOptimize(out.color.pixels.data());
   }
-  state.counters["Mpix/s"] = benchmark::Counter(double(w) * h * state.iterations() / 1e6,
-                                                benchmark::Counter::kIsRate);
+  state.counters["Mpix/s"] =
+      benchmark::Counter(double(w) * h * state.iterations() / 1e6, benchmark::Counter::kIsRate);
 }
 
-void BM_EmbreeChase1080p_Shadows(benchmark::State& s) { render_loop(s, "chase", 1920, 1080, true, false, 1); }
-void BM_EmbreeChase1080p_NoShadows(benchmark::State& s) { render_loop(s, "chase", 1920, 1080, false, false, 1); }
-void BM_EmbreeChase1080p_ShadowsAO(benchmark::State& s) { render_loop(s, "chase", 1920, 1080, true, true, 1); }
-void BM_EmbreeOverview1080p_Shadows(benchmark::State& s) { render_loop(s, "overview", 1920, 1080, true, false, 1); }
-void BM_EmbreeChase1080p_SSAA2(benchmark::State& s) { render_loop(s, "chase", 1920, 1080, true, false, 2); }
-void BM_Bev1080(benchmark::State& s) { render_loop(s, "bev", 1080, 1080, false, false, 1); }
+void BM_EmbreeChase1080p_Shadows(benchmark::State& s) {
+  render_loop(s, "chase", 1920, 1080, true, false, 1);
+}
+void BM_EmbreeChase1080p_NoShadows(benchmark::State& s) {
+  render_loop(s, "chase", 1920, 1080, false, false, 1);
+}
+void BM_EmbreeChase1080p_ShadowsAO(benchmark::State& s) {
+  render_loop(s, "chase", 1920, 1080, true, true, 1);
+}
+void BM_EmbreeOverview1080p_Shadows(benchmark::State& s) {
+  render_loop(s, "overview", 1920, 1080, true, false, 1);
+}
+void BM_EmbreeChase1080p_SSAA2(benchmark::State& s) {
+  render_loop(s, "chase", 1920, 1080, true, false, 2);
+}
+void BM_Bev1080(benchmark::State& s) {
+  render_loop(s, "bev", 1080, 1080, false, false, 1);
+}
 BENCHMARK(BM_EmbreeChase1080p_Shadows)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EmbreeChase1080p_NoShadows)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EmbreeChase1080p_ShadowsAO)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -1,7 +1,7 @@
 // Embree backend: primary, shadow and ambient-occlusion rays in coherent 16-ray packets over 4x4
 // pixel blocks, blocks handed out to one worker per core through an atomic counter.
-#include <Eigen/Geometry>
 #include <embree3/rtcore.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <atomic>
@@ -70,17 +70,17 @@ std::vector<AoSample> ao_samples(int n) {
   std::vector<AoSample> out;
   for (const auto& h : hammersley(n)) {
     const float phi = 2.0f * kPi * h.y();
-    out.push_back({std::sqrt(h.x()), std::sqrt(std::max(0.0f, 1.0f - h.x())), std::cos(phi),
-                   std::sin(phi)});
+    out.push_back(
+        {std::sqrt(h.x()), std::sqrt(std::max(0.0f, 1.0f - h.x())), std::cos(phi), std::sin(phi)});
   }
   return out;
 }
 
 struct Surface {
-  bool hit;                  // anything but sky
+  bool hit;  // anything but sky
   Eigen::Vector3f p, n, albedo;
-  float t;                   // distance from the ray origin, metres
-  float depth;               // view depth (along the camera's forward axis)
+  float t;      // distance from the ray origin, metres
+  float depth;  // view depth (along the camera's forward axis)
   uint8_t pixel_class;
 };
 
@@ -118,7 +118,8 @@ struct Frame {
   Eigen::Vector3f solid_bg;
 };
 
-inline void primary_ray(const Frame& f, float px, float py, Eigen::Vector3f& o, Eigen::Vector3f& d) {
+inline void primary_ray(const Frame& f, float px, float py, Eigen::Vector3f& o,
+                        Eigen::Vector3f& d) {
   const float nx = 2.0f * px / float(f.cam.width) - 1.0f;
   const float ny = 1.0f - 2.0f * py / float(f.cam.height);
   if (f.ortho) {
@@ -229,9 +230,8 @@ inline float edge_factor(const Frame& f, const Surface& s) {
 }
 
 // Traces one packet (already filled primary rays) and writes shaded colours and lane results.
-void shade_packet(const Frame& f, RTCRayHit16& rh, const int* valid, int subsample,
-                  const float* px, const float* py, Eigen::Vector3f* color, float* coverage,
-                  Surface* surf) {
+void shade_packet(const Frame& f, RTCRayHit16& rh, const int* valid, int subsample, const float* px,
+                  const float* py, Eigen::Vector3f* color, float* coverage, Surface* surf) {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -277,7 +277,8 @@ void shade_packet(const Frame& f, RTCRayHit16& rh, const int* valid, int subsamp
       ao_valid[l] = valid[l] && surf[l].hit ? -1 : 0;
       if (ao_valid[l]) {
         tangent_frame(surf[l].n, tang[l], bitang[l]);
-        const float rot = 2.0f * kPi * pixel_noise(px[l] * 4.0f + subsample, py[l] * 4.0f + subsample * 7.0f);
+        const float rot =
+            2.0f * kPi * pixel_noise(px[l] * 4.0f + subsample, py[l] * 4.0f + subsample * 7.0f);
         rot_c[l] = std::cos(rot);
         rot_s[l] = std::sin(rot);
       }
@@ -410,7 +411,8 @@ class EmbreeRenderer final : public Renderer {
         continue;
       }
       const float r = 0.022f * std::sqrt(disk[s].x()), phi = 2.0f * kPi * disk[s].y();
-      f.sun_dirs.push_back((f.rig.sun_dir + r * std::cos(phi) * st + r * std::sin(phi) * sb).normalized());
+      f.sun_dirs.push_back(
+          (f.rig.sun_dir + r * std::cos(phi) * st + r * std::sin(phi) * sb).normalized());
     }
 
     const int bx_count = (W + kBlock - 1) / kBlock, by_count = (H + kBlock - 1) / kBlock;
@@ -487,8 +489,8 @@ class EmbreeRenderer final : public Renderer {
       const int x = int(pxc[l]), y = int(pyc[l]);
       uint8_t* o = f.out->color.at(x, y);
       const float a = cover[l] * inv;
-      const Eigen::Vector3f c = cover[l] > 0.0f ? Eigen::Vector3f(accum[l] / cover[l])
-                                                : Eigen::Vector3f::Zero();
+      const Eigen::Vector3f c =
+          cover[l] > 0.0f ? Eigen::Vector3f(accum[l] / cover[l]) : Eigen::Vector3f::Zero();
       o[0] = linear_to_srgb8(c.x());
       o[1] = linear_to_srgb8(c.y());
       o[2] = linear_to_srgb8(c.z());
@@ -522,6 +524,8 @@ class EmbreeRenderer final : public Renderer {
 
 }  // namespace
 
-std::unique_ptr<Renderer> create_embree_renderer() { return std::make_unique<EmbreeRenderer>(); }
+std::unique_ptr<Renderer> create_embree_renderer() {
+  return std::make_unique<EmbreeRenderer>();
+}
 
 }  // namespace occ

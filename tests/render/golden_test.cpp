@@ -14,8 +14,8 @@ namespace occ {
 namespace {
 
 constexpr int kWidth = 160, kHeight = 120;
-constexpr int kTolerance = 3;            // per channel, absorbs float differences across CPUs
-constexpr int64_t kMaxDiffering = 96;    // 0.5 % of the pixels
+constexpr int kTolerance = 3;          // per channel, absorbs float differences across CPUs
+constexpr int64_t kMaxDiffering = 96;  // 0.5 % of the pixels
 
 RenderScene street_scene() {
   RenderScene scene;
@@ -46,7 +46,8 @@ OccupancyGrid street_forecast() {
 void check_golden(const std::string& name, const RenderScene& scene, const Camera& cam) {
   static auto renderer = create_renderer(Backend::Embree);
   const RenderOutput out = renderer->render(scene, cam);
-  const auto ref_path = std::filesystem::path(OCC_TEST_DATA_DIR) / "render" / ("golden_" + name + ".png");
+  const auto ref_path =
+      std::filesystem::path(OCC_TEST_DATA_DIR) / "render" / ("golden_" + name + ".png");
   write_png(test::output_dir() / ("golden_" + name + ".png"), out.color);
   const char* update = std::getenv("OCC_UPDATE_GOLDEN");
   if (update && std::string(update) == "1") {
@@ -62,7 +63,8 @@ void check_golden(const std::string& name, const RenderScene& scene, const Camer
               difference_image(out.color, ref, kTolerance));
   EXPECT_TRUE(cmp.within(kMaxDiffering))
       << name << ": " << cmp.differing_pixels << " pixels differ (max channel difference "
-      << cmp.max_channel_difference << "); see " << (test::output_dir() / ("golden_" + name + ".diff.png"));
+      << cmp.max_channel_difference << "); see "
+      << (test::output_dir() / ("golden_" + name + ".diff.png"));
 }
 
 class GoldenView : public ::testing::TestWithParam<std::string> {};

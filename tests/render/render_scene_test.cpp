@@ -57,10 +57,10 @@ TEST_F(RenderSceneTest, DiffLabelsClassifyEveryCase) {
   RenderScene scene;
   scene.grid = OccupancyGrid::empty();
   scene.truth = OccupancyGrid::empty();
-  scene.grid.at(1, 1, 1) = 4, scene.truth->at(1, 1, 1) = 4;    // correct
-  scene.grid.at(2, 1, 1) = 4, scene.truth->at(2, 1, 1) = 10;   // wrong class
-  scene.grid.at(3, 1, 1) = 4;                                  // false positive
-  scene.truth->at(4, 1, 1) = 7;                                // false negative
+  scene.grid.at(1, 1, 1) = 4, scene.truth->at(1, 1, 1) = 4;   // correct
+  scene.grid.at(2, 1, 1) = 4, scene.truth->at(2, 1, 1) = 10;  // wrong class
+  scene.grid.at(3, 1, 1) = 4;                                 // false positive
+  scene.truth->at(4, 1, 1) = 7;                               // false negative
   const GridSpec& s = scene.grid.spec;
   auto labels = display_labels(scene);
   EXPECT_EQ(labels[s.index(1, 1, 1)], 4);
@@ -94,7 +94,8 @@ TEST_F(RenderSceneTest, DiffOfTheSampleAgainstItselfHasNoErrors) {
   scene.truth = scene.grid;
   scene.diff_mode = DiffMode::ErrorsOnly;
   const auto labels = display_labels(scene);
-  EXPECT_TRUE(std::all_of(labels.begin(), labels.end(), [](uint8_t l) { return l == kLabelEmpty; }));
+  EXPECT_TRUE(
+      std::all_of(labels.begin(), labels.end(), [](uint8_t l) { return l == kLabelEmpty; }));
 }
 
 TEST_F(RenderSceneTest, MaskModesHideOrDimVoxelsOutsideTheCameraMask) {
@@ -136,7 +137,8 @@ TEST_F(RenderSceneTest, TrajectoriesAreDrawnAsTubes) {
   EXPECT_GT(geom.trajectories[1].segments.size(), 6u);  // dashes
   EXPECT_EQ(geom.trajectories[1].markers.size(), 6u);
   for (const auto& view : {"chase", "bev"}) {
-    const RenderOutput out = renderer_->render(scene, camera_preset(view, scene.grid.spec, 320, 180));
+    const RenderOutput out =
+        renderer_->render(scene, camera_preset(view, scene.grid.spec, 320, 180));
     EXPECT_TRUE(classes_in(out).count(kPixelTrajectory)) << view;
     write_png(test::output_dir() / (std::string("trajectories_") + view + ".png"), out.color);
   }
@@ -160,11 +162,13 @@ TEST_F(RenderSceneTest, VehicleModelsLoadAndUnreadableOnesAreRejected) {
   EXPECT_THROW(renderer_->render(scene, camera_preset("chase", scene.grid.spec, 64, 36)), Error);
   // A readable OBJ: a tetrahedron, scaled to the ego size and drawn.
   const auto obj = dir / "tetra_car.obj";
-  std::ofstream(obj) << "v 0 0 0\nv 4 0 0\nv 0 2 0\nv 0 0 1.5\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+  std::ofstream(obj)
+      << "v 0 0 0\nv 4 0 0\nv 0 2 0\nv 0 0 1.5\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
   scene.ego.model_path = obj.string();
   const auto geom = build_scene_geometry(scene);
   EXPECT_EQ(geom.ego.triangle_count(), 4u);
-  const RenderOutput out = renderer_->render(scene, camera_preset("chase", scene.grid.spec, 160, 90));
+  const RenderOutput out =
+      renderer_->render(scene, camera_preset("chase", scene.grid.spec, 160, 90));
   EXPECT_TRUE(classes_in(out).count(kPixelEgo));
 }
 

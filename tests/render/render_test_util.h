@@ -42,14 +42,14 @@ inline OccupancyGrid synthetic_street() {
         for (int k = k0; k < k1; ++k)
           if (s.contains(i, j, k)) g.at(i, j, k) = c;
   };
-  box(60, 90, 125, 150, 2, 14, 15);   // building, left
-  box(110, 150, 50, 78, 2, 12, 15);   // building, right
-  box(112, 123, 104, 109, 2, 6, 4);   // car ahead, left lane
-  box(70, 81, 91, 96, 2, 6, 4);       // car behind, right lane
-  box(130, 160, 92, 98, 2, 10, 10);   // truck ahead
-  box(95, 98, 120, 123, 2, 7, 7);     // pedestrian on the sidewalk
+  box(60, 90, 125, 150, 2, 14, 15);  // building, left
+  box(110, 150, 50, 78, 2, 12, 15);  // building, right
+  box(112, 123, 104, 109, 2, 6, 4);  // car ahead, left lane
+  box(70, 81, 91, 96, 2, 6, 4);      // car behind, right lane
+  box(130, 160, 92, 98, 2, 10, 10);  // truck ahead
+  box(95, 98, 120, 123, 2, 7, 7);    // pedestrian on the sidewalk
   for (int t = 0; t < 6; ++t) box(40 + 25 * t, 44 + 25 * t, 80, 84, 2, 13, 16);  // trees
-  box(100, 102, 84, 86, 2, 4, 1);     // barrier
+  box(100, 102, 84, 86, 2, 4, 1);                                                // barrier
   return g;
 }
 

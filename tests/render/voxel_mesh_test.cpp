@@ -84,8 +84,10 @@ TEST(VoxelMesh, GreedyCoversTheSameAreaAsPerFaceOnTheRealSample) {
   ASSERT_EQ(ag.size(), af.size());
   for (const auto& [cls, area] : af) EXPECT_NEAR(ag.at(cls), area, 1e-3 * area) << cls;
   // Exposed faces per class = 0.16 m^2 each: the per-face mesh has 2 triangles per face.
-  EXPECT_NEAR(af.at(16), 0.16 * double(std::count(faces.triangle_class.begin(),
-                                                  faces.triangle_class.end(), 16)) / 2, 1e-2);
+  EXPECT_NEAR(
+      af.at(16),
+      0.16 * double(std::count(faces.triangle_class.begin(), faces.triangle_class.end(), 16)) / 2,
+      1e-2);
 }
 
 TEST(VoxelMesh, SealingGrowsQuadsSlightly) {

@@ -372,7 +372,7 @@ void add_figure_command(CLI::App& app) {
   cmd->add_option("--view", a->view, "camera preset shared by all panels: overview, bev, chase, front, orbit")
       ->capture_default_str();
   cmd->add_option("--backend", a->backend, "embree (ray traced, best quality) or gl")->capture_default_str();
-  cmd->add_option("--quality", a->quality, "high (4x supersampling, ambient occlusion) or draft")
+  cmd->add_option("--quality", a->quality, "high (2x2 supersampling; with embree also ambient occlusion) or draft (1 sample per pixel)")
       ->capture_default_str();
   cmd->add_option("--theme", a->theme, "light (white page) or dark")->capture_default_str();
   cmd->add_option("--diff", a->diff, "diff rows: first (first forecaster), all, none")->capture_default_str();

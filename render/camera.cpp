@@ -171,12 +171,34 @@ Camera camera_preset(std::string_view name, const GridSpec& spec, int width, int
                                                std::cos(pitch) * std::sin(yaw), std::sin(pitch));
     cam.fov_y_deg = fov(50.0f);
   } else if (name == "overview") {
+    // Oblique from behind; without an explicit distance the camera backs off until all eight
+    // grid corners are inside the frame, whatever the aspect ratio.
     const float extent = std::max(hi.x() - lo.x(), hi.y() - lo.y());
-    const float d = dist(0.78f * extent);
     const float pitch = radians(46.0f);
-    cam.target = Eigen::Vector3f(centre.x() + 0.07f * extent, centre.y(), lo.z());
-    cam.eye = cam.target + d * Eigen::Vector3f(-std::cos(pitch), 0.0f, std::sin(pitch));
-    cam.fov_y_deg = fov(52.0f);
+    cam.target = Eigen::Vector3f(centre.x() + 0.05f * extent, centre.y(), lo.z());
+    cam.fov_y_deg = fov(45.0f);
+    cam.width = std::max(width, 1);
+    cam.height = std::max(height, 1);
+    const Eigen::Vector3f dir(-std::cos(pitch), 0.0f, std::sin(pitch));
+    auto frames_grid = [&](const Camera& c) {
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3f p(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(),
+                                k & 4 ? hi.z() : lo.z());
+        const auto pr = c.project(p);
+        if (!pr || pr->pixel.x() < 0.0f || pr->pixel.y() < 0.0f || pr->pixel.x() > float(c.width) ||
+            pr->pixel.y() > float(c.height))
+          return false;
+      }
+      return true;
+    };
+    float d = dist(0.6f * extent);
+    cam.eye = cam.target + d * dir;
+    for (int step = 0; options.distance <= 0.0f && step < 60 && !frames_grid(cam); ++step) {
+      d *= 1.04f;
+      cam.eye = cam.target + d * dir;
+    }
+    cam.width = width;
+    cam.height = height;
   } else {
     std::string known;
     for (const auto& n : camera_preset_names()) known += (known.empty() ? "" : ", ") + n;

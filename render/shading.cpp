@@ -79,7 +79,7 @@ Eigen::Vector3f sky_radiance(const LightRig& rig, const Eigen::Vector3f& dir) {
 }
 
 Eigen::Vector3f apply_haze(const Eigen::Vector3f& color, float distance_m) {
-  const float k = 1.0f - std::exp(-distance_m * 0.003f);
+  const float k = 1.0f - std::exp(-distance_m * 0.0015f);
   const Eigen::Vector3f haze(0.70f, 0.80f, 0.90f);
   return color * (1.0f - k) + haze * k;
 }

@@ -141,3 +141,28 @@ TEST(Camera, ChaseAndOrbitFollowTheEgo) {
 
 }  // namespace
 }  // namespace occ
+
+namespace occ {
+namespace {
+
+// The overview preset keeps every corner of the grid in the frame at common aspect ratios.
+TEST(Camera, OverviewFramesTheWholeGrid) {
+  const GridSpec spec;
+  for (auto [w, h] : {std::pair{1920, 1080}, std::pair{160, 120}, std::pair{1000, 1000}}) {
+    const Camera cam = camera_preset("overview", spec, w, h);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3f lo = spec.origin, hi = spec.max_corner();
+      const Eigen::Vector3f p(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(),
+                              c & 4 ? hi.z() : lo.z());
+      const auto pr = cam.project(p);
+      ASSERT_TRUE(pr);
+      EXPECT_GE(pr->pixel.x(), 0.0f) << w << "x" << h << " corner " << c;
+      EXPECT_LE(pr->pixel.x(), float(w)) << w << "x" << h << " corner " << c;
+      EXPECT_GE(pr->pixel.y(), 0.0f) << w << "x" << h << " corner " << c;
+      EXPECT_LE(pr->pixel.y(), float(h)) << w << "x" << h << " corner " << c;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace occ

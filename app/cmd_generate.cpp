@@ -20,6 +20,7 @@ struct GenerateArgs {
   GeneratorOptions options;
   bool force = false;
   bool quiet = false;
+  bool no_lidar_mask = false, no_camera_mask = false;
 };
 
 void run_generate(const GenerateArgs& args) {
@@ -88,8 +89,8 @@ void add_generate_command(CLI::App& app) {
   cmd->add_option("--camera-step", args->options.camera_step_deg,
                   "Angular spacing of camera rays in degrees (smaller = denser camera mask, slower)")
       ->capture_default_str();
-  cmd->add_flag("!--no-lidar-mask", args->options.lidar_mask, "Do not compute mask_lidar");
-  cmd->add_flag("!--no-camera-mask", args->options.camera_mask, "Do not compute mask_camera");
+  cmd->add_flag("--no-lidar-mask", args->no_lidar_mask, "Do not compute mask_lidar (not written to labels.npz)");
+  cmd->add_flag("--no-camera-mask", args->no_camera_mask, "Do not compute mask_camera (not written to labels.npz)");
   cmd->add_option("--vehicle-density", args->options.vehicle_density, "Scale of moving traffic (1 = default)")
       ->capture_default_str();
   cmd->add_option("--pedestrian-density", args->options.pedestrian_density, "Scale of walking pedestrians")
@@ -100,7 +101,11 @@ void add_generate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--force", args->force, "Overwrite a dataset already in --out");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress bar on stderr");
-  cmd->callback([args] { run_generate(*args); });
+  cmd->callback([args] {
+    args->options.lidar_mask = !args->no_lidar_mask;
+    args->options.camera_mask = !args->no_camera_mask;
+    run_generate(*args);
+  });
 }
 
 }  // namespace occ::app

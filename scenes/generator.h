@@ -24,7 +24,7 @@ struct GeneratorOptions {
   bool lidar_mask = true;
   bool camera_mask = true;
   int lidar_beams = 32;
-  double camera_step_deg = 0.5;  // camera ray spacing, degrees
+  double camera_step_deg = 0.6;  // camera ray spacing, degrees (~0.4 m at 40 m)
   double vehicle_density = 1.0, pedestrian_density = 1.0, parked_density = 1.0;
   std::string scene_prefix = "scene-";
 

@@ -37,7 +37,7 @@ struct CameraSpec {
 std::array<CameraSpec, 6> default_camera_rig();
 
 struct CameraOptions {
-  double angular_step_deg = 0.5;  // ray spacing at the image centre
+  double angular_step_deg = 0.6;  // ray spacing at the image centre
   double max_range = 80;
   // Image rows that look down at nearby ground are sampled more sparsely across, keeping about
   // `ground_spacing` metres between neighbouring hits (at most 4x the step).

@@ -33,8 +33,13 @@ vec3 sky_radiance(vec3 dir) {
   float up = max(0.0, dir.z);
   float t = pow(up, 0.45);
   vec3 sky = horizon * (1.0 - t) + zenith * t;
+  // pow(c, 12) and pow(c, 900) by repeated squaring: llvmpipe's pow is an exp2/log2 pair of
+  // polynomials per lane, several times the cost of these multiplies.
   float c = max(0.0, dot(dir, u_sun_dir));
-  sky += vec3(1.0, 0.9, 0.7) * (0.35 * pow(c, 12.0) + 2.0 * pow(c, 900.0));
+  float c2 = c * c, c4 = c2 * c2, c8 = c4 * c4;
+  float c128 = c8 * c8; c128 *= c128; c128 *= c128; c128 *= c128;
+  float c256 = c128 * c128, c512 = c256 * c256;
+  sky += vec3(1.0, 0.9, 0.7) * (0.35 * (c8 * c4) + 2.0 * (c512 * c256 * c128 * c4));
   return sky;
 }
 
@@ -51,7 +56,10 @@ vec3 tone_to_srgb(vec3 x) {
   vec3 shoulder = 0.8 + 0.2 * (1.0 - (1.0 - t) * (1.0 - t));
   x = mix(x, shoulder, step(0.8, x));
   vec3 lo = 12.92 * x;
-  vec3 hi = 1.055 * pow(x, vec3(1.0 / 2.4)) - 0.055;
+  // 1.055 x^(1/2.4) - 0.055 from three square roots (within 0.25/255 on [0.0031308, 1]): a
+  // native instruction each, where pow costs llvmpipe an exp2/log2 pair per channel.
+  vec3 s1 = sqrt(x), s2 = sqrt(s1), s3 = sqrt(s2);
+  vec3 hi = 0.662002687 * s1 + 0.684122060 * s2 - 0.323583601 * s3 - 0.0225411470 * x;
   return clamp(mix(hi, lo, step(x, vec3(0.0031308))), 0.0, 1.0);
 }
 

@@ -1,9 +1,8 @@
 // The OSMesa/GL 4.5 backend of Renderer. Per frame:
 //   1. shadow pass: depth of the casters from the sun into a 2048^2 map (when shadows are on);
-//   2. id pass, single-sampled at pixel centres like the ray tracer's primary rays: class id
-//      and view depth (colour writes masked off when the caller wants neither). It is also the
-//      depth pre-pass: llvmpipe shades per fragment, so the expensive lit shader then runs once
-//      per pixel (depth test EQUAL) instead of once per overlapping surface;
+//   2. id pass (only when the caller asked for class ids or depth), single-sampled at pixel
+//      centres like the ray tracer's primary rays: class id and view depth. It is then also the
+//      depth pre-pass (depth test EQUAL in the colour pass);
 //   3. colour pass: lit meshes and the ground, then the sky where nothing was drawn. With
 //      quality.supersample >= 2 it renders into a 4x MSAA target instead (own depth, no
 //      pre-pass) and is resolved by a blit; llvmpipe's MSAA costs about 4x;
@@ -160,9 +159,13 @@ class GlRenderer final : public Renderer {
     set_frame_uniforms(scene, camera, geometry, rig, sun);
 
     const bool want_ids = scene.outputs.class_id || scene.outputs.depth;
-    if (samples == 1) {
-      id_pass(camera, ranges, want_ids);
+    if (samples == 1 && want_ids) {
+      id_pass(camera, ranges, true);
       color_pass(scene, camera, ranges, targets_->color_fbo(), /*after_prepass=*/true);
+    } else if (samples == 1) {
+      // Colour only (occ render, occ video): no second raster of every triangle; these frames
+      // have little overdraw, so the pre-pass saved less than it cost.
+      color_pass(scene, camera, ranges, targets_->color_fbo(), /*after_prepass=*/false);
     } else {
       if (want_ids) id_pass(camera, ranges, true);
       color_pass(scene, camera, ranges, targets_->msaa_fbo(), /*after_prepass=*/false);

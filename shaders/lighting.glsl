@@ -70,12 +70,18 @@ vec3 tone_to_srgb(vec3 x) {
 #ifndef SHADOW_TAPS
 #define SHADOW_TAPS 4
 #endif
-float sun_visibility(vec3 world, vec3 normal) {
+// The shadow-map coordinates of a surface point, offset along its normal against acne. Affine
+// in the point, so lit_vs.glsl computes it per vertex and the interpolation is exact for flat
+// faces (one matrix product per vertex instead of per pixel).
+vec3 shadow_coord(vec3 world, vec3 normal) {
+  return (u_light_matrix * vec4(world + normal * u_shadow_normal_offset, 1.0)).xyz;
+}
+
+// `s`: shadow_coord of the shaded point.
+float sun_visibility(vec3 s) {
 #if SHADOW_TAPS == 0
   return 1.0;
 #else
-  vec3 p = world + normal * u_shadow_normal_offset;
-  vec3 s = (u_light_matrix * vec4(p, 1.0)).xyz;
   // Outside the map's depth range: nothing there casts (the border colour covers x and y).
   if (s.z > 1.0) return 1.0;
 #if SHADOW_TAPS == 1

@@ -10,7 +10,6 @@ uniform int u_orthographic;
 uniform int u_haze;             // sky background and perspective camera
 uniform int u_voxel_edges;
 uniform float u_pixel_angle;    // radians per pixel (perspective), metres per pixel (ortho)
-uniform vec3 u_grid_origin;
 uniform float u_voxel_size;
 
 in vec3 v_world;
@@ -19,23 +18,23 @@ in vec3 v_albedo;
 in vec3 v_sun_light;
 in vec3 v_ambient_light;
 flat in uint v_label;
+in vec3 v_shadow_coord;
+in vec3 v_grid;
+flat in vec3 v_off_plane;
 
 layout(location = 0) out vec4 o_color;
 
 // Faint lines on voxel boundaries so greedy-merged faces still read as cubes; they fade out
 // where a voxel covers only a few pixels so distant faces do not alias into moire.
-float edge_factor(vec3 p, vec3 n, float distance_m) {
-  float footprint = u_orthographic == 1 ? u_pixel_angle : distance_m * u_pixel_angle;
-  float fade = clamp(1.6 - footprint / u_voxel_size * 4.0, 0.0, 1.0);
-  if (fade <= 0.0) return 1.0;
-  vec3 g = (p - u_grid_origin) / u_voxel_size;
-  vec3 f = g - floor(g);
-  vec3 d = min(f, 1.0 - f);
-  // Only the two axes in the face's plane.
-  vec3 in_plane = step(abs(n), vec3(0.5));
-  d = mix(vec3(1.0), d, in_plane);
+float edge_factor(float distance_m) {
+  float footprint = (u_orthographic == 1 ? u_pixel_angle : distance_m * u_pixel_angle) /
+                    u_voxel_size;  // voxels per pixel
+  float fade = clamp(1.6 - footprint * 4.0, 0.0, 1.0);
+  vec3 f = fract(v_grid);
+  // Distance to the nearest voxel boundary along the two axes in the face's plane.
+  vec3 d = max(min(f, 1.0 - f), v_off_plane);
   float dist = min(d.x, min(d.y, d.z));
-  float w = max(0.035, 0.9 * footprint / u_voxel_size);
+  float w = max(0.035, 0.9 * footprint);
   return dist < w ? 1.0 - 0.22 * fade : 1.0;
 }
 
@@ -46,11 +45,10 @@ void main() {
     if (u - floor(u) < 0.5) albedo = u_albedo2[int(v_label & 0xFFu)];
   }
   // Faces seen from behind (open meshes from model files) get the ambient light only.
-  vec3 n = gl_FrontFacing ? v_normal : -v_normal;
-  float sun = gl_FrontFacing ? sun_visibility(v_world, n) : 0.0;
+  float sun = gl_FrontFacing ? sun_visibility(v_shadow_coord) : 0.0;
   vec3 c = albedo * (v_sun_light * sun + v_ambient_light);
   float distance_m = length(v_world - u_eye);
-  if (u_voxel_edges == 1 && (v_label & kEdges) != 0u) c *= edge_factor(v_world, n, distance_m);
+  if (u_voxel_edges == 1 && (v_label & kEdges) != 0u) c *= edge_factor(distance_m);
   if (u_haze == 1) c = apply_haze(c, distance_m);
   o_color = vec4(tone_to_srgb(c), 1.0);
 }

@@ -14,6 +14,12 @@ out vec3 v_albedo;
 out vec3 v_sun_light;      // sun radiance times n.l, before shadowing
 out vec3 v_ambient_light;  // hemispherical sky light
 flat out uint v_label;
+out vec3 v_shadow_coord;  // shadow_coord of the front side (back faces get no sun)
+out vec3 v_grid;          // position in voxel units from the grid origin (edge lines)
+flat out vec3 v_off_plane;  // 1 on the axis along the face normal, 0 in the face's plane
+
+uniform vec3 u_grid_origin;
+uniform float u_voxel_size;
 
 void main() {
   v_world = a_position;
@@ -23,5 +29,9 @@ void main() {
   // shade_surface's terms per vertex: voxel faces are flat, so this is exact for them and
   // saves llvmpipe the work per pixel; tubes and the car get Gouraud shading.
   sun_and_sky_light(normalize(a_normal), v_sun_light, v_ambient_light);
+  // Affine per-pixel inputs moved here: exact under interpolation on flat faces.
+  v_shadow_coord = shadow_coord(a_position, a_normal);
+  v_grid = (a_position - u_grid_origin) / u_voxel_size;
+  v_off_plane = step(0.5, abs(a_normal));
   gl_Position = u_view_projection * vec4(a_position, 1.0);
 }

@@ -2,6 +2,7 @@
 // default and paper configs, with the process's peak RSS. Weights are freshly initialised: the
 // work per frame does not depend on their values.
 //   bench_model --benchmark_filter=default   (the paper config takes minutes per iteration)
+// Wall-clock time (UseRealTime): the work runs on the intra-op threads, not the main thread.
 #include <sys/resource.h>
 
 #include <benchmark/benchmark.h>
@@ -80,11 +81,11 @@ void BM_TrainStep(benchmark::State& state, const std::string& config) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_Encode, default, std::string("default"))->Unit(benchmark::kMillisecond)->MinTime(3);
-BENCHMARK_CAPTURE(BM_Decode, default, std::string("default"))->Unit(benchmark::kMillisecond)->MinTime(3);
-BENCHMARK_CAPTURE(BM_TrainStep, default, std::string("default"))->Unit(benchmark::kMillisecond)->Iterations(5);
-BENCHMARK_CAPTURE(BM_Encode, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_Decode, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_TrainStep, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, default, std::string("default"))->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
+BENCHMARK_CAPTURE(BM_Decode, default, std::string("default"))->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
+BENCHMARK_CAPTURE(BM_TrainStep, default, std::string("default"))->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK_CAPTURE(BM_Encode, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(BM_Decode, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(BM_TrainStep, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 BENCHMARK_MAIN();

@@ -5,10 +5,16 @@
 // `process_cpu_ms` is CPU time of all threads (llvmpipe's too) per frame: on a shared machine
 // it is steadier than wall time.
 // Run: build-gl/bin/bench_render_gl [--benchmark_filter=Chase]
+// OCC_BENCH_PNG_DIR=<folder> also writes each benchmark's warm-up frame there, to look at what
+// was timed.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <string>
+
+#include "exports/png.h"
 
 #include "render/renderer.h"
 #include "scenes/error.h"
@@ -66,7 +72,16 @@ void render_view(benchmark::State& state, const char* view, const Setup& setup) 
   const int width = int(state.range(0)), height = int(state.range(1));
   const RenderScene scene = make_scene(setup);
   const Camera camera = camera_preset(view, scene.grid.spec, width, height);
-  gl_renderer().render(scene, camera);  // warm-up: llvmpipe compiles shader variants lazily
+  // Warm-up: llvmpipe compiles shader variants lazily.
+  const RenderOutput warm_up = gl_renderer().render(scene, camera);
+  if (const char* dir = std::getenv("OCC_BENCH_PNG_DIR")) {
+    const std::string name = std::string(setup.generated ? "generated_" : "sample_") + view +
+                             "_" + std::to_string(width) + "x" + std::to_string(height) +
+                             (setup.shadows ? "" : "_noshadows") +
+                             (setup.buffers ? "_buffers" : "") +
+                             (setup.supersample > 1 ? "_ssaa" : "");
+    write_png(std::filesystem::path(dir) / (name + ".png"), warm_up.color);
+  }
   double total_ms = 0;
   const std::clock_t cpu_start = std::clock();
   for (auto _ : state) {

@@ -1,5 +1,6 @@
 // The OSMesa/GL 4.5 backend of Renderer. Per frame:
-//   1. shadow pass: depth of the casters from the sun into a 2048^2 map (when shadows are on);
+//   1. shadow pass: depth of the casters from the sun into a 1024^2 map (when shadows are on;
+//      2048^2 cost ~20 ms more per 1080p frame and the 1-tap PCF edges look as good at 1024);
 //   2. id pass (only when the caller asked for class ids or depth), single-sampled at pixel
 //      centres like the ray tracer's primary rays: class id and view depth. It is then also the
 //      depth pre-pass (depth test EQUAL in the colour pass);
@@ -35,7 +36,7 @@ namespace occ {
 namespace gl {
 namespace {
 
-constexpr int kShadowMapSize = 2048;
+constexpr int kShadowMapSize = 1024;
 constexpr int kMsaaSamples = 4;
 // Surfaces map into window depth [0, kSurfaceDepthMax]; the sky sits at 1 behind all of them,
 // even the depth-clamped ground at the horizon.

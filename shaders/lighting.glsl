@@ -44,7 +44,7 @@ vec3 sky_radiance(vec3 dir) {
 }
 
 vec3 apply_haze(vec3 color, float distance_m) {
-  float k = 1.0 - exp(-distance_m * 0.0045);
+  float k = 1.0 - exp(-distance_m * 0.0015);  // as render/shading.cpp apply_haze
   return mix(color, vec3(0.70, 0.80, 0.90), k);
 }
 

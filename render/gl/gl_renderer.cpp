@@ -41,8 +41,11 @@ constexpr int kMsaaSamples = 4;
 // Surfaces map into window depth [0, kSurfaceDepthMax]; the sky sits at 1 behind all of them,
 // even the depth-clamped ground at the horizon.
 constexpr double kSurfaceDepthMax = 1.0 - 1.0 / 4096.0;
-// Half size of the ground quad: its edge lies below the horizon by less than a pixel.
-constexpr float kGroundHalfSize = 1.0e5f;
+// Half size of the ground quad: its edge lies below the horizon by less than a pixel at camera
+// heights of tens of metres (and haze makes it the horizon colour). Not larger: at 1e5 m,
+// with depth clamping (no near/far clipping), llvmpipe's interpolated ground depth came out in
+// front of the floor voxels under the overview camera (class-id agreement 0.66).
+constexpr float kGroundHalfSize = 1.0e4f;
 
 void set(const GlFunctions& gl, GLuint p, const char* name, int v) {
   gl.ProgramUniform1i(p, gl.GetUniformLocation(p, name), v);

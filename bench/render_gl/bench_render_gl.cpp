@@ -75,11 +75,10 @@ void render_view(benchmark::State& state, const char* view, const Setup& setup) 
   // Warm-up: llvmpipe compiles shader variants lazily.
   const RenderOutput warm_up = gl_renderer().render(scene, camera);
   if (const char* dir = std::getenv("OCC_BENCH_PNG_DIR")) {
-    const std::string name = std::string(setup.generated ? "generated_" : "sample_") + view +
-                             "_" + std::to_string(width) + "x" + std::to_string(height) +
-                             (setup.shadows ? "" : "_noshadows") +
-                             (setup.buffers ? "_buffers" : "") +
-                             (setup.supersample > 1 ? "_ssaa" : "");
+    const std::string name =
+        std::string(setup.generated ? "generated_" : "sample_") + view + "_" +
+        std::to_string(width) + "x" + std::to_string(height) + (setup.shadows ? "" : "_noshadows") +
+        (setup.buffers ? "_buffers" : "") + (setup.supersample > 1 ? "_ssaa" : "");
     write_png(std::filesystem::path(dir) / (name + ".png"), warm_up.color);
   }
   double total_ms = 0;

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include "analysis/occupancy_metrics.h"
@@ -67,6 +69,8 @@ void run_reconstruct(const ReconstructArgs& args) {
   size_t total = 0, done = 0;
   for (const Scene* s : scenes) total += s->frames.size();
   OccupancyMetrics m = OccupancyMetrics::reconstruction(MetricConvention::OccWorld);
+  // A redrawn progress line only on a terminal; logs get the summary lines.
+  const bool show_progress = !args.quiet && isatty(fileno(stderr));
   const auto start = std::chrono::steady_clock::now();
   for (const Scene* s : scenes)
     for (const Frame& f : s->frames) {
@@ -76,7 +80,7 @@ void run_reconstruct(const ReconstructArgs& args) {
       write_labels_npz(fs::path(args.out) / s->name / f.token / "labels.npz", recon);
       m.add(0, recon, gt, src.string());
       ++done;
-      if (!args.quiet) {
+      if (show_progress) {
         const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const double fps = t > 0 ? done / t : 0;
         const StepScores sc = m.scores(0);
@@ -84,7 +88,7 @@ void run_reconstruct(const ReconstructArgs& args) {
                      done, total, fps, fps > 0 ? (total - done) / fps : 0.0, 100 * sc.miou, 100 * sc.iou);
       }
     }
-  if (!args.quiet) std::fputc('\n', stderr);
+  if (show_progress) std::fputc('\n', stderr);
   std::printf("wrote %zu reconstructions to %s\n", done, args.out.c_str());
   print_scores(m, ("split " + args.split).c_str());
   std::printf("score them with: occ eval --data %s --recon %s --split %s\n", in.string().c_str(), args.out.c_str(),

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include "app/commands.h"
@@ -52,6 +54,8 @@ void run_tokenize(const TokenizeArgs& args) {
   cache.tokenizer = weights.string();
   auto step = tok.metadata().find("step");
   cache.tokenizer_step = step == tok.metadata().end() ? "" : step->second;
+  // A redrawn progress line only on a terminal; logs get the summary line.
+  const bool show_progress = !args.quiet && isatty(fileno(stderr));
   const auto start = std::chrono::steady_clock::now();
   const int batch = std::max(1, args.batch);
   for (size_t i = 0; i < frames.size(); i += size_t(batch)) {
@@ -66,7 +70,7 @@ void run_tokenize(const TokenizeArgs& args) {
       cache.samples.push_back(frames[i + k].second->token);
       cache.codes.insert(cache.codes.end(), tokens[k].codes.begin(), tokens[k].codes.end());
     }
-    if (!args.quiet) {
+    if (show_progress) {
       const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const size_t done = cache.rows();
       const double fps = t > 0 ? done / t : 0;
@@ -76,7 +80,7 @@ void run_tokenize(const TokenizeArgs& args) {
                    fps > 0 ? (frames.size() - done) / fps : 0.0);
     }
   }
-  if (!args.quiet) std::fputc('\n', stderr);
+  if (show_progress) std::fputc('\n', stderr);
   fs::create_directories(args.out);
   model::write_token_cache(args.out, cache);
   std::printf("wrote %zu token grids (%d x %d, codebook %d) to %s/%s + %s\n", cache.rows(), cache.height, cache.width,

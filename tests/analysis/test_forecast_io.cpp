@@ -143,14 +143,15 @@ TEST(ForecastIO, WriteRejectsInconsistentForecasts) {
   EXPECT_FALSE(std::filesystem::exists(forecast_sample_path(dir.path(), f.scene, f.token)));
 }
 
+// Debian's python3-numpy lives beside /usr/bin/python3; a python3 earlier on PATH may lack it.
 TEST(ForecastIO, NumpyReadsIt) {
-  if (std::system("python3 -c 'import numpy' > /dev/null 2>&1") != 0)
+  if (std::system("/usr/bin/python3 -c 'import numpy' > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "no python3-numpy";
   TempDir dir;
   write_forecast(dir.path(), sample_forecast());
   const auto path = forecast_sample_path(dir.path(), "scene-0001", "abc123");
   const std::string cmd =
-      "python3 -c \"import numpy as np; f = np.load('" + path.string() +
+      "/usr/bin/python3 -c \"import numpy as np; f = np.load('" + path.string() +
       "'); s = f['semantics']; t = f['ego_traj']; "
       "assert s.shape == (6, 200, 200, 16) and s.dtype == np.uint8; "
       "assert s[3, 103, 100, 2] == 4 and s[3, 10, 23, 0] == 11 and (s == 17).sum() == 6 * (640000 "

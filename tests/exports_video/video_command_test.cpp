@@ -10,6 +10,7 @@
 #include "analysis/forecast_io.h"
 #include "app/video_pipeline.h"
 #include "exports/png.h"
+#include "error_of.h"
 #include "probe.h"
 #include "temp_cleanup.h"
 #include "scenes/error.h"
@@ -105,15 +106,7 @@ fs::path out_dir(const std::string& name) {
   return d;
 }
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const occ::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using occ::test::error_of;
 
 }  // namespace
 

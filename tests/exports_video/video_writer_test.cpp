@@ -9,6 +9,7 @@
 
 #include "exports/png.h"
 #include "exports/video_writer.h"
+#include "error_of.h"
 #include "probe.h"
 #include "temp_cleanup.h"
 #include "scenes/error.h"
@@ -60,15 +61,7 @@ std::vector<std::string> entries(const fs::path& dir) {
   return names;
 }
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const occ::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using occ::test::error_of;
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
 
 add_library(occ_model STATIC
+  radix_order.cpp
   safetensors.cpp
   token_io.cpp
   tokenizer.cpp

@@ -1,13 +1,17 @@
 // The tokenizer network, its loss and its state IO. Shapes are written beside the tensors.
 #include "model/internal/tokenizer_net.h"
 
+#include <ATen/Parallel.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <mutex>
 #include <numeric>
 #include <thread>
 
+#include "model/radix_order.h"
 #include "scenes/error.h"
 
 namespace occ::model {
@@ -96,8 +100,14 @@ PillarEncoderImpl::PillarEncoderImpl(const TokenizerConfig& c)
 
 torch::Tensor PillarEncoderImpl::forward(const VoxelBatch& batch) {
   const int64_t B = batch.batch;
-  auto points = torch::cat({height_embed(batch.point_height), label_embed(batch.point_label)}, 1);  // (P, eh + el)
-  auto f = torch::relu(fc2(torch::relu(fc1(points))));                                             // (P, C0)
+  // A point's feature depends on its (height, label) pair only: run the MLP once over the Z x 17
+  // table of pairs and gather per point (the same function, ~150x fewer rows than points).
+  const int64_t Z = height_embed->weight.size(0), L = label_embed->weight.size(0);
+  auto pair_height = torch::arange(Z, torch::kLong).repeat_interleave(L);                      // (Z * L)
+  auto pair_label = torch::arange(L, torch::kLong).repeat({Z});                                // (Z * L)
+  auto pairs = torch::cat({height_embed(pair_height), label_embed(pair_label)}, 1);           // (Z * L, eh + el)
+  auto table = torch::relu(fc2(torch::relu(fc1(pairs))));                                     // (Z * L, C0)
+  auto f = table.index_select(0, batch.point_height * L + batch.point_label);                 // (P, C0)
   // Max-pool per pillar by scatter: only the P points are touched, never the free voxels.
   auto pillars = torch::zeros({B * grid_x * grid_y, channels}, f.options());                       // (B*X*Y, C0)
   auto index = batch.point_pillar.unsqueeze(1).expand({-1, channels});
@@ -323,7 +333,30 @@ torch::Tensor DecoderImpl::forward(const torch::Tensor& z_q) {
   if (!up->is_empty()) x = up->forward(x);  // (B, Dn, X / 2, Y / 2)
   x = F::silu(F::pixel_shuffle(to_voxels(x), F::PixelShuffleFuncOptions(2)));  // (B, Z * Cv, X, Y)
   const int64_t B = x.size(0), X = x.size(2), Y = x.size(3);
-  return x.view({B, grid_z, voxel_channels, X, Y}).permute({0, 3, 4, 1, 2}).contiguous();  // (B, X, Y, Z, Cv)
+  return x.view({B, grid_z, voxel_channels, X, Y});  // (B, Z, Cv, X, Y)
+}
+
+torch::Tensor voxel_logits(TokenizerNet& net, const torch::Tensor& voxel_features) {
+  const int64_t B = voxel_features.size(0), Z = voxel_features.size(1), Cv = voxel_features.size(2),
+                X = voxel_features.size(3), Y = voxel_features.size(4);
+  auto& head = net->voxel_head;
+  auto logits = torch::matmul(head->weight, voxel_features.reshape({B * Z, Cv, X * Y}));  // (B * Z, 2, X * Y)
+  logits = logits + head->bias.view({1, 2, 1});
+  return logits.view({B, Z, 2, X, Y}).permute({0, 3, 4, 1, 2}).reshape({-1, 2}).to(torch::kFloat);  // (V, 2)
+}
+
+torch::Tensor gather_voxel_features(const torch::Tensor& voxel_features, const torch::Tensor& index) {
+  const int64_t Z = voxel_features.size(1), Cv = voxel_features.size(2), X = voxel_features.size(3),
+                Y = voxel_features.size(4);
+  // index = ((b * X + x) * Y + y) * Z + z; the element (b, z, c, x, y) sits at
+  // ((b * Z + z) * Cv + c) * X * Y + x * Y + y.
+  auto z = index.remainder(Z);
+  auto column = index.div(Z, "floor");  // b * X * Y + x * Y + y
+  auto b = column.div(X * Y, "floor");
+  auto xy = column - b * (X * Y);
+  auto base = (b * Z + z) * (Cv * X * Y) + xy;                                                 // (N)
+  auto offsets = base.unsqueeze(1) + torch::arange(Cv, torch::kLong).mul(X * Y).unsqueeze(0);  // (N, Cv)
+  return voxel_features.contiguous().take(offsets);                                           // (N, Cv)
 }
 
 TokenizerNetImpl::TokenizerNetImpl(const TokenizerConfig& c) : config(c) {
@@ -347,51 +380,65 @@ int64_t TokenizerNetImpl::parameter_count() {
 // Loss.
 
 namespace {
-// Discrete gradient of the Jaccard loss along a sorted order (Berman et al., Alg. 1).
-torch::Tensor lovasz_grad(const torch::Tensor& fg_sorted) {
-  auto gts = fg_sorted.sum();
-  auto intersection = gts - fg_sorted.cumsum(0);
-  auto union_ = gts + (1 - fg_sorted).cumsum(0);
+// Discrete gradient of the Jaccard loss along each row's sorted order (Berman et al., Alg. 1).
+torch::Tensor lovasz_grad(const torch::Tensor& fg_sorted) {  // (R, N) -> (R, N)
+  auto gts = fg_sorted.sum(1, true);
+  auto intersection = gts - fg_sorted.cumsum(1);
+  auto union_ = gts + (1 - fg_sorted).cumsum(1);
   auto jaccard = 1 - intersection / union_;
-  if (jaccard.size(0) > 1)
-    jaccard = torch::cat({jaccard.slice(0, 0, 1), jaccard.slice(0, 1) - jaccard.slice(0, 0, -1)});
+  if (jaccard.size(1) > 1)
+    jaccard = torch::cat({jaccard.slice(1, 0, 1), jaccard.slice(1, 1) - jaccard.slice(1, 0, -1)}, 1);
   return jaccard;
+}
+
+// Each row's indices by descending error (ties in index order), rows sorted in parallel.
+torch::Tensor descending_rows(const torch::Tensor& errors) {  // (R, N) float -> (R, N) int64
+  auto e = errors.detach().to(torch::kFloat).contiguous();
+  const int64_t R = e.size(0), N = e.size(1);
+  auto order = torch::empty({R, N}, torch::kLong);
+  const float* src = e.data_ptr<float>();
+  int64_t* dst = order.data_ptr<int64_t>();
+  std::atomic<bool> all_sortable{true};
+  at::parallel_for(0, R, 1, [&](int64_t r0, int64_t r1) {
+    for (int64_t r = r0; r < r1; ++r)
+      if (!descending_order(src + r * N, N, dst + r * N)) all_sortable = false;
+  });
+  if (!all_sortable) return std::get<1>(e.sort(/*stable=*/true, 1, /*descending=*/true));  // NaN from a diverged step
+  return order;
 }
 }  // namespace
 
 torch::Tensor lovasz_softmax(const torch::Tensor& probs, const torch::Tensor& labels) {
   const int64_t C = probs.size(1);
-  std::vector<torch::Tensor> losses;
   if (C == 2) {
     // With two classes the errors of both classes are the same |y - p1|: sort once.
-    auto fg = (labels == 1).to(torch::kFloat);
-    auto errors = (fg - probs.select(1, 1)).abs();
-    auto [sorted, perm] = errors.sort(0, /*descending=*/true);
-    auto fg_sorted = fg.index_select(0, perm);
+    auto fg = (labels == 1).to(torch::kFloat);                   // (N)
+    auto errors = (fg - probs.select(1, 1)).abs();               // (N)
+    auto order = descending_rows(errors.unsqueeze(0)).squeeze(0);
+    auto sorted = errors.index_select(0, order);
+    auto fg_sorted = fg.index_select(0, order).unsqueeze(0);     // (1, N)
     const double n_fg = fg.sum().item<double>();
-    if (n_fg < double(fg.size(0))) losses.push_back(torch::dot(sorted, lovasz_grad(1 - fg_sorted)));
-    if (n_fg > 0) losses.push_back(torch::dot(sorted, lovasz_grad(fg_sorted)));
-  } else {
-    auto present = torch::bincount(labels, {}, C);
-    auto present_acc = present.accessor<int64_t, 1>();
-    for (int64_t c = 0; c < C; ++c) {
-      if (present_acc[c] == 0) continue;
-      auto fg = (labels == c).to(torch::kFloat);
-      auto errors = (fg - probs.select(1, c)).abs();
-      auto [sorted, perm] = errors.sort(0, /*descending=*/true);
-      losses.push_back(torch::dot(sorted, lovasz_grad(fg.index_select(0, perm))));
-    }
+    std::vector<torch::Tensor> losses;
+    if (n_fg < double(fg.size(0))) losses.push_back(torch::dot(sorted, lovasz_grad(1 - fg_sorted).squeeze(0)));
+    if (n_fg > 0) losses.push_back(torch::dot(sorted, lovasz_grad(fg_sorted).squeeze(0)));
+    if (losses.empty()) return probs.sum() * 0;
+    return torch::stack(losses).mean();
   }
-  if (losses.empty()) return probs.sum() * 0;
-  return torch::stack(losses).mean();
+  auto present = (torch::bincount(labels, {}, C) > 0).nonzero().squeeze(1);  // (Cp) present classes
+  if (present.size(0) == 0) return probs.sum() * 0;
+  auto fg = (labels.unsqueeze(0) == present.unsqueeze(1)).to(torch::kFloat);  // (Cp, N)
+  auto errors = (fg - probs.index_select(1, present).t()).abs();               // (Cp, N)
+  auto order = descending_rows(errors);
+  auto grad = lovasz_grad(fg.gather(1, order));                                // (Cp, N)
+  return (errors.gather(1, order) * grad).sum(1).mean();
 }
 
 ForwardOut forward_net(TokenizerNet& net, const VoxelBatch& batch) {
   ForwardOut out;
   out.z = net->encoder(batch);                     // (B, c, h, w)
   out.q = net->quantizer(out.z);
-  out.voxel_features = net->decoder(out.q.z_q);    // (B, X, Y, Z, Cv)
-  out.geo_logits = net->voxel_head(out.voxel_features).view({-1, 2}).to(torch::kFloat);  // (V, 2)
+  out.voxel_features = net->decoder(out.q.z_q);    // (B, Z, Cv, X, Y)
+  out.geo_logits = voxel_logits(net, out.voxel_features);  // (V, 2)
   return out;
 }
 
@@ -405,7 +452,7 @@ LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const Forwa
   t.lovasz_geo = lovasz_softmax(torch::softmax(out.geo_logits, 1), geo_target);
   auto idx = occupied.nonzero().squeeze(1);  // (N) ground-truth occupied voxels only
   if (idx.size(0) > 0) {
-    auto feats = out.voxel_features.reshape({-1, out.voxel_features.size(-1)}).index_select(0, idx);  // (N, Cv)
+    auto feats = gather_voxel_features(out.voxel_features, idx);                                     // (N, Cv)
     auto logits = net->class_head->forward(feats).to(torch::kFloat);                                 // (N, 17)
     auto target = labels.index_select(0, idx);
     t.ce_sem = F::cross_entropy(logits, target);
@@ -421,13 +468,14 @@ LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const Forwa
 }
 
 torch::Tensor predict_labels(TokenizerNet& net, const torch::Tensor& voxel_features, const torch::Tensor& geo_logits) {
-  const int64_t B = voxel_features.size(0), X = voxel_features.size(1), Y = voxel_features.size(2),
-                Z = voxel_features.size(3), Cv = voxel_features.size(4);
-  auto occupied = geo_logits.argmax(1) == 1;  // (V)
+  const int64_t B = voxel_features.size(0), Z = voxel_features.size(1), X = voxel_features.size(3),
+                Y = voxel_features.size(4);
+  // argmax over (free, occupied) with ties to free, as argmax picks the first maximum.
+  auto occupied = geo_logits.select(1, 1) > geo_logits.select(1, 0);  // (V)
   auto labels = torch::full({B * X * Y * Z}, int64_t(kFree), torch::kUInt8);
   auto idx = occupied.nonzero().squeeze(1);
   if (idx.size(0) > 0) {
-    auto feats = voxel_features.reshape({-1, Cv}).index_select(0, idx);
+    auto feats = gather_voxel_features(voxel_features, idx);  // (N, Cv)
     auto cls = net->class_head->forward(feats).argmax(1).to(torch::kUInt8);
     labels.index_put_({idx}, cls);
   }
@@ -435,9 +483,8 @@ torch::Tensor predict_labels(TokenizerNet& net, const torch::Tensor& voxel_featu
 }
 
 torch::Tensor decode_tokens(TokenizerNet& net, const torch::Tensor& indices) {
-  auto feats = net->decoder(net->quantizer->lookup(indices));
-  auto geo = net->voxel_head(feats).view({-1, 2});
-  return predict_labels(net, feats, geo);
+  auto feats = net->decoder(net->quantizer->lookup(indices));  // (B, Z, Cv, X, Y)
+  return predict_labels(net, feats, voxel_logits(net, feats));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,6 +1,8 @@
 // Tokenizer speed on the real Occ3D frame: encode, decode and one training step (batch 1) for the
-// default and paper configs, with the process's peak RSS. Weights are freshly initialised: the
-// work per frame does not depend on their values.
+// default and paper configs, with the process's peak RSS. The default config runs with the shipped
+// weights: how many voxels the class head sees depends on what the voxel head predicts, and a
+// fresh network calls about half of all voxels occupied. The paper config has no shipped weights
+// and runs freshly initialised (its decode figure is an upper bound).
 //   bench_model --benchmark_filter=default   (the paper config takes minutes per iteration)
 // Wall-clock time (UseRealTime): the work runs on the intra-op threads, not the main thread.
 #include <sys/resource.h>
@@ -29,8 +31,14 @@ double peak_rss_mib() {
   return double(u.ru_maxrss) / 1024.0;
 }
 
+TokenizerNet make_net(const std::string& config) {
+  if (config == "default")
+    return load_tokenizer_weights(read_safetensors(default_tokenizer_weights()), default_tokenizer_weights().string());
+  return TokenizerNet(load_tokenizer_config(config));
+}
+
 struct Fixture {
-  explicit Fixture(const std::string& config) : net(load_tokenizer_config(config)) {
+  explicit Fixture(const std::string& config) : net(make_net(config)) {
     configure_torch_threads();
     net->eval();
     batch = make_voxel_batch({&real_frame()}, net->config);

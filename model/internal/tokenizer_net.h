@@ -112,10 +112,12 @@ struct VectorQuantizerImpl : torch::nn::Module {
 TORCH_MODULE(VectorQuantizer);
 
 // Conv blocks + x2 up-sampling back to X x Y, then height restored by a 1x1 conv to Z * Cv
-// channels: every voxel gets a Cv-dim feature.
+// channels: every voxel gets a Cv-dim feature. The features stay channel-first, as the convs
+// leave them: the voxel head runs there as one batched product, and only the voxels a head
+// needs are gathered (a permute to (B, X, Y, Z, Cv) would copy 5 M floats each way).
 struct DecoderImpl : torch::nn::Module {
   explicit DecoderImpl(const TokenizerConfig& config);
-  torch::Tensor forward(const torch::Tensor& z_q);  // -> (B, X, Y, Z, Cv)
+  torch::Tensor forward(const torch::Tensor& z_q);  // -> (B, Z, Cv, X, Y)
   int grid_z, voxel_channels;
   torch::nn::Conv2d from_latent{nullptr};
   ResBlock latent_block{nullptr};
@@ -148,9 +150,13 @@ struct LossTerms {
 struct ForwardOut {
   torch::Tensor z;  // (B, c, h, w) encoder output before quantisation
   Quantized q;
-  torch::Tensor voxel_features;  // (B, X, Y, Z, Cv)
-  torch::Tensor geo_logits;      // (B * X * Y * Z, 2)
+  torch::Tensor voxel_features;  // (B, Z, Cv, X, Y), the decoder's layout
+  torch::Tensor geo_logits;      // (B * X * Y * Z, 2), voxels in label order (b, x, y, z)
 };
+// The voxel head over channel-first features (B, Z, Cv, X, Y) -> (B * X * Y * Z, 2).
+torch::Tensor voxel_logits(TokenizerNet& net, const torch::Tensor& voxel_features);
+// The features of the voxels `index` (N) int64 in label order (b, x, y, z) -> (N, Cv).
+torch::Tensor gather_voxel_features(const torch::Tensor& voxel_features, const torch::Tensor& index);
 ForwardOut forward_net(TokenizerNet& net, const VoxelBatch& batch);
 // The class head is evaluated on (and so supervised by) ground-truth occupied voxels only.
 LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const ForwardOut& out);

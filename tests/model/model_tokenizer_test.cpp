@@ -1,12 +1,16 @@
 // The tokenizer network from the inside (torch): shapes through every stage, the
 // straight-through estimator, the class head's supervision, Lovasz-softmax against hand-computed
 // values, state IO and resume == uninterrupted.
+#include <algorithm>
 #include <filesystem>
+#include <numeric>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include "model/internal/tokenizer_net.h"
+#include "model/radix_order.h"
 #include "model/train_tokenizer.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
@@ -30,6 +34,24 @@ VoxelBatch batch_of(const std::vector<OccupancyGrid>& grids, const TokenizerConf
   std::vector<const OccupancyGrid*> p;
   for (const auto& g : grids) p.push_back(&g);
   return make_voxel_batch(p, c);
+}
+
+// Lovasz-softmax as first written: one torch sort per present class (the reference the radix
+// version must match).
+torch::Tensor lovasz_reference(const torch::Tensor& probs, const torch::Tensor& labels) {
+  std::vector<torch::Tensor> losses;
+  for (int64_t c = 0; c < probs.size(1); ++c) {
+    auto fg = (labels == c).to(torch::kFloat);
+    if (fg.sum().item<double>() == 0) continue;
+    auto errors = (fg - probs.select(1, c)).abs();
+    auto [sorted, perm] = errors.sort(0, /*descending=*/true);
+    auto fs_ = fg.index_select(0, perm);
+    auto gts = fs_.sum();
+    auto jaccard = 1 - (gts - fs_.cumsum(0)) / (gts + (1 - fs_).cumsum(0));
+    jaccard = torch::cat({jaccard.slice(0, 0, 1), jaccard.slice(0, 1) - jaccard.slice(0, 0, -1)});
+    losses.push_back(torch::dot(sorted, jaccard));
+  }
+  return torch::stack(losses).mean();
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -73,8 +95,8 @@ TEST(Tokenizer, ShapesThroughEveryStage) {
   EXPECT_TRUE(torch::equal(d.argmin(1), q.indices.reshape(-1)));
   EXPECT_TRUE(torch::allclose(q.z_q, net->quantizer->lookup(q.indices), 1e-5, 1e-6));
 
-  auto feats = net->decoder(q.z_q);  // (B, X, Y, Z, Cv)
-  EXPECT_EQ(feats.sizes(), (std::vector<int64_t>{2, 32, 32, 16, 8}));
+  auto feats = net->decoder(q.z_q);  // (B, Z, Cv, X, Y)
+  EXPECT_EQ(feats.sizes(), (std::vector<int64_t>{2, 16, 8, 32, 32}));
   ForwardOut out = forward_net(net, b);
   EXPECT_EQ(out.geo_logits.sizes(), (std::vector<int64_t>{2 * 32 * 32 * 16, 2}));
   auto labels = predict_labels(net, out.voxel_features, out.geo_logits);
@@ -146,7 +168,7 @@ TEST(Tokenizer, ClassHeadIsNotSupervisedOnFreeVoxels) {
   out.voxel_features.retain_grad();
   LossTerms t = tokenizer_loss(net, b, out);
   (t.ce_sem + t.lovasz_sem).backward();
-  auto g = out.voxel_features.grad().abs().sum(-1);  // (B, X, Y, Z)
+  auto g = out.voxel_features.grad().abs().sum(2).permute({0, 2, 3, 1});  // (B, X, Y, Z)
   auto free = b.labels == int64_t(kFree);
   EXPECT_EQ(g.index({free}).max().item<float>(), 0.f);
   EXPECT_GT(g.index({free.logical_not()}).min().item<float>(), 0.f);
@@ -236,4 +258,66 @@ TEST(Tokenizer, ResumeEqualsUninterrupted) {
   o.out = dir / "none";
   EXPECT_THROW(train_tokenizer(o, train, {}), Error);
   fs::remove_all(dir);
+}
+
+TEST(RadixOrder, MatchesAStableDescendingSortAndRejectsUnsortableKeys) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  for (int64_t n : {0, 1, 2, 7, 1000, 70000}) {
+    std::vector<float> keys(static_cast<size_t>(n));
+    for (auto& k : keys) k = u(rng);
+    // Ties, zeros and ones: what saturated probabilities give.
+    for (int64_t i = 0; i < n; i += 5) keys[size_t(i)] = keys[size_t(i / 2)];
+    for (int64_t i = 3; i < n; i += 97) keys[size_t(i)] = (i % 2) ? 0.f : 1.f;
+    std::vector<int64_t> expect(static_cast<size_t>(n)), got(static_cast<size_t>(n), -1);
+    std::iota(expect.begin(), expect.end(), 0);
+    std::stable_sort(expect.begin(), expect.end(), [&](int64_t a, int64_t b) { return keys[size_t(a)] > keys[size_t(b)]; });
+    ASSERT_TRUE(descending_order(keys.data(), n, got.data()));
+    EXPECT_EQ(got, expect) << "n = " << n;
+  }
+  std::vector<int64_t> order(3);
+  const float negative[3] = {0.5f, -0.25f, 1.f}, nan[3] = {0.5f, std::nanf(""), 1.f}, minus_zero[3] = {0.5f, -0.f, 1.f};
+  EXPECT_FALSE(descending_order(negative, 3, order.data()));
+  EXPECT_FALSE(descending_order(nan, 3, order.data()));
+  EXPECT_FALSE(descending_order(minus_zero, 3, order.data()));
+}
+
+TEST(Lovasz, RadixVersionMatchesTheSortReferenceOnALargeCase) {
+  torch::manual_seed(6);
+  auto logits = torch::randn({20000, 17}) * 3;
+  auto probs = torch::softmax(logits, 1);
+  auto labels = torch::randint(0, 12, {20000}, torch::kLong);  // classes 12..16 absent
+  EXPECT_NEAR(lovasz_softmax(probs, labels).item<double>(), lovasz_reference(probs, labels).item<double>(), 1e-5);
+  auto geo = torch::softmax(torch::randn({50000, 2}) * 2, 1);
+  auto occupied = torch::randint(0, 2, {50000}, torch::kLong);
+  EXPECT_NEAR(lovasz_softmax(geo, occupied).item<double>(), lovasz_reference(geo, occupied).item<double>(), 1e-5);
+  // The gradient reaches the probabilities like the reference's does.
+  auto p1 = probs.clone().requires_grad_(true), p2 = probs.clone().requires_grad_(true);
+  lovasz_softmax(p1, labels).backward();
+  lovasz_reference(p2, labels).backward();
+  EXPECT_TRUE(torch::allclose(p1.grad(), p2.grad(), 1e-5, 1e-7));
+}
+
+TEST(Tokenizer, FastPathsMatchTheirPlainForms) {
+  torch::manual_seed(7);
+  const TokenizerConfig c = tiny_config();
+  TokenizerNet net(c);
+  const auto grids = crops(2);
+  VoxelBatch b = batch_of(grids, c);
+  torch::NoGradGuard ng;
+  // Pillar features from the (height, label) table equal the per-point MLP, max-pooled.
+  auto& pe = net->encoder->pillars;
+  auto points = torch::cat({pe->height_embed(b.point_height), pe->label_embed(b.point_label)}, 1);
+  auto f = torch::relu(pe->fc2(torch::relu(pe->fc1(points))));
+  auto ref = torch::zeros({b.batch * c.grid_x * c.grid_y, f.size(1)})
+                 .scatter_reduce(0, b.point_pillar.unsqueeze(1).expand({-1, f.size(1)}), f, "amax", true)
+                 .view({b.batch, c.grid_x, c.grid_y, -1})
+                 .permute({0, 3, 1, 2});
+  EXPECT_TRUE(torch::allclose(pe(b), ref, 1e-5, 1e-6));
+  // The channel-first voxel head and gather equal the head on (B, X, Y, Z, Cv) features.
+  auto feats = net->decoder(net->quantizer(net->encoder(b)).z_q);  // (B, Z, Cv, X, Y)
+  auto per_voxel = feats.permute({0, 3, 4, 1, 2}).reshape({-1, c.voxel_channels});  // (V, Cv)
+  EXPECT_TRUE(torch::allclose(voxel_logits(net, feats), net->voxel_head(per_voxel), 1e-5, 1e-6));
+  auto idx = torch::randint(0, per_voxel.size(0), {5000}, torch::kLong);
+  EXPECT_TRUE(torch::equal(gather_voxel_features(feats, idx), per_voxel.index_select(0, idx)));
 }

@@ -1,6 +1,8 @@
 # Writers for what people look at and share: PNG images (here), videos, figures and meshes
 # (their engineers add their sources to this target).
 find_package(PNG REQUIRED)
+# ISA-L's igzip deflates PNG image data at the default settings (see png.cpp).
+pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
 
 add_library(occ_exports STATIC
   png.cpp
@@ -21,7 +23,7 @@ target_link_libraries(occ_exports PRIVATE PkgConfig::CAIRO PkgConfig::FFMPEG)
 target_include_directories(occ_exports PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_exports
   PUBLIC occ_scenes
-  PRIVATE PNG::PNG occ_warnings)
+  PRIVATE PNG::PNG PkgConfig::ISAL occ_warnings)
 
 # Meshes (assimp): assimp types stay in mesh_export.cpp and assimp_memory_io.cpp.
 find_package(assimp REQUIRED)

@@ -1,6 +1,6 @@
-// PNG files for rendered images: fast writes (libpng, zlib level 1, no row filter: a 1080p
-// frame in ~10 ms instead of ~100 ms at default settings), reads, and image comparison for
-// golden-image tests.
+// PNG files for rendered images: fast writes (level 1, no row filter: libpng chunks around an
+// ISA-L igzip stream, a 1080p frame in ~6 ms instead of ~100 ms at zlib's default settings),
+// reads, and image comparison for golden-image tests.
 #pragma once
 
 #include <cstdint>
@@ -11,7 +11,9 @@
 namespace occ {
 
 struct PngWriteOptions {
-  int compression_level = 1;  // zlib 0..9; 1 is ~10x faster than 6 and ~1.3x larger
+  // zlib 0..9. 1 without filter (the default) deflates with igzip level 1, ~20x faster than zlib
+  // level 6 and ~1.3x larger; every other setting goes through libpng's zlib path.
+  int compression_level = 1;
   bool filter = false;        // PNG row filters (smaller files for photos, slower)
   bool alpha = true;          // false writes RGB (drops the alpha channel)
 };

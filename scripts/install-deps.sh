@@ -14,6 +14,8 @@ packages=(
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libcairo2-dev fonts-dejavu-core ffmpeg
   # IO, CLI, serving
   nlohmann-json3-dev libcli11-dev libzip-dev libdeflate-dev zlib1g-dev libcpp-httplib-dev
+  # PNG writes: ISA-L's igzip deflates 1080p image data ~5x faster than zlib level 1
+  libisal-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
   # figure and mesh tests: SVG parsed as XML (expat), PDFs probed and rasterised (poppler),

@@ -1,6 +1,7 @@
 // PNG IO: lossless round trips, atomic writes, clear errors, image comparison.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 
 #include "exports/png.h"
@@ -82,6 +83,85 @@ TEST(Png, BadFilesGiveErrorsNamingThem) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("png_truncated.png"), std::string::npos) << e.what();
+  }
+}
+
+// Runs a shell command; true when it exits 0.
+bool run(const std::string& command) { return std::system(command.c_str()) == 0; }
+
+// The default write (igzip stream in libpng chunks) must be a PNG any decoder reads back to the
+// same bytes: libpng, ffmpeg, and a strict decoder in Python's zlib that checks every chunk CRC,
+// the zlib checksum, that the stream ends exactly with the data, and the row filters.
+TEST(Png, DefaultWritesDecodeIdenticallyEverywhere) {
+  const auto dir = test::output_dir();
+  // A real 1080p render spans several IDAT chunks; the wide image has rows longer than one
+  // compression batch; the 1x1 and RGB ones cover the small and 3-channel cases.
+  const ImageRGBA chase =
+      read_png(std::filesystem::path(OCC_TEST_DATA_DIR) / "render" / "golden_chase.png");
+  struct Case {
+    std::string name;
+    ImageRGBA image;
+    bool alpha;
+  };
+  const std::vector<Case> cases = {{"png_fast_chase.png", chase, true},
+                                   {"png_fast_chase_rgb.png", chase, false},
+                                   {"png_fast_wide.png", gradient(40000, 3), true},
+                                   {"png_fast_1x1.png", gradient(1, 1), true}};
+  const bool have_ffmpeg = run("ffmpeg -version >/dev/null 2>&1");
+  const bool have_python = run("/usr/bin/python3 -c 'import zlib' >/dev/null 2>&1");
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    PngWriteOptions o;
+    o.alpha = c.alpha;
+    const auto path = dir / c.name;
+    write_png(path, c.image, o);
+    ImageRGBA expected = c.image;
+    if (!c.alpha)
+      for (size_t p = 0; p < expected.pixels.size(); p += 4) expected.pixels[p + 3] = 255;
+    EXPECT_EQ(read_png(path).pixels, expected.pixels);
+
+    // The raw bytes other decoders should produce: RGBA or RGB, rows top first.
+    std::string raw;
+    for (size_t p = 0; p < expected.pixels.size(); p += 4)
+      raw.append(reinterpret_cast<const char*>(&expected.pixels[p]), c.alpha ? 4 : 3);
+    const auto want = dir / (c.name + ".want.raw");
+    write_file_atomic(want, raw.data(), raw.size());
+    if (have_ffmpeg) {
+      const auto got = dir / (c.name + ".ffmpeg.raw");
+      ASSERT_TRUE(run("ffmpeg -v error -y -i '" + path.string() + "' -f rawvideo -pix_fmt " +
+                      (c.alpha ? "rgba" : "rgb24") + " '" + got.string() + "'"));
+      EXPECT_TRUE(read_file(got) == raw) << "ffmpeg decodes different pixels";
+    }
+    if (have_python) {
+      const std::string script = R"PY(
+import struct, sys, zlib
+data = open(sys.argv[1], 'rb').read()
+assert data[:8] == b'\x89PNG\r\n\x1a\n', 'signature'
+pos, idat, chunks = 8, b'', []
+while pos < len(data):
+    n, kind = struct.unpack('>I4s', data[pos:pos + 8])
+    body = data[pos + 8:pos + 8 + n]
+    crc, = struct.unpack('>I', data[pos + 8 + n:pos + 12 + n])
+    assert zlib.crc32(kind + body) == crc, 'CRC of ' + kind.decode()
+    chunks.append(kind)
+    if kind == b'IHDR': w, h, depth, ctype = struct.unpack('>IIBB', body[:10])
+    if kind == b'IDAT': idat += body
+    pos += 12 + n
+assert chunks[0] == b'IHDR' and chunks[-1] == b'IEND' and pos == len(data), chunks
+d = zlib.decompressobj()
+pixels = d.decompress(idat)
+assert d.eof and not d.unused_data, 'zlib stream must end exactly with the IDAT data'
+stride = w * {6: 4, 2: 3}[ctype]
+assert depth == 8 and len(pixels) == h * (stride + 1)
+assert all(pixels[y * (stride + 1)] == 0 for y in range(h)), 'filter type'
+out = b''.join(pixels[y * (stride + 1) + 1:(y + 1) * (stride + 1)] for y in range(h))
+assert out == open(sys.argv[2], 'rb').read(), 'pixels differ'
+)PY";
+      const auto script_path = dir / "png_strict_decode.py";
+      write_text_atomic(script_path, script);
+      EXPECT_TRUE(run("/usr/bin/python3 '" + script_path.string() + "' '" + path.string() +
+                      "' '" + want.string() + "'"));
+    }
   }
 }
 

@@ -30,16 +30,13 @@ vec3 shade_surface(vec3 albedo, vec3 normal, float sun_visibility, float ao) {
 vec3 sky_radiance(vec3 dir) {
   const vec3 zenith = vec3(0.16, 0.36, 0.72);
   const vec3 horizon = vec3(0.70, 0.80, 0.90);
-  float up = max(0.0, dir.z);
-  float t = pow(up, 0.45);
+  float t = sqrt(max(0.0, dir.z));
   vec3 sky = horizon * (1.0 - t) + zenith * t;
-  // pow(c, 12) and pow(c, 900) by repeated squaring: llvmpipe's pow is an exp2/log2 pair of
-  // polynomials per lane, several times the cost of these multiplies.
+  // Sun glow c^12 by squaring (llvmpipe's pow is an exp2/log2 pair of polynomials per lane)
+  // and the small disk.
   float c = max(0.0, dot(dir, u_sun_dir));
-  float c2 = c * c, c4 = c2 * c2, c8 = c4 * c4;
-  float c128 = c8 * c8; c128 *= c128; c128 *= c128; c128 *= c128;
-  float c256 = c128 * c128, c512 = c256 * c256;
-  sky += vec3(1.0, 0.9, 0.7) * (0.35 * (c8 * c4) + 2.0 * (c512 * c256 * c128 * c4));
+  float c2 = c * c, c4 = c2 * c2;
+  sky += vec3(1.0, 0.9, 0.7) * (0.35 * (c4 * c4 * c4) + (c > 0.9995 ? 2.0 : 0.0));
   return sky;
 }
 

@@ -1,5 +1,7 @@
 #include "render/gl/gl_geometry.h"
 
+#include <cmath>
+
 #include "render/renderer.h"
 
 namespace occ::gl {
@@ -15,24 +17,63 @@ GlVertex make_vertex(const Eigen::Vector3f& p, const Eigen::Vector3f& n, const E
                   (material & 0xFFu) | ((pixel_class & 0xFFu) << 8) | flags};
 }
 
+// Face direction 0..5 (+x, -x, +y, -y, +z, -z), or 6 for a normal off the axes.
+int axis_direction(const Eigen::Vector3f& n) {
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(n[a]) > 0.999f) return 2 * a + (n[a] < 0.0f ? 1 : 0);
+  return 6;
+}
+
 void append_voxels(const VoxelMesh& mesh, const MaterialTable& materials, GlMeshData& out) {
   const uint32_t base = uint32_t(out.vertices.size());
   out.vertices.resize(base + mesh.vertex_count());
+  // Group key per triangle: direction * 4 + stripes * 2 + edges.
+  constexpr int kKeys = 7 * 4;
+  std::vector<uint8_t> keys(mesh.triangle_count());
+  uint32_t counts[kKeys] = {};
   // Quads own their four vertices, so each vertex takes the label of any triangle using it.
   for (size_t t = 0; t < mesh.triangle_count(); ++t) {
     const uint8_t label = mesh.triangle_class[t];
     const Material& material = materials[label % kNumDisplayLabels];
-    uint32_t flags = material.pattern == SurfacePattern::Stripes ? kLabelStripes : 0u;
+    const bool stripes = material.pattern == SurfacePattern::Stripes;
     // Edge lines on voxel classes and diff categories, as the ray tracer draws them.
-    if (material.pixel_class < kNumSemanticClasses + 4) flags |= kLabelEdges;
+    const bool edges = material.pixel_class < kNumSemanticClasses + 4;
+    const uint32_t flags = (stripes ? kLabelStripes : 0u) | (edges ? kLabelEdges : 0u);
     for (int c = 0; c < 3; ++c) {
       const uint32_t v = mesh.indices[3 * t + c];
       out.vertices[base + v] = make_vertex(mesh.positions[v], mesh.normals[v], material.albedo,
                                            label, material.pixel_class, flags);
     }
+    const int key =
+        axis_direction(mesh.normals[mesh.indices[3 * t]]) * 4 + (stripes ? 2 : 0) + (edges ? 1 : 0);
+    keys[t] = uint8_t(key);
+    ++counts[key];
   }
-  out.indices.reserve(out.indices.size() + mesh.indices.size());
-  for (uint32_t i : mesh.indices) out.indices.push_back(base + i);
+  // Counting sort of the triangles by key: one contiguous index range per group.
+  const uint32_t first = uint32_t(out.indices.size());
+  uint32_t cursor[kKeys];
+  uint32_t next = first;
+  for (int k = 0; k < kKeys; ++k) {
+    cursor[k] = next;
+    if (counts[k] > 0) {
+      FaceGroup group;
+      group.first = next;
+      group.count = 3 * counts[k];
+      const int direction = k / 4;
+      group.axis_aligned = direction < 6;
+      if (group.axis_aligned) group.normal[direction / 2] = direction % 2 == 0 ? 1.0f : -1.0f;
+      group.stripes = (k & 2) != 0;
+      group.edges = (k & 1) != 0;
+      out.voxel_groups.push_back(group);
+    }
+    next += 3 * counts[k];
+  }
+  out.indices.resize(next);
+  for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+    uint32_t& at = cursor[keys[t]];
+    for (int c = 0; c < 3; ++c) out.indices[at + c] = base + mesh.indices[3 * t + c];
+    at += 3;
+  }
 }
 
 // Meshes with per-triangle colours are expanded to unshared vertices (they are small: the car

@@ -25,15 +25,26 @@ static_assert(sizeof(GlVertex) == 40, "GlVertex layout is shared with lit_vs.gls
 constexpr uint32_t kLabelStripes = 1u << 16;  // SurfacePattern::Stripes (albedo2 by material)
 constexpr uint32_t kLabelEdges = 1u << 17;    // voxel faces: draw voxel edge lines
 
+// A run of voxel triangles drawn with one program: same face direction (so one draw knows
+// whether the sun can reach it) and the same pattern flags.
+struct FaceGroup {
+  uint32_t first = 0, count = 0;  // index range
+  Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+  bool axis_aligned = true;  // false: a leftover of faces that are not (drawn as curved meshes)
+  bool stripes = false, edges = false;
+};
+
 struct GlMeshData {
   std::vector<GlVertex> vertices;
   std::vector<uint32_t> indices;
-  Eigen::AlignedBox3f bounds;   // of every vertex (empty box when there are none)
-  uint32_t voxel_indices = 0;   // indices [0, voxel_indices): the closed voxel mesh
-  uint32_t caster_indices = 0;  // indices [0, caster_indices) cast shadows (not the ground)
+  Eigen::AlignedBox3f bounds;           // of every vertex (empty box when there are none)
+  uint32_t voxel_indices = 0;           // indices [0, voxel_indices): the closed voxel mesh
+  std::vector<FaceGroup> voxel_groups;  // partition of [0, voxel_indices)
+  uint32_t caster_indices = 0;          // indices [0, caster_indices) cast shadows (not the ground)
 };
 
 // Voxels (material = display label), ego (kPixelEgo) and trajectories (kPixelTrajectory).
+// Voxel triangles come out sorted into FaceGroups (six directions x stripes x edges).
 GlMeshData scene_mesh_data(const SceneGeometry& geometry);
 
 // Appends the ground plane z = floor_z as one quad `half_size` metres around `centre` (drawn

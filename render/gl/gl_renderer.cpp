@@ -12,9 +12,10 @@
 //      upper-left clip origin, so GL's rows come out top row first and nothing is flipped.
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -81,6 +82,40 @@ struct DrawRanges {
   uint32_t voxels = 0;   // [0, voxels): closed voxel mesh (back faces culled)
   uint32_t casters = 0;  // [voxels, casters): ego and trajectories
   uint32_t ground_first = 0, ground_count = 0;
+  std::vector<FaceGroup> voxel_groups;  // [0, voxels) by face direction and pattern
+};
+
+// One compiled form of the lit shader (the switches of lit_fs.glsl).
+struct LitVariant {
+  bool face_plane = true;
+  int shadow_taps = 0;  // 0, 1 or 4
+  bool haze = false, edges = false, stripes = false;
+
+  int key() const {
+    return (face_plane ? 1 : 0) |
+           (shadow_taps == 1   ? 2
+            : shadow_taps == 4 ? 4
+                               : 0) |
+           (haze ? 8 : 0) | (edges ? 16 : 0) | (stripes ? 32 : 0);
+  }
+  std::string defines() const {
+    auto line = [](const char* name, int v) {
+      return "#define " + std::string(name) + " " + std::to_string(v) + "\n";
+    };
+    return line("FACE_PLANE", face_plane) + line("SHADOW_TAPS", shadow_taps) + line("HAZE", haze) +
+           line("EDGES", edges) + line("STRIPES", stripes);
+  }
+};
+
+// The lit programs' uniforms of one frame, applied to each program the first time a frame
+// uses it.
+struct LitUniforms {
+  Eigen::Matrix4f view_projection, light_matrix = Eigen::Matrix4f::Identity();
+  Eigen::Vector3f eye, grid_origin;
+  LightRig rig;
+  float shadow_texel = 0, shadow_normal_offset = 0, pixel_angle = 0, voxel_size = 1;
+  int orthographic = 0;
+  float albedo2[kNumDisplayLabels * 3] = {};
 };
 
 class GlRenderer final : public Renderer {
@@ -90,14 +125,10 @@ class GlRenderer final : public Renderer {
         gl_(*context_),
         mesh_(gl_),
         shadow_map_(gl_, kShadowMapSize) {
-    // One lit program per shadow filter (SHADOW_TAPS in lighting.glsl).
-    for (int v = 0; v < kLitVariants; ++v) {
-      lit_variants_[v] =
-          build_program(gl_, {{"lighting.glsl", "lit_vs.glsl"},
-                              {"lighting.glsl", "lit_fs.glsl"},
-                              "#define SHADOW_TAPS " + std::to_string(kShadowTaps[v]) + "\n"});
-      set(gl_, lit_variants_[v].id(), "u_shadow_map", 0);
-    }
+    // The lit programs are built on first use; these two now, so that a broken shader file
+    // fails here, with its name, instead of in the middle of a frame.
+    lit_program({true, 1, true, true, false});
+    lit_program({false, 1, true, false, false});
     sky_ = build_program(gl_, {{"sky_vs.glsl"}, {"lighting.glsl", "sky_fs.glsl"}});
     id_ = build_program(gl_, {{"id_vs.glsl"}, {"id_fs.glsl"}});
     shadow_ = build_program(gl_, {{"shadow_vs.glsl"}, {"shadow_fs.glsl"}});
@@ -105,8 +136,9 @@ class GlRenderer final : public Renderer {
     empty_vertex_array_ = make_vertex_array(gl_);
     gl_.check("creating the GL renderer");
     const char* threads = std::getenv("LP_NUM_THREADS");  // set by create_osmesa_context()
-    description_ = "gl: " + context_->description() + ", LP_NUM_THREADS=" +
-                   (threads ? threads : "default") + ", shaders " + shader_source_location();
+    description_ = "gl: " + context_->description() +
+                   ", LP_NUM_THREADS=" + (threads ? threads : "default") + ", shaders " +
+                   shader_source_location();
   }
 
   // GL names belong to their context: bind ours before the members delete theirs, in case
@@ -134,6 +166,7 @@ class GlRenderer final : public Renderer {
     DrawRanges ranges;
     ranges.voxels = mesh_data.voxel_indices;
     ranges.casters = mesh_data.caster_indices;
+    ranges.voxel_groups = std::move(mesh_data.voxel_groups);
     if (scene.background.ground_plane) {
       ranges.ground_first = uint32_t(mesh_data.indices.size());
       append_ground(mesh_data, geometry.floor_z, camera.eye.head<2>(), kGroundHalfSize,
@@ -159,7 +192,7 @@ class GlRenderer final : public Renderer {
       shadow_pass(*sun, ranges);
     }
     // Shadow filter: none, one bilinear PCF tap (the fast path), four (with supersampling).
-    lit_ = &lit_variants_[!sun ? 0 : samples > 1 ? 2 : 1];
+    shadow_taps_ = !sun ? 0 : samples > 1 ? 4 : 1;
     set_frame_uniforms(scene, camera, geometry, rig, sun);
 
     const bool want_ids = scene.outputs.class_id || scene.outputs.depth;
@@ -214,45 +247,80 @@ class GlRenderer final : public Renderer {
   void set_frame_uniforms(const RenderScene& scene, const Camera& camera,
                           const SceneGeometry& geometry, const LightRig& rig,
                           const std::optional<SunCamera>& sun) {
+    ++frame_;
     const Eigen::Matrix4f view_projection = camera.view_projection();
     // The inverse in double: far/near ratios of 10^4 lose the ray direction in float.
     const Eigen::Matrix4f inverse_view_projection =
         view_projection.cast<double>().inverse().cast<float>();
     const bool ortho = camera.projection == ProjectionKind::Orthographic;
-    for (GLuint p : {lit_->id(), id_.id()}) {
-      set(gl_, p, "u_view_projection", view_projection);
-      set(gl_, p, "u_eye", camera.eye);
-      set(gl_, p, "u_forward", camera.forward());
-    }
-    for (GLuint p : {lit_->id(), sky_.id()}) {
-      set(gl_, p, "u_sun_dir", rig.sun_dir);
-      set(gl_, p, "u_sun_color", rig.sun_color);
-      set(gl_, p, "u_sky_color", rig.sky_color);
-      set(gl_, p, "u_bounce_color", rig.bounce_color);
-    }
-    const GLuint lit = lit_->id();
-    if (sun) {
-      set(gl_, lit, "u_light_matrix", sun->shadow_matrix);
-      set(gl_, lit, "u_shadow_texel", 1.0f / float(kShadowMapSize));
-      set(gl_, lit, "u_shadow_normal_offset", 1.5f * sun->texel_metres);
-    }
-    set(gl_, lit, "u_orthographic", ortho ? 1 : 0);
-    set(gl_, lit, "u_haze", scene.background.kind == BackgroundKind::Sky && !ortho ? 1 : 0);
-    set(gl_, lit, "u_voxel_edges", scene.quality.voxel_edges ? 1 : 0);
-    const float tan_y = std::tan(0.5f * camera.fov_y_deg * 3.14159265358979f / 180.0f);
-    set(gl_, lit, "u_pixel_angle",
-        ortho ? camera.ortho_height / float(camera.height) : 2.0f * tan_y / float(camera.height));
-    set(gl_, lit, "u_grid_origin", scene.grid.spec.origin);
-    set(gl_, lit, "u_voxel_size", scene.grid.spec.voxel_size);
-    float albedo2[kNumDisplayLabels * 3];
-    for (int m = 0; m < kNumDisplayLabels; ++m)
-      for (int c = 0; c < 3; ++c) albedo2[3 * m + c] = geometry.materials[m].albedo2[c];
-    gl_.ProgramUniform3fv(lit, gl_.GetUniformLocation(lit, "u_albedo2"), kNumDisplayLabels,
-                          albedo2);
+    set(gl_, id_.id(), "u_view_projection", view_projection);
+    set(gl_, id_.id(), "u_eye", camera.eye);
+    set(gl_, id_.id(), "u_forward", camera.forward());
 
-    set(gl_, sky_.id(), "u_inverse_view_projection", inverse_view_projection);
-    set(gl_, sky_.id(), "u_solid", scene.background.kind == BackgroundKind::Solid ? 1 : 0);
-    set(gl_, sky_.id(), "u_background_srgb", srgb_unit(scene.background.color));
+    LitUniforms& u = lit_uniforms_;
+    u.view_projection = view_projection;
+    u.eye = camera.eye;
+    u.rig = rig;
+    if (sun) {
+      u.light_matrix = sun->shadow_matrix;
+      u.shadow_texel = 1.0f / float(kShadowMapSize);
+      u.shadow_normal_offset = 1.5f * sun->texel_metres;
+    }
+    u.orthographic = ortho ? 1 : 0;
+    haze_ = scene.background.kind == BackgroundKind::Sky && !ortho;
+    voxel_edges_ = scene.quality.voxel_edges;
+    const float tan_y = std::tan(0.5f * camera.fov_y_deg * 3.14159265358979f / 180.0f);
+    u.pixel_angle =
+        ortho ? camera.ortho_height / float(camera.height) : 2.0f * tan_y / float(camera.height);
+    u.grid_origin = scene.grid.spec.origin;
+    u.voxel_size = scene.grid.spec.voxel_size;
+    for (int m = 0; m < kNumDisplayLabels; ++m)
+      for (int c = 0; c < 3; ++c) u.albedo2[3 * m + c] = geometry.materials[m].albedo2[c];
+
+    const GLuint sky = sky_.id();
+    set(gl_, sky, "u_sun_dir", rig.sun_dir);
+    set(gl_, sky, "u_inverse_view_projection", inverse_view_projection);
+    set(gl_, sky, "u_solid", scene.background.kind == BackgroundKind::Solid ? 1 : 0);
+    set(gl_, sky, "u_background_srgb", srgb_unit(scene.background.color));
+  }
+
+  // The program for `variant`, compiled the first time it is asked for.
+  Program& lit_program(const LitVariant& variant) {
+    auto it = lit_programs_.find(variant.key());
+    if (it == lit_programs_.end()) {
+      Program program = build_program(
+          gl_,
+          {{"lighting.glsl", "lit_vs.glsl"}, {"lighting.glsl", "lit_fs.glsl"}, variant.defines()});
+      set(gl_, program.id(), "u_shadow_map", 0);
+      it = lit_programs_.emplace(variant.key(), LitProgram{std::move(program), 0}).first;
+    }
+    return it->second.program;
+  }
+
+  // Binds the lit program for `variant`, with this frame's uniforms.
+  void use_lit(const LitVariant& variant) {
+    const GLuint p = lit_program(variant).id();
+    LitProgram& lit = lit_programs_.at(variant.key());
+    if (lit.frame != frame_) {
+      lit.frame = frame_;
+      const LitUniforms& u = lit_uniforms_;
+      set(gl_, p, "u_view_projection", u.view_projection);
+      set(gl_, p, "u_eye", u.eye);
+      set(gl_, p, "u_sun_dir", u.rig.sun_dir);
+      set(gl_, p, "u_sun_color", u.rig.sun_color);
+      set(gl_, p, "u_sky_color", u.rig.sky_color);
+      set(gl_, p, "u_bounce_color", u.rig.bounce_color);
+      set(gl_, p, "u_light_matrix", u.light_matrix);
+      set(gl_, p, "u_shadow_texel", u.shadow_texel);
+      set(gl_, p, "u_shadow_normal_offset", u.shadow_normal_offset);
+      set(gl_, p, "u_orthographic", u.orthographic);
+      set(gl_, p, "u_pixel_angle", u.pixel_angle);
+      set(gl_, p, "u_grid_origin", u.grid_origin);
+      set(gl_, p, "u_voxel_size", u.voxel_size);
+      gl_.ProgramUniform3fv(p, gl_.GetUniformLocation(p, "u_albedo2"), kNumDisplayLabels,
+                            u.albedo2);
+    }
+    gl_.UseProgram(p);
   }
 
   // Camera passes: the upper-left origin puts the image's top row at GL row 0. GL evaluates
@@ -275,6 +343,36 @@ class GlRenderer final : public Renderer {
     gl_.Disable(GL_CULL_FACE);
     mesh_.draw(ranges.voxels, ranges.casters - ranges.voxels);
     if (ranges.ground_count > 0) {
+      gl_.Enable(GL_DEPTH_CLAMP);
+      mesh_.draw(ranges.ground_first, ranges.ground_count);
+      gl_.Disable(GL_DEPTH_CLAMP);
+    }
+  }
+
+  // The colour pass's surfaces: each voxel face group with the program it needs (no shadow
+  // look-up on faces turned away from the sun: n.l = 0 there already), then the curved casters
+  // and the ground.
+  void draw_lit_surfaces(const DrawRanges& ranges) {
+    gl_.Enable(GL_CULL_FACE);
+    for (const FaceGroup& group : ranges.voxel_groups) {
+      LitVariant v;
+      v.face_plane = group.axis_aligned;
+      v.shadow_taps = group.axis_aligned && group.normal.dot(lit_uniforms_.rig.sun_dir) <= 0.0f
+                          ? 0
+                          : shadow_taps_;
+      v.haze = haze_;
+      v.edges = group.axis_aligned && group.edges && voxel_edges_;
+      v.stripes = group.axis_aligned && group.stripes;
+      use_lit(v);
+      mesh_.draw(group.first, group.count);
+    }
+    gl_.Disable(GL_CULL_FACE);
+    if (ranges.casters > ranges.voxels) {
+      use_lit({false, shadow_taps_, haze_, false, false});
+      mesh_.draw(ranges.voxels, ranges.casters - ranges.voxels);
+    }
+    if (ranges.ground_count > 0) {
+      use_lit({true, shadow_taps_, haze_, false, false});
       gl_.Enable(GL_DEPTH_CLAMP);
       mesh_.draw(ranges.ground_first, ranges.ground_count);
       gl_.Disable(GL_DEPTH_CLAMP);
@@ -316,8 +414,7 @@ class GlRenderer final : public Renderer {
     if (scene.background.kind == BackgroundKind::Transparent)
       gl_.ClearBufferfv(GL_COLOR, 0, transparent);
     gl_.BindTextureUnit(0, shadow_map_.texture());
-    gl_.UseProgram(lit_->id());
-    draw_surfaces(ranges);
+    draw_lit_surfaces(ranges);
     if (scene.background.kind != BackgroundKind::Transparent) {
       // The sky at depth 1 (clamped), behind every surface: only uncovered pixels pass.
       gl_.DepthFunc(GL_LEQUAL);
@@ -357,10 +454,15 @@ class GlRenderer final : public Renderer {
   GpuMesh mesh_;
   ShadowMap shadow_map_;
   std::unique_ptr<FrameTargets> targets_;
-  static constexpr int kLitVariants = 3;
-  static constexpr int kShadowTaps[kLitVariants] = {0, 1, 4};
-  Program lit_variants_[kLitVariants];
-  const Program* lit_ = &lit_variants_[0];
+  struct LitProgram {
+    Program program;
+    uint64_t frame = 0;  // the last frame whose uniforms it holds
+  };
+  std::map<int, LitProgram> lit_programs_;
+  LitUniforms lit_uniforms_;
+  uint64_t frame_ = 0;
+  int shadow_taps_ = 0;
+  bool haze_ = false, voxel_edges_ = false;
   Program sky_, id_, shadow_;
   VertexArray empty_vertex_array_;
   std::string description_;

@@ -408,22 +408,24 @@ torch::Tensor descending_rows(const torch::Tensor& errors) {  // (R, N) float ->
 }
 }  // namespace
 
+torch::Tensor lovasz_binary(const torch::Tensor& p1, const torch::Tensor& labels) {
+  // With two classes the errors of both classes are the same |y - p1|: sort once.
+  auto fg = (labels == 1).to(torch::kFloat);                   // (N)
+  auto errors = (fg - p1).abs();                               // (N)
+  auto order = descending_rows(errors.unsqueeze(0)).squeeze(0);
+  auto sorted = errors.index_select(0, order);
+  auto fg_sorted = fg.index_select(0, order).unsqueeze(0);     // (1, N)
+  const double n_fg = fg.sum().item<double>();
+  std::vector<torch::Tensor> losses;
+  if (n_fg < double(fg.size(0))) losses.push_back(torch::dot(sorted, lovasz_grad(1 - fg_sorted).squeeze(0)));
+  if (n_fg > 0) losses.push_back(torch::dot(sorted, lovasz_grad(fg_sorted).squeeze(0)));
+  if (losses.empty()) return p1.sum() * 0;
+  return torch::stack(losses).mean();
+}
+
 torch::Tensor lovasz_softmax(const torch::Tensor& probs, const torch::Tensor& labels) {
   const int64_t C = probs.size(1);
-  if (C == 2) {
-    // With two classes the errors of both classes are the same |y - p1|: sort once.
-    auto fg = (labels == 1).to(torch::kFloat);                   // (N)
-    auto errors = (fg - probs.select(1, 1)).abs();               // (N)
-    auto order = descending_rows(errors.unsqueeze(0)).squeeze(0);
-    auto sorted = errors.index_select(0, order);
-    auto fg_sorted = fg.index_select(0, order).unsqueeze(0);     // (1, N)
-    const double n_fg = fg.sum().item<double>();
-    std::vector<torch::Tensor> losses;
-    if (n_fg < double(fg.size(0))) losses.push_back(torch::dot(sorted, lovasz_grad(1 - fg_sorted).squeeze(0)));
-    if (n_fg > 0) losses.push_back(torch::dot(sorted, lovasz_grad(fg_sorted).squeeze(0)));
-    if (losses.empty()) return probs.sum() * 0;
-    return torch::stack(losses).mean();
-  }
+  if (C == 2) return lovasz_binary(probs.select(1, 1), labels);
   auto present = (torch::bincount(labels, {}, C) > 0).nonzero().squeeze(1);  // (Cp) present classes
   if (present.size(0) == 0) return probs.sum() * 0;
   auto fg = (labels.unsqueeze(0) == present.unsqueeze(1)).to(torch::kFloat);  // (Cp, N)
@@ -448,8 +450,11 @@ LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const Forwa
   auto occupied = labels != int64_t(kFree);
   auto geo_target = occupied.to(torch::kLong);
   LossTerms t;
-  t.ce_geo = F::cross_entropy(out.geo_logits, geo_target);
-  t.lovasz_geo = lovasz_softmax(torch::softmax(out.geo_logits, 1), geo_target);
+  // Two-class softmax and cross-entropy through the logit margin: the same functions, without
+  // softmax kernels over 640 k rows of two (they cost ~125 ms of a step).
+  auto margin = out.geo_logits.select(1, 1) - out.geo_logits.select(1, 0);  // (V)
+  t.ce_geo = F::binary_cross_entropy_with_logits(margin, occupied.to(torch::kFloat));
+  t.lovasz_geo = lovasz_binary(torch::sigmoid(margin), geo_target);
   auto idx = occupied.nonzero().squeeze(1);  // (N) ground-truth occupied voxels only
   if (idx.size(0) > 0) {
     auto feats = gather_voxel_features(out.voxel_features, idx);                                     // (N, Cv)

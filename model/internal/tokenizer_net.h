@@ -143,6 +143,8 @@ TORCH_MODULE(TokenizerNet);
 // gradient of the Jaccard loss 1 - |G ∩ top-k| / |G ∪ top-k| along the sorted order; mean over
 // the present classes. probs (N, C) rows summing to 1, labels (N) int64.
 torch::Tensor lovasz_softmax(const torch::Tensor& probs, const torch::Tensor& labels);
+// The two-class case from p1 = p(class 1) (N) alone.
+torch::Tensor lovasz_binary(const torch::Tensor& p1, const torch::Tensor& labels);
 
 struct LossTerms {
   torch::Tensor total, ce_geo, lovasz_geo, ce_sem, lovasz_sem, embed;

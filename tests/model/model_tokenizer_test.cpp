@@ -320,4 +320,11 @@ TEST(Tokenizer, FastPathsMatchTheirPlainForms) {
   EXPECT_TRUE(torch::allclose(voxel_logits(net, feats), net->voxel_head(per_voxel), 1e-5, 1e-6));
   auto idx = torch::randint(0, per_voxel.size(0), {5000}, torch::kLong);
   EXPECT_TRUE(torch::equal(gather_voxel_features(feats, idx), per_voxel.index_select(0, idx)));
+  // The geometry losses through the logit margin equal the two-class softmax forms.
+  ForwardOut out = forward_net(net, b);
+  LossTerms t = tokenizer_loss(net, b, out);
+  auto occupied = (b.labels.reshape(-1) != int64_t(kFree)).to(torch::kLong);
+  EXPECT_NEAR(t.ce_geo.item<double>(), torch::nn::functional::cross_entropy(out.geo_logits, occupied).item<double>(), 1e-5);
+  EXPECT_NEAR(t.lovasz_geo.item<double>(),
+              lovasz_reference(torch::softmax(out.geo_logits, 1), occupied).item<double>(), 1e-5);
 }

@@ -1,7 +1,9 @@
-// Embree backend: primary, shadow and ambient-occlusion rays in coherent 8-ray packets over 4x2
-// pixel blocks, blocks handed out to one worker per core through an atomic counter.
+// Embree backend: primary and shadow rays in coherent 8-ray packets over 4x2 pixel blocks, AO
+// rays in packets of one pixel's samples, blocks handed out to one worker per core through an
+// atomic counter. Lane data is kept as structure-of-arrays (one float[8] per quantity) so the
+// per-lane set-up and shading stay short, branch-light loops.
 #include <embree3/rtcore.h>
-#include <Eigen/Geometry>
+#include <xmmintrin.h>
 
 #include <algorithm>
 #include <atomic>
@@ -14,6 +16,7 @@
 #include "render/backend_factories.h"
 #include "render/bev.h"
 #include "render/embree/embree_handles.h"
+#include "render/embree/embree_sampling.h"
 #include "render/embree/embree_scene.h"
 #include "render/scene_geometry.h"
 #include "render/shading.h"
@@ -22,86 +25,25 @@
 namespace occ {
 namespace {
 
+using embree::AoSample;
+using embree::fast_floor;
 using embree::GeomId;
+using embree::kPi;
 // 8-ray packets over 4x2 pixel blocks: 8 is the native width on AVX2 (no AVX-512 here), where
 // Embree runs 16-wide packets as two halves (~13 % slower on primary rays, measured).
 constexpr int kLanes = 8;
 constexpr int kBlockW = 4, kBlockH = 2;
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr float kPi = 3.14159265358979f;
-
-// Low-discrepancy points in [0,1)^2 (Hammersley) for AO and sun-disk samples.
-std::vector<Eigen::Vector2f> hammersley(int n) {
-  std::vector<Eigen::Vector2f> pts(n);
-  for (int i = 0; i < n; ++i) {
-    uint32_t b = uint32_t(i);
-    b = (b << 16u) | (b >> 16u);
-    b = ((b & 0x55555555u) << 1u) | ((b & 0xAAAAAAAAu) >> 1u);
-    b = ((b & 0x33333333u) << 2u) | ((b & 0xCCCCCCCCu) >> 2u);
-    b = ((b & 0x0F0F0F0Fu) << 4u) | ((b & 0xF0F0F0F0u) >> 4u);
-    b = ((b & 0x00FF00FFu) << 8u) | ((b & 0xFF00FF00u) >> 8u);
-    pts[i] = Eigen::Vector2f((i + 0.5f) / n, float(b) * 2.3283064e-10f);
-  }
-  return pts;
-}
-
-// Per-pixel rotation of the sample pattern (interleaved gradient noise): structured noise
-// that supersampling averages out quickly, deterministic so golden images are stable.
-inline float pixel_noise(float x, float y) {
-  const float f = 52.9829189f * std::fmod(0.06711056f * x + 0.00583715f * y, 1.0f);
-  return f - std::floor(f);
-}
-
-inline void tangent_frame(const Eigen::Vector3f& n, Eigen::Vector3f& t, Eigen::Vector3f& b) {
-  const float sign = std::copysign(1.0f, n.z());
-  const float a = -1.0f / (sign + n.z());
-  const float bb = n.x() * n.y() * a;
-  t = Eigen::Vector3f(1.0f + sign * n.x() * n.x() * a, sign * bb, -sign * n.x());
-  b = Eigen::Vector3f(bb, sign + n.y() * n.y() * a, -n.y());
-}
-
-// Trivially constructible on purpose: arrays of kLanes are made per packet, and resolve() /
-// miss() set every field that is read.
-// One cosine-weighted hemisphere direction in the local frame: radius r = sqrt(u) in the tangent
-// plane at azimuth phi, height z = sqrt(1 - u).
-struct AoSample {
-  float r, z, cos_phi, sin_phi;
-};
-
-std::vector<AoSample> ao_samples(int n) {
-  std::vector<AoSample> out;
-  for (const auto& h : hammersley(n)) {
-    const float phi = 2.0f * kPi * h.y();
-    out.push_back(
-        {std::sqrt(h.x()), std::sqrt(std::max(0.0f, 1.0f - h.x())), std::cos(phi), std::sin(phi)});
-  }
-  return out;
-}
-
-struct Surface {
-  bool hit;  // anything but sky
-  Eigen::Vector3f p, n, albedo;
-  float t;      // distance from the ray origin, metres
-  float depth;  // view depth (along the camera's forward axis)
-  uint8_t pixel_class;
-};
-
-inline Surface miss() {
-  Surface s;
-  s.hit = false;
-  s.t = kInf;
-  s.depth = kInf;
-  s.pixel_class = kPixelBackground;
-  return s;
-}
 
 // Everything one frame needs, shared read-only by the workers.
 struct Frame {
-  Frame(const RenderScene& s, const SceneGeometry& g, const embree::TracedScene& t, const Camera& c)
-      : scene(s), geom(g), traced(t), cam(c) {}
+  Frame(const RenderScene& s, const SceneGeometry& g, RTCScene solid_scene,
+        const embree::OverlayScene& o, const Camera& c)
+      : scene(s), geom(g), solid(solid_scene), overlay(o), cam(c) {}
   const RenderScene& scene;
   const SceneGeometry& geom;
-  const embree::TracedScene& traced;
+  RTCScene solid;                       // voxels + ego: every ray
+  const embree::OverlayScene& overlay;  // tubes + markers: rays crossing overlay.lower/upper
   const Camera& cam;
   LightRig rig;
   int ss = 1;
@@ -111,33 +53,217 @@ struct Frame {
   std::vector<AoSample> ao_pattern;
   std::vector<Eigen::Vector3f> sun_dirs;  // per subsample (jittered over the sun disk)
   float pixel_angle = 0.0f;               // radians per pixel (perspective), metres (ortho)
-  Eigen::Vector3f eye, fwd, right, up;
-  float tan_y = 0.0f, aspect = 1.0f, half_h = 1.0f;
+  // Primary rays are affine in the pixel position: origin/direction = base + px * dx + py * dy
+  // (perspective: the origin is the eye and dot(direction, forward) = 1, so the hit distance t
+  // is the view depth; ortho: the direction is forward and the origin moves).
+  Eigen::Vector3f ray_base, ray_dx, ray_dy;
+  Eigen::Vector3f eye, fwd;
   bool ortho = false;
+  float tnear = 0.0f, tfar = 1000.0f;
+  bool ground = false;
+  float floor_z = 0.0f;
+  float voxel_size = 0.4f;
+  Eigen::Vector3f grid_origin;
   RenderOutput* out = nullptr;
-  bool transparent = false;
+  bool transparent = false, solid_background = false;
   Eigen::Vector3f ground_albedo;
   Eigen::Vector3f solid_bg;
+  bool haze = false;
+  embree::HazeTable haze_table;
 };
 
-inline void primary_ray(const Frame& f, float px, float py, Eigen::Vector3f& o,
-                        Eigen::Vector3f& d) {
-  const float nx = 2.0f * px / float(f.cam.width) - 1.0f;
-  const float ny = 1.0f - 2.0f * py / float(f.cam.height);
-  if (f.ortho) {
-    o = f.eye + (nx * f.half_h * f.aspect) * f.right + (ny * f.half_h) * f.up;
-    d = f.fwd;
-  } else {
-    // Not normalised: Embree does not need unit directions, and with dot(d, fwd) = 1 the hit
-    // distance t is directly the view depth.
-    o = f.eye;
-    d = f.fwd + (nx * f.tan_y * f.aspect) * f.right + (ny * f.tan_y) * f.up;
+// Whether the segment o + t d, t in [t0, t1], crosses the box [lo, hi] (slab test).
+inline bool crosses_box(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, const float o[3],
+                        const float d[3], float t0, float t1) {
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0f) {  // parallel to the slab: inside iff the origin is
+      if (o[a] < lo[a] || o[a] > hi[a]) return false;
+      continue;
+    }
+    const float inv = 1.0f / d[a];
+    float ta = (lo[a] - o[a]) * inv, tb = (hi[a] - o[a]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// Lanes of a traced packet whose ray (up to its current tfar) may meet the overlay.
+template <typename Ray8>
+bool overlay_lanes(const Frame& f, const Ray8& r, const int* valid, int* out) {
+  bool any = false;
+  for (int l = 0; l < kLanes; ++l) {
+    const float o[3] = {r.org_x[l], r.org_y[l], r.org_z[l]};
+    const float d[3] = {r.dir_x[l], r.dir_y[l], r.dir_z[l]};
+    const bool cross = valid[l] && r.tfar[l] >= r.tnear[l] &&
+                       crosses_box(f.overlay.lower, f.overlay.upper, o, d, r.tnear[l], r.tfar[l]);
+    out[l] = cross ? -1 : 0;
+    any |= cross;
+  }
+  return any;
+}
+
+// Closest hit against the solid scene, then the overlay for the lanes that can reach it before
+// their solid hit (Embree only writes the hit of lanes where it finds a closer one).
+void intersect8(const Frame& f, const int* valid, RTCRayHit8& rh) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect8(valid, f.solid, &ctx, &rh);
+  if (!f.overlay.scene) return;
+  alignas(32) int ov[kLanes];
+  if (overlay_lanes(f, rh.ray, valid, ov)) rtcIntersect8(ov, f.overlay.scene.get(), &ctx, &rh);
+}
+
+// Any hit: occluded lanes get tfar = -inf, as from rtcOccluded8.
+void occluded8(const Frame& f, const int* valid, RTCRay8& r) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcOccluded8(valid, f.solid, &ctx, &r);
+  if (!f.overlay.scene) return;
+  alignas(32) int ov[kLanes];
+  if (overlay_lanes(f, r, valid, ov)) rtcOccluded8(ov, f.overlay.scene.get(), &ctx, &r);
+}
+
+// What the lanes of one packet see, structure-of-arrays. Sky lanes have hit = 0, t = depth =
+// inf and class kPixelBackground; the other fields are only read for hit lanes.
+struct Lanes {
+  int hit[kLanes];
+  float px[kLanes], py[kLanes], pz[kLanes];  // hit point
+  float nx[kLanes], ny[kLanes], nz[kLanes];  // unit normal facing the ray
+  float ar[kLanes], ag[kLanes], ab[kLanes];  // albedo (linear)
+  float t[kLanes];                           // distance from the ray origin, metres
+  float depth[kLanes];                       // view depth (along the camera's forward axis)
+  uint8_t cls[kLanes];
+};
+
+// Fills the primary rays of one packet (pixel positions sx, sy) in place.
+void primary_rays(const Frame& f, const float* sx, const float* sy, RTCRayHit8& rh) {
+  for (int l = 0; l < kLanes; ++l) {
+    const Eigen::Vector3f v = f.ray_base + sx[l] * f.ray_dx + sy[l] * f.ray_dy;
+    const Eigen::Vector3f o = f.ortho ? v : f.eye;
+    const Eigen::Vector3f d = f.ortho ? f.fwd : v;
+    rh.ray.org_x[l] = o.x(), rh.ray.org_y[l] = o.y(), rh.ray.org_z[l] = o.z();
+    rh.ray.dir_x[l] = d.x(), rh.ray.dir_y[l] = d.y(), rh.ray.dir_z[l] = d.z();
+    rh.ray.tnear[l] = f.tnear;
+    // Clipped at the analytic ground plane (a hair beyond, so geometry on it still wins the
+    // tie in resolve()): rays towards the ground stop traversing where they meet it.
+    float tfar = f.tfar;
+    if (f.ground && d.z() < 0.0f) {
+      const float tg = (f.floor_z - o.z()) / d.z();
+      if (tg > 0.0f) tfar = std::min(tfar, tg * 1.0001f + 1e-4f);
+    }
+    rh.ray.tfar[l] = tfar;
+    rh.ray.time[l] = 0.0f;
+    rh.ray.mask[l] = 0xFFFFFFFFu;
+    rh.ray.id[l] = 0;
+    rh.ray.flags[l] = 0;
+    rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
   }
 }
 
+// Resolves what each valid lane of a traced packet sees: geometry, the ground plane or sky.
+void resolve(const Frame& f, const RTCRayHit8& rh, const int* valid, Lanes& s) {
+  for (int l = 0; l < kLanes; ++l) {
+    s.hit[l] = 0;
+    s.t[l] = kInf;
+    s.depth[l] = kInf;
+    s.cls[l] = kPixelBackground;
+    if (!valid[l]) continue;
+    const float ox = rh.ray.org_x[l], oy = rh.ray.org_y[l], oz = rh.ray.org_z[l];
+    const float dx = rh.ray.dir_x[l], dy = rh.ray.dir_y[l], dz = rh.ray.dir_z[l];
+    const unsigned geom = rh.hit.geomID[l];
+    // The ground plane is analytic: nearer than any hit -> ground.
+    float t_ground = kInf;
+    if (f.ground && dz < -1e-6f) {
+      const float tg = (f.floor_z - oz) / dz;
+      if (tg > 0.0f) t_ground = tg;
+    }
+    float t;
+    if (geom != RTC_INVALID_GEOMETRY_ID && rh.ray.tfar[l] <= t_ground) {
+      t = rh.ray.tfar[l];
+      float nx = rh.hit.Ng_x[l], ny = rh.hit.Ng_y[l], nz = rh.hit.Ng_z[l];
+      const float len2 = nx * nx + ny * ny + nz * nz;
+      if (len2 > 0.0f) {
+        const float inv = 1.0f / std::sqrt(len2);
+        nx *= inv, ny *= inv, nz *= inv;
+      } else {
+        const float inv = 1.0f / std::sqrt(dx * dx + dy * dy + dz * dz);
+        nx = -dx * inv, ny = -dy * inv, nz = -dz * inv;
+      }
+      if (nx * dx + ny * dy + nz * dz > 0.0f) nx = -nx, ny = -ny, nz = -nz;
+      s.nx[l] = nx, s.ny[l] = ny, s.nz[l] = nz;
+      s.px[l] = ox + t * dx, s.py[l] = oy + t * dy, s.pz[l] = oz + t * dz;
+      const unsigned prim = rh.hit.primID[l];
+      const Eigen::Vector3f* albedo;
+      switch (geom) {
+        case GeomId::kVoxels: {
+          const Material& m = f.geom.materials[f.geom.voxels.triangle_class[prim]];
+          s.cls[l] = m.pixel_class;
+          albedo = &m.albedo;
+          if (m.pattern == SurfacePattern::Stripes) {
+            const float u = (s.px[l] + s.py[l] + s.pz[l]) * (1.0f / 0.35f);
+            if (u - fast_floor(u) < 0.5f) albedo = &m.albedo2;
+          }
+          break;
+        }
+        case GeomId::kEgo:
+          s.cls[l] = kPixelEgo;
+          albedo = f.geom.ego.colors.empty() ? &f.geom.ego_color : &f.geom.ego.colors[prim];
+          break;
+        case GeomId::kTubes:
+          s.cls[l] = kPixelTrajectory;
+          albedo = &f.overlay.tube_colors[prim];
+          break;
+        default:
+          s.cls[l] = kPixelTrajectory;
+          albedo = &f.overlay.marker_colors[prim];
+          break;
+      }
+      s.ar[l] = albedo->x(), s.ag[l] = albedo->y(), s.ab[l] = albedo->z();
+    } else if (t_ground < kInf) {
+      t = t_ground;
+      s.nx[l] = 0.0f, s.ny[l] = 0.0f, s.nz[l] = 1.0f;
+      s.px[l] = ox + t * dx, s.py[l] = oy + t * dy, s.pz[l] = f.floor_z;
+      s.ar[l] = f.ground_albedo.x(), s.ag[l] = f.ground_albedo.y(), s.ab[l] = f.ground_albedo.z();
+      s.cls[l] = kPixelGround;
+    } else {
+      continue;
+    }
+    s.hit[l] = 1;
+    const float dlen = std::sqrt(dx * dx + dy * dy + dz * dz);
+    s.t[l] = t * dlen;
+    s.depth[l] = f.ortho ? t * (dx * f.fwd.x() + dy * f.fwd.y() + dz * f.fwd.z()) : t;
+  }
+}
+
+// Faint lines on voxel boundaries: readable cubes on greedy-merged faces. Fades out when a
+// voxel spans only a few pixels so distant faces do not alias into moire.
+inline float edge_factor(const Frame& f, const Lanes& s, int l) {
+  const float vs = f.voxel_size;
+  const float footprint = f.ortho ? f.pixel_angle : s.t[l] * f.pixel_angle;  // metres per pixel
+  const float fade = std::clamp(1.6f - footprint / vs * 4.0f, 0.0f, 1.0f);
+  if (fade <= 0.0f) return 1.0f;
+  const float inv = 1.0f / vs;
+  const float g[3] = {(s.px[l] - f.grid_origin.x()) * inv, (s.py[l] - f.grid_origin.y()) * inv,
+                      (s.pz[l] - f.grid_origin.z()) * inv};
+  const float n[3] = {s.nx[l], s.ny[l], s.nz[l]};
+  float dist = 1.0f;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(n[a]) > 0.5f) continue;
+    const float fr = g[a] - fast_floor(g[a]);
+    dist = std::min(dist, std::min(fr, 1.0f - fr));
+  }
+  const float w = std::max(0.035f, 0.9f * footprint * inv);
+  return dist < w ? 1.0f - 0.22f * fade : 1.0f;
+}
+
 // A packet whose lanes are all well-formed (Embree's debug checks look at every lane).
-RTCRay8 empty_packet() {
-  RTCRay8 r;
+inline void clear_ray8(RTCRay8& r) {
   for (int l = 0; l < kLanes; ++l) {
     r.org_x[l] = r.org_y[l] = r.org_z[l] = 0.0f;
     r.dir_x[l] = r.dir_y[l] = 0.0f;
@@ -149,192 +275,116 @@ RTCRay8 empty_packet() {
     r.id[l] = 0;
     r.flags[l] = 0;
   }
-  return r;
 }
 
-// Resolves what lane l of a traced packet sees (geometry, ground plane or sky).
-Surface resolve(const Frame& f, const RTCRayHit8& rh, int l) {
-  Surface s = miss();
-  const Eigen::Vector3f o(rh.ray.org_x[l], rh.ray.org_y[l], rh.ray.org_z[l]);
-  const Eigen::Vector3f d(rh.ray.dir_x[l], rh.ray.dir_y[l], rh.ray.dir_z[l]);
-  float t = rh.ray.tfar[l];
-  const unsigned geom = rh.hit.geomID[l];
-  // The ground plane is analytic: nearer than any hit -> ground.
-  float t_ground = kInf;
-  if (f.scene.background.ground_plane && d.z() < -1e-6f) {
-    const float tg = (f.geom.floor_z - o.z()) / d.z();
-    if (tg > 0.0f) t_ground = tg;
+// Sun visibility (0 or 1) of each lane from one shadow ray towards `sun`.
+void sun_visibility(const Frame& f, const Lanes& s, const Eigen::Vector3f& sun, float* vis) {
+  if (!f.shadows) {
+    for (int l = 0; l < kLanes; ++l) vis[l] = 1.0f;
+    return;
   }
-  const float dlen = d.norm();
-  if (geom != RTC_INVALID_GEOMETRY_ID && t <= t_ground) {
-    s.hit = true;
-    s.t = t * dlen;
-    s.depth = t * d.dot(f.fwd);
-    s.p = o + t * d;
-    Eigen::Vector3f n(rh.hit.Ng_x[l], rh.hit.Ng_y[l], rh.hit.Ng_z[l]);
-    const float len = n.norm();
-    n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f(-d);
-    if (n.dot(d) > 0.0f) n = -n;
-    s.n = n;
-    const unsigned prim = rh.hit.primID[l];
-    switch (geom) {
-      case GeomId::kVoxels: {
-        const Material& m = f.geom.materials[f.geom.voxels.triangle_class[prim]];
-        s.pixel_class = m.pixel_class;
-        s.albedo = m.albedo;
-        if (m.pattern == SurfacePattern::Stripes) {
-          const float u = (s.p.x() + s.p.y() + s.p.z()) * (1.0f / 0.35f);
-          if (u - std::floor(u) < 0.5f) s.albedo = m.albedo2;
-        }
-        break;
-      }
-      case GeomId::kEgo:
-        s.pixel_class = kPixelEgo;
-        s.albedo = f.geom.ego.colors.empty() ? f.geom.ego_color : f.geom.ego.colors[prim];
-        break;
-      case GeomId::kTubes:
-        s.pixel_class = kPixelTrajectory;
-        s.albedo = f.traced.tube_colors[prim];
-        break;
-      default:
-        s.pixel_class = kPixelTrajectory;
-        s.albedo = f.traced.marker_colors[prim];
-        break;
-    }
-  } else if (t_ground < kInf) {
-    s.hit = true;
-    s.t = t_ground * dlen;
-    s.depth = t_ground * d.dot(f.fwd);
-    s.p = o + t_ground * d;
-    s.n = Eigen::Vector3f::UnitZ();
-    s.albedo = f.ground_albedo;
-    s.pixel_class = kPixelGround;
+  alignas(64) RTCRay8 r;
+  alignas(32) int v[kLanes];
+  bool any = false;
+  for (int l = 0; l < kLanes; ++l) {
+    const bool lit = s.hit[l] && s.nx[l] * sun.x() + s.ny[l] * sun.y() + s.nz[l] * sun.z() > 0.0f;
+    v[l] = lit ? -1 : 0;
+    vis[l] = lit ? 1.0f : 0.0f;
+    any |= lit;
+    // Every lane well-formed (unlit ones are masked off but Embree may still read them).
+    r.org_x[l] = lit ? s.px[l] + 2e-3f * s.nx[l] : 0.0f;
+    r.org_y[l] = lit ? s.py[l] + 2e-3f * s.ny[l] : 0.0f;
+    r.org_z[l] = lit ? s.pz[l] + 2e-3f * s.nz[l] : 0.0f;
+    r.dir_x[l] = sun.x(), r.dir_y[l] = sun.y(), r.dir_z[l] = sun.z();
+    r.tnear[l] = 0.0f, r.tfar[l] = 1e6f, r.time[l] = 0.0f;
+    r.mask[l] = 0xFFFFFFFFu, r.id[l] = 0, r.flags[l] = 0;
   }
-  return s;
+  if (!any) return;
+  occluded8(f, v, r);
+  for (int l = 0; l < kLanes; ++l)
+    if (v[l] && r.tfar[l] < 0.0f) vis[l] = 0.0f;
 }
 
-// Faint lines on voxel boundaries: readable cubes on greedy-merged faces. Fades out when a
-// voxel spans only a few pixels so distant faces do not alias into moire.
-inline float edge_factor(const Frame& f, const Surface& s) {
-  const float vs = f.geom.voxels.empty() ? 0.4f : f.scene.grid.spec.voxel_size;
-  const float footprint = f.ortho ? f.pixel_angle : s.t * f.pixel_angle;  // metres per pixel
-  const float fade = std::clamp(1.6f - footprint / vs * 4.0f, 0.0f, 1.0f);
-  if (fade <= 0.0f) return 1.0f;
-  const Eigen::Vector3f g = (s.p - f.scene.grid.spec.origin) / vs;
-  float dist = 1.0f;
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(s.n[a]) > 0.5f) continue;
-    const float fr = g[a] - std::floor(g[a]);
-    dist = std::min(dist, std::min(fr, 1.0f - fr));
-  }
-  const float w = std::max(0.035f, 0.9f * footprint / vs);
-  return dist < w ? 1.0f - 0.22f * fade : 1.0f;
-}
-
-// Traces one packet (already filled primary rays) and writes shaded colours and lane results.
-void shade_packet(const Frame& f, RTCRayHit8& rh, const int* valid, int subsample, const float* px,
-                  const float* py, Eigen::Vector3f* color, float* coverage, Surface* surf) {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  rtcIntersect8(valid, f.traced.scene.get(), &ctx, &rh);
-
-  for (int l = 0; l < kLanes; ++l) surf[l] = valid[l] ? resolve(f, rh, l) : miss();
-
-  // Step: sun visibility from one shadow ray per lit lane.
-  float sun_vis[kLanes];
-  const Eigen::Vector3f& sun = f.sun_dirs[subsample];
-  if (f.shadows) {
-    alignas(64) RTCRay8 shadow = empty_packet();
-    alignas(64) int shadow_valid[kLanes];
-    for (int l = 0; l < kLanes; ++l) {
-      const bool lit = valid[l] && surf[l].hit && surf[l].n.dot(sun) > 0.0f;
-      shadow_valid[l] = lit ? -1 : 0;
-      sun_vis[l] = lit ? 1.0f : 0.0f;
-      if (!lit) continue;
-      const Eigen::Vector3f o = surf[l].p + 2e-3f * surf[l].n;
-      shadow.org_x[l] = o.x(), shadow.org_y[l] = o.y(), shadow.org_z[l] = o.z();
-      shadow.dir_x[l] = sun.x(), shadow.dir_y[l] = sun.y(), shadow.dir_z[l] = sun.z();
-      shadow.tnear[l] = 0.0f, shadow.tfar[l] = 1e6f, shadow.time[l] = 0.0f;
-      shadow.mask[l] = 0xFFFFFFFFu, shadow.id[l] = 0, shadow.flags[l] = 0;
-    }
-    RTCIntersectContext sctx;
-    rtcInitIntersectContext(&sctx);
-    rtcOccluded8(shadow_valid, f.traced.scene.get(), &sctx, &shadow);
-    for (int l = 0; l < kLanes; ++l)
-      if (shadow_valid[l] && shadow.tfar[l] < 0.0f) sun_vis[l] = 0.0f;
-  } else {
-    for (int l = 0; l < kLanes; ++l) sun_vis[l] = 1.0f;
-  }
-
-  // Step: ambient occlusion, cosine-weighted over the hemisphere, pattern rotated per pixel.
-  float ao[kLanes];
+// Ambient occlusion of each hit lane: cosine-weighted rays over the hemisphere, the pattern
+// rotated per pixel. One packet holds up to 8 rays of the same pixel: one origin and nearby
+// directions keep the packet coherent, where 8 pixels' rays of one sample point every which way.
+void ambient_occlusion(const Frame& f, const Lanes& s, const float* sx, const float* sy,
+                       int subsample, float* ao) {
   for (int l = 0; l < kLanes; ++l) ao[l] = 1.0f;
-  if (f.ao) {
-    float unoccluded[kLanes] = {};
-    Eigen::Vector3f tang[kLanes], bitang[kLanes];
-    float rot_c[kLanes], rot_s[kLanes];  // per-pixel rotation of the pattern, as cos/sin
-    alignas(64) int ao_valid[kLanes];
-    for (int l = 0; l < kLanes; ++l) {
-      ao_valid[l] = valid[l] && surf[l].hit ? -1 : 0;
-      if (ao_valid[l]) {
-        tangent_frame(surf[l].n, tang[l], bitang[l]);
-        const float rot =
-            2.0f * kPi * pixel_noise(px[l] * 4.0f + subsample, py[l] * 4.0f + subsample * 7.0f);
-        rot_c[l] = std::cos(rot);
-        rot_s[l] = std::sin(rot);
-      }
-    }
-    for (int j = 0; j < f.ao_samples; ++j) {
-      alignas(64) RTCRay8 r = empty_packet();
-      alignas(64) int v[kLanes];
-      for (int l = 0; l < kLanes; ++l) {
-        v[l] = ao_valid[l];
-        if (!v[l]) continue;
+  if (!f.ao) return;
+  const int n = f.ao_samples;
+  for (int l = 0; l < kLanes; ++l) {
+    if (!s.hit[l]) continue;
+    const Eigen::Vector3f nrm(s.nx[l], s.ny[l], s.nz[l]);
+    Eigen::Vector3f tang, bitang;
+    embree::tangent_frame(nrm, tang, bitang);
+    const float rot = 2.0f * kPi *
+                      embree::pixel_noise(sx[l] * 4.0f + subsample, sy[l] * 4.0f + subsample * 7.0f);
+    const float rc = std::cos(rot), rs = std::sin(rot);
+    const Eigen::Vector3f o(s.px[l] + 2e-3f * s.nx[l], s.py[l] + 2e-3f * s.ny[l],
+                            s.pz[l] + 2e-3f * s.nz[l]);
+    int unoccluded = 0;
+    for (int j0 = 0; j0 < n; j0 += kLanes) {
+      alignas(64) RTCRay8 r;
+      clear_ray8(r);
+      alignas(32) int v[kLanes];
+      for (int k = 0; k < kLanes; ++k) {
+        const int j = j0 + k;
+        v[k] = j < n ? -1 : 0;
+        if (j >= n) continue;
         // Sample j's azimuth phi_j plus the pixel's rotation, by the angle-addition formulas
         // (one sincos per pixel instead of one per ray).
         const AoSample& h = f.ao_pattern[j];
-        const float c = h.cos_phi * rot_c[l] - h.sin_phi * rot_s[l];
-        const float sn = h.sin_phi * rot_c[l] + h.cos_phi * rot_s[l];
-        const Eigen::Vector3f d = (h.r * c) * tang[l] + (h.r * sn) * bitang[l] + h.z * surf[l].n;
-        const Eigen::Vector3f o = surf[l].p + 2e-3f * surf[l].n;
-        r.org_x[l] = o.x(), r.org_y[l] = o.y(), r.org_z[l] = o.z();
-        r.dir_x[l] = d.x(), r.dir_y[l] = d.y(), r.dir_z[l] = d.z();
-        r.tnear[l] = 0.0f, r.tfar[l] = f.ao_radius, r.time[l] = 0.0f;
-        r.mask[l] = 0xFFFFFFFFu, r.id[l] = 0, r.flags[l] = 0;
+        const float c = h.cos_phi * rc - h.sin_phi * rs;
+        const float sn = h.sin_phi * rc + h.cos_phi * rs;
+        const Eigen::Vector3f d = (h.r * c) * tang + (h.r * sn) * bitang + h.z * nrm;
+        r.org_x[k] = o.x(), r.org_y[k] = o.y(), r.org_z[k] = o.z();
+        r.dir_x[k] = d.x(), r.dir_y[k] = d.y(), r.dir_z[k] = d.z();
+        r.tfar[k] = f.ao_radius;
       }
-      RTCIntersectContext actx;
-      rtcInitIntersectContext(&actx);
-      rtcOccluded8(v, f.traced.scene.get(), &actx, &r);
-      for (int l = 0; l < kLanes; ++l)
-        if (v[l] && r.tfar[l] >= 0.0f) unoccluded[l] += 1.0f;
+      occluded8(f, v, r);
+      for (int k = 0; k < kLanes; ++k) unoccluded += v[k] && r.tfar[k] >= 0.0f;
     }
-    for (int l = 0; l < kLanes; ++l)
-      if (ao_valid[l]) ao[l] = 0.25f + 0.75f * unoccluded[l] / float(f.ao_samples);
+    ao[l] = 0.25f + 0.75f * float(unoccluded) / float(n);
   }
+}
+
+// Traces and shades one packet of primary rays at pixel positions (sx, sy); writes linear
+// colour and coverage per lane, and what each lane sees into `s`.
+void shade_packet(const Frame& f, const int* valid, int subsample, const float* sx,
+                  const float* sy, float (*color)[kLanes], float* coverage, Lanes& s) {
+  alignas(64) RTCRayHit8 rh;
+  primary_rays(f, sx, sy, rh);
+  intersect8(f, valid, rh);
+  resolve(f, rh, valid, s);
+
+  float vis[kLanes], ao[kLanes];
+  sun_visibility(f, s, f.sun_dirs[subsample], vis);
+  ambient_occlusion(f, s, sx, sy, subsample, ao);
 
   // Step: compose.
   for (int l = 0; l < kLanes; ++l) {
     if (!valid[l]) continue;
-    const Surface& s = surf[l];
-    const Eigen::Vector3f d(rh.ray.dir_x[l], rh.ray.dir_y[l], rh.ray.dir_z[l]);
-    if (!s.hit) {
-      if (f.transparent) {
-        color[l] = Eigen::Vector3f::Zero();
-        coverage[l] = 0.0f;
-      } else {
-        color[l] = f.scene.background.kind == BackgroundKind::Solid
-                       ? f.solid_bg
-                       : sky_radiance(f.rig, d.normalized());
-        coverage[l] = 1.0f;
-      }
-      continue;
-    }
-    Eigen::Vector3f c = shade_surface(f.rig, s.albedo, s.n, sun_vis[l], ao[l]);
-    if (f.edges && s.pixel_class < kNumSemanticClasses + 4) c *= edge_factor(f, s);
-    if (f.scene.background.kind == BackgroundKind::Sky && !f.ortho) c = apply_haze(c, s.t);
-    color[l] = c;
+    Eigen::Vector3f c;
     coverage[l] = 1.0f;
+    if (!s.hit[l]) {
+      if (f.transparent) {
+        c.setZero();
+        coverage[l] = 0.0f;
+      } else if (f.solid_background) {
+        c = f.solid_bg;
+      } else {
+        c = sky_radiance(
+            f.rig,
+            Eigen::Vector3f(rh.ray.dir_x[l], rh.ray.dir_y[l], rh.ray.dir_z[l]).normalized());
+      }
+    } else {
+      c = shade_surface(f.rig, Eigen::Vector3f(s.ar[l], s.ag[l], s.ab[l]),
+                        Eigen::Vector3f(s.nx[l], s.ny[l], s.nz[l]), vis[l], ao[l]);
+      if (f.edges && s.cls[l] < kNumSemanticClasses + 4) c *= edge_factor(f, s, l);
+      if (f.haze) c = f.haze_table.apply(c, s.t[l]);
+    }
+    color[0][l] = c.x(), color[1][l] = c.y(), color[2][l] = c.z();
   }
 }
 
@@ -362,8 +412,15 @@ class EmbreeRenderer final : public Renderer {
     if (bev) {
       out = render_bev(scene, geom, camera);
     } else {
-      const embree::TracedScene traced = embree::build_traced_scene(device_.get(), geom);
-      out = trace(scene, geom, traced, camera);
+      // Consecutive frames of one scene (orbits, several views of a frame, benchmarks) share
+      // their mesh: the BVH (~30 ms for a full frame here) is rebuilt only when the triangles
+      // change, which the comparison (~1 ms) finds exactly.
+      if (!solid_.matches(geom)) {
+        solid_ = {};
+        solid_ = embree::build_solid_scene(device_.get(), geom);
+      }
+      const embree::OverlayScene overlay = embree::build_overlay_scene(device_.get(), geom);
+      out = trace(scene, geom, overlay, camera);
     }
     out.milliseconds =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -372,41 +429,53 @@ class EmbreeRenderer final : public Renderer {
 
  private:
   RenderOutput trace(const RenderScene& scene, const SceneGeometry& geom,
-                     const embree::TracedScene& traced, const Camera& cam) {
+                     const embree::OverlayScene& overlay, const Camera& cam) {
     RenderOutput out;
     const int W = cam.width, H = cam.height;
     out.color = ImageRGBA(W, H);
     if (scene.outputs.depth) out.depth = Buffer2D<float>(W, H, kInf);
     if (scene.outputs.class_id) out.class_id = Buffer2D<uint8_t>(W, H, kPixelBackground);
 
-    Frame f(scene, geom, traced, cam);
+    Frame f(scene, geom, solid_.scene.get(), overlay, cam);
     f.rig = make_light_rig(scene.light);
     f.ss = scene.quality.supersample;
     f.shadows = scene.light.shadows;
     f.ao = scene.quality.ambient_occlusion;
     f.ao_samples = scene.quality.ao_samples;
     f.ao_radius = scene.quality.ao_radius;
-    f.ao_pattern = ao_samples(f.ao_samples);
+    f.ao_pattern = embree::ao_samples(f.ao_samples);
     f.edges = scene.quality.voxel_edges;
     f.eye = cam.eye;
     f.fwd = cam.forward();
-    f.right = cam.right();
-    f.up = cam.true_up();
+    const Eigen::Vector3f right = cam.right(), up = cam.true_up();
     f.ortho = cam.projection == ProjectionKind::Orthographic;
-    f.tan_y = std::tan(cam.fov_y_deg * kPi / 360.0f);
-    f.aspect = cam.aspect();
-    f.half_h = 0.5f * cam.ortho_height;
-    f.pixel_angle = f.ortho ? cam.ortho_height / float(H) : 2.0f * f.tan_y / float(H);
+    const float tan_y = std::tan(cam.fov_y_deg * kPi / 360.0f);
+    // Normalised device coordinates nx = 2 px / W - 1, ny = 1 - 2 py / H.
+    const float half_w = f.ortho ? 0.5f * cam.ortho_height * cam.aspect() : tan_y * cam.aspect();
+    const float half_h = f.ortho ? 0.5f * cam.ortho_height : tan_y;
+    f.ray_base = (f.ortho ? f.eye : f.fwd) - half_w * right + half_h * up;
+    f.ray_dx = (2.0f * half_w / float(W)) * right;
+    f.ray_dy = (-2.0f * half_h / float(H)) * up;
+    f.tnear = f.ortho ? 0.0f : cam.near_clip;
+    f.tfar = cam.far_clip;
+    f.pixel_angle = f.ortho ? cam.ortho_height / float(H) : 2.0f * tan_y / float(H);
+    f.ground = scene.background.ground_plane;
+    f.floor_z = geom.floor_z;
+    f.voxel_size = geom.voxels.empty() ? 0.4f : scene.grid.spec.voxel_size;
+    f.grid_origin = scene.grid.spec.origin;
     f.out = &out;
     f.transparent = scene.background.kind == BackgroundKind::Transparent;
+    f.solid_background = scene.background.kind == BackgroundKind::Solid;
     f.ground_albedo = srgb_to_linear(scene.background.ground_color);
     f.solid_bg = srgb_to_linear(scene.background.color);
+    f.haze = scene.background.kind == BackgroundKind::Sky && !f.ortho;
+    if (f.haze) f.haze_table.build();
     // Sun disk samples: with supersampling each subsample sees a slightly different sun
     // direction (about 2.5 degrees wide), which turns hard shadow edges into soft penumbrae.
     const int nsub = f.ss * f.ss;
-    const auto disk = hammersley(nsub);
+    const auto disk = embree::hammersley(nsub);
     Eigen::Vector3f st, sb;
-    tangent_frame(f.rig.sun_dir, st, sb);
+    embree::tangent_frame(f.rig.sun_dir, st, sb);
     for (int s = 0; s < nsub; ++s) {
       if (nsub == 1 || !scene.quality.soft_shadows) {
         f.sun_dirs.push_back(f.rig.sun_dir);
@@ -421,6 +490,10 @@ class EmbreeRenderer final : public Renderer {
     const int blocks = bx_count * by_count;
     std::atomic<int> next{0};
     auto worker = [&]() {
+      // Embree asks for flush-to-zero / denormals-are-zero; restored so the caller's thread
+      // keeps its own floating-point mode.
+      const unsigned mxcsr = _mm_getcsr();
+      _mm_setcsr(mxcsr | 0x8040u);
       constexpr int kChunk = 8;  // blocks per grab, a row segment for coherence
       for (;;) {
         const int first = next.fetch_add(kChunk);
@@ -428,7 +501,10 @@ class EmbreeRenderer final : public Renderer {
         for (int b = first; b < std::min(blocks, first + kChunk); ++b)
           render_block(f, b % bx_count, b / bx_count);
       }
+      _mm_setcsr(mxcsr);
     };
+    // Threads are started per frame: ~0.1 ms against a frame of ~100 ms, and nothing idles
+    // between frames.
     std::vector<std::thread> pool;
     for (int t = 1; t < threads_; ++t) pool.emplace_back(worker);
     worker();
@@ -438,89 +514,62 @@ class EmbreeRenderer final : public Renderer {
 
   static void render_block(const Frame& f, int bx, int by) {
     const int W = f.cam.width, H = f.cam.height;
-    alignas(64) int valid[kLanes];
+    alignas(32) int valid[kLanes];
     float pxc[kLanes], pyc[kLanes];
-    Eigen::Vector3f accum[kLanes];
-    float cover[kLanes];
+    float accum[3][kLanes] = {}, cover[kLanes] = {};
     for (int l = 0; l < kLanes; ++l) {
       const int x = bx * kBlockW + l % kBlockW, y = by * kBlockH + l / kBlockW;
       valid[l] = (x < W && y < H) ? -1 : 0;
       pxc[l] = float(x);
       pyc[l] = float(y);
-      accum[l].setZero();
-      cover[l] = 0.0f;
     }
     const int ss = f.ss;
     const bool centre_in_pattern = ss % 2 == 1;
-    Surface centre[kLanes];
-    Surface surf[kLanes];
+    const bool need_buffers = f.scene.outputs.depth || f.scene.outputs.class_id;
+    Lanes centre, s;
     for (int sy = 0; sy < ss; ++sy)
       for (int sx = 0; sx < ss; ++sx) {
-        alignas(64) RTCRayHit8 rh;
         float px[kLanes], py[kLanes];
         for (int l = 0; l < kLanes; ++l) {
           px[l] = pxc[l] + (sx + 0.5f) / ss;
           py[l] = pyc[l] + (sy + 0.5f) / ss;
-          fill_lane(f, rh, l, px[l], py[l]);
         }
-        Eigen::Vector3f c[kLanes];
-        float cov[kLanes];
-        shade_packet(f, rh, valid, sy * ss + sx, px, py, c, cov, surf);
+        float c[3][kLanes], cov[kLanes];
+        shade_packet(f, valid, sy * ss + sx, px, py, c, cov, s);
         for (int l = 0; l < kLanes; ++l) {
           if (!valid[l]) continue;
-          accum[l] += c[l] * cov[l];
+          for (int k = 0; k < 3; ++k) accum[k][l] += c[k][l] * cov[l];
           cover[l] += cov[l];
         }
-        if (centre_in_pattern && sx == ss / 2 && sy == ss / 2)
-          std::copy(surf, surf + kLanes, centre);
+        if (need_buffers && centre_in_pattern && sx == ss / 2 && sy == ss / 2) centre = s;
       }
-    const bool need_buffers = f.scene.outputs.depth || f.scene.outputs.class_id;
     if (need_buffers && !centre_in_pattern) {
       // Even supersampling has no sample at the pixel centre: trace one primary packet there.
       alignas(64) RTCRayHit8 rh;
-      for (int l = 0; l < kLanes; ++l) fill_lane(f, rh, l, pxc[l] + 0.5f, pyc[l] + 0.5f);
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      rtcIntersect8(valid, f.traced.scene.get(), &ctx, &rh);
-      for (int l = 0; l < kLanes; ++l) centre[l] = valid[l] ? resolve(f, rh, l) : miss();
+      float px[kLanes], py[kLanes];
+      for (int l = 0; l < kLanes; ++l) px[l] = pxc[l] + 0.5f, py[l] = pyc[l] + 0.5f;
+      primary_rays(f, px, py, rh);
+      intersect8(f, valid, rh);
+      resolve(f, rh, valid, centre);
     }
     const float inv = 1.0f / float(ss * ss);
     for (int l = 0; l < kLanes; ++l) {
       if (!valid[l]) continue;
       const int x = int(pxc[l]), y = int(pyc[l]);
       uint8_t* o = f.out->color.at(x, y);
-      const float a = cover[l] * inv;
-      const Eigen::Vector3f c =
-          cover[l] > 0.0f ? Eigen::Vector3f(accum[l] / cover[l]) : Eigen::Vector3f::Zero();
-      o[0] = linear_to_srgb8(c.x());
-      o[1] = linear_to_srgb8(c.y());
-      o[2] = linear_to_srgb8(c.z());
-      o[3] = uint8_t(std::lround(a * 255.0f));
-      if (f.scene.outputs.class_id) f.out->class_id.at(x, y) = centre[l].pixel_class;
-      if (f.scene.outputs.depth) {
-        // View depth: distance along the forward axis (ortho rays start on the image plane).
-        f.out->depth.at(x, y) = centre[l].depth;
-      }
+      const float w = cover[l] > 0.0f ? 1.0f / cover[l] : 0.0f;
+      o[0] = linear_to_srgb8(accum[0][l] * w);
+      o[1] = linear_to_srgb8(accum[1][l] * w);
+      o[2] = linear_to_srgb8(accum[2][l] * w);
+      o[3] = uint8_t(cover[l] * inv * 255.0f + 0.5f);
+      if (f.scene.outputs.class_id) f.out->class_id.at(x, y) = centre.cls[l];
+      // View depth: distance along the forward axis (ortho rays start on the image plane).
+      if (f.scene.outputs.depth) f.out->depth.at(x, y) = centre.depth[l];
     }
   }
 
-  static void fill_lane(const Frame& f, RTCRayHit8& rh, int l, float px, float py) {
-    Eigen::Vector3f o, d;
-    primary_ray(f, px, py, o, d);
-    rh.ray.org_x[l] = o.x(), rh.ray.org_y[l] = o.y(), rh.ray.org_z[l] = o.z();
-    rh.ray.dir_x[l] = d.x(), rh.ray.dir_y[l] = d.y(), rh.ray.dir_z[l] = d.z();
-    rh.ray.tnear[l] = f.ortho ? 0.0f : f.cam.near_clip;
-    rh.ray.tfar[l] = f.cam.far_clip;
-    rh.ray.time[l] = 0.0f;
-    rh.ray.mask[l] = 0xFFFFFFFFu;
-    rh.ray.id[l] = 0;
-    rh.ray.flags[l] = 0;
-    rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
-  }
-
   embree::DevicePtr device_;
+  embree::SolidScene solid_;  // the last frame's voxels + ego BVH, reused while they match
   int threads_;
 };
 

@@ -1,12 +1,10 @@
 // occ: the OccLLaMA studio's command line. Data flows scenes -> model/forecast -> analysis ->
 // render/exports; each subcommand is one step of that flow (see `occ --help`).
-#include <cstdio>
-#include <exception>
-
 #include <CLI/CLI.hpp>
 
 #include "app/commands.h"
-#include "scenes/error.h"
+#include "app/model_commands/model_commands.h"
+#include "app/run_cli.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"occ: OccLLaMA world model, offscreen occupancy renderer and analysis studio"};
@@ -17,10 +15,9 @@ int main(int argc, char** argv) {
   occ::app::add_generate_command(app);
   occ::app::add_info_command(app);
 
-  // Model: the scene tokenizer (train, tokenize, reconstruct).
-  occ::app::add_train_command(app);
-  occ::app::add_tokenize_command(app);
-  occ::app::add_reconstruct_command(app);
+  // Model: the scene tokenizer (train, tokenize, reconstruct), from a plugin that links libtorch.
+  int model_command_status = 0;
+  occ::app::add_model_commands(app, model_command_status);
 
   // Forecasts and their evaluation.
   occ::app::add_forecast_command(app);
@@ -37,16 +34,6 @@ int main(int argc, char** argv) {
   occ::app::add_figure_command(app);
   occ::app::add_plot_command(app);
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const occ::Error& e) {
-    std::fprintf(stderr, "occ: error: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "occ: error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  const int status = occ::app::run_cli(app, argc, argv);
+  return status != 0 ? status : model_command_status;
 }

@@ -602,7 +602,25 @@ TokenizerNet load_tokenizer_weights(const SafeTensors& st, const std::string& wh
   return net;
 }
 
+namespace {
+// scatter_reduce (the pillar max-pool) warns on first use that its API is beta, through glog
+// with a "Logging before InitGoogleLogging" banner: noise for users. Other warnings pass on.
+class QuietBetaWarnings : public c10::WarningHandler {
+ public:
+  explicit QuietBetaWarnings(c10::WarningHandler* next) : next_(next) {}
+  void process(const c10::SourceLocation& where, const std::string& msg, const bool verbatim) override {
+    if (msg.find("is in beta and the API may change") != std::string::npos) return;
+    next_->process(where, msg, verbatim);
+  }
+
+ private:
+  c10::WarningHandler* next_;
+};
+}  // namespace
+
 void configure_torch_threads() {
+  static QuietBetaWarnings quiet(c10::Warning::get_warning_handler());
+  c10::Warning::set_warning_handler(&quiet);  // per thread in c10: set on every caller's thread
   static std::once_flag once;
   std::call_once(once, [] {
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());

@@ -1,0 +1,72 @@
+// `occ train|tokenize|reconstruct`: hands the arguments to the model-commands plugin.
+#include <dlfcn.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/model_commands/model_commands.h"
+#include "scenes/error.h"
+
+namespace occ::app {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path plugin_path() {
+  if (const char* p = std::getenv("OCC_MODEL_COMMANDS"); p && *p) return p;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return (ec ? fs::path(".") : exe.parent_path()) / "occ-model-commands.so";
+}
+
+int run_plugin(std::vector<std::string> args) {
+  const fs::path path = plugin_path();
+  // Loaded once per process and never closed: libtorch does not support being unloaded.
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle)
+    throw Error(path.string(), std::string("cannot load the model commands (build the occ_model_commands target, or "
+                                           "set OCC_MODEL_COMMANDS): ") +
+                                   dlerror());
+  using AbiFn = int (*)();
+  using MainFn = int (*)(int, char**);
+  auto abi = reinterpret_cast<AbiFn>(dlsym(handle, "occ_model_commands_abi"));
+  auto main_fn = reinterpret_cast<MainFn>(dlsym(handle, "occ_model_commands_main"));
+  if (!abi || !main_fn) throw Error(path.string(), "is not an occ model-commands plugin (entry points missing)");
+  if (abi() != kModelCommandsAbi)
+    throw Error(path.string(), "was built for interface " + std::to_string(abi()) + ", this occ needs " +
+                                   std::to_string(kModelCommandsAbi) + " (rebuild both)");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return main_fn(int(args.size()), argv.data());
+}
+
+}  // namespace
+
+void add_model_commands(CLI::App& app, int& status) {
+  struct Entry {
+    const char* name;
+    const char* description;
+  };
+  // The descriptions match the plugin's own subcommands (`occ <name> --help` shows the options).
+  static const Entry entries[] = {
+      {"train", "Train a model stage (tokenizer)"},
+      {"tokenize", "Encode occupancy into scene tokens: FRAME (labels.npz) -> .npy, or DATASET -> token cache folder"},
+      {"reconstruct",
+       "Encode and decode occupancy through the tokenizer (or decode a token .npy) into labels.npz"},
+  };
+  for (const Entry& e : entries) {
+    CLI::App* cmd = app.add_subcommand(e.name, e.description);
+    cmd->set_help_flag();  // --help passes through: the plugin knows the options
+    cmd->prefix_command();
+    const std::string name = e.name;
+    cmd->callback([cmd, name, &status] {
+      std::vector<std::string> args{"occ", name};
+      for (const std::string& a : cmd->remaining()) args.push_back(a);
+      status = run_plugin(std::move(args));
+    });
+  }
+}
+
+}  // namespace occ::app

@@ -1,0 +1,82 @@
+// `occ` starts without libtorch (the model commands load it from a plugin when they run), and
+// the model commands still work, with their help and errors, through that plugin.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "scenes/occ3d_io.h"
+
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kBin = fs::path(OCC_BINARY_DIR) / "bin";
+const fs::path kOcc = kBin / "occ";
+
+// Runs `command` through the shell; returns its exit status, stdout + stderr in *output.
+int run(const std::string& command, std::string* output) {
+  output->clear();
+  std::FILE* p = ::popen((command + " 2>&1").c_str(), "r");
+  if (!p) return -1;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) output->append(buf, n);
+  const int status = ::pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class App : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kOcc)) GTEST_SKIP() << "occ not built at " << kOcc;
+  }
+};
+
+TEST_F(App, OccDoesNotLinkLibtorch) {
+  std::string out;
+  ASSERT_EQ(run("readelf -d " + kOcc.string(), &out), 0) << out;
+  EXPECT_NE(out.find("(NEEDED)"), std::string::npos) << out;
+  EXPECT_EQ(out.find("libtorch"), std::string::npos) << out;
+  EXPECT_EQ(out.find("libc10"), std::string::npos) << out;
+  // The plugin is where libtorch is.
+  ASSERT_EQ(run("readelf -d " + (kBin / "occ-model-commands.so").string(), &out), 0) << out;
+  EXPECT_NE(out.find("libtorch"), std::string::npos) << out;
+}
+
+TEST_F(App, HelpListsTheModelCommandsAndTheirOptions) {
+  std::string out;
+  ASSERT_EQ(run(kOcc.string() + " --help", &out), 0) << out;
+  for (const char* name : {"train", "tokenize", "reconstruct", "render", "video"})
+    EXPECT_NE(out.find(std::string("  ") + name + " "), std::string::npos) << name << "\n" << out;
+  ASSERT_EQ(run(kOcc.string() + " tokenize --help", &out), 0) << out;
+  EXPECT_NE(out.find("Usage: occ tokenize"), std::string::npos) << out;
+  EXPECT_NE(out.find("--weights"), std::string::npos) << out;
+  ASSERT_EQ(run(kOcc.string() + " train tokenizer --help", &out), 0) << out;
+  EXPECT_NE(out.find("--resume"), std::string::npos) << out;
+}
+
+TEST_F(App, ModelCommandsRunThroughThePluginWithTheirErrors) {
+  const fs::path dir = fs::temp_directory_path() / ("occ_app_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path sample = fs::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz";
+  std::string out;
+  ASSERT_EQ(run(kOcc.string() + " reconstruct " + sample.string() + " -o " + (dir / "r.npz").string(), &out), 0) << out;
+  EXPECT_NE(out.find("recon mIoU"), std::string::npos) << out;
+  EXPECT_EQ(out.find("WARNING"), std::string::npos) << "torch's beta warning leaks: " << out;
+  const occ::OccupancyGrid g = occ::read_labels_npz(dir / "r.npz");
+  EXPECT_GT(g.occupied_count(), 0u);
+  // A bad input: status 1 and the file named, as for every other command.
+  EXPECT_EQ(run(kOcc.string() + " tokenize " + (dir / "missing.npz").string() + " -o " + (dir / "t.npy").string(), &out), 1);
+  EXPECT_NE(out.find("occ: error: " + (dir / "missing.npz").string()), std::string::npos) << out;
+  // Usage errors keep CLI11's status (non-zero) and message.
+  EXPECT_NE(run(kOcc.string() + " train", &out), 0);
+  EXPECT_NE(out.find("A subcommand is required"), std::string::npos) << out;
+  // A missing plugin is a clear error naming it.
+  EXPECT_EQ(run("OCC_MODEL_COMMANDS=" + (dir / "none.so").string() + " " + kOcc.string() + " tokenize x -o y", &out), 1);
+  EXPECT_NE(out.find((dir / "none.so").string() + ": cannot load the model commands"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -53,11 +53,11 @@ vec3 tone_to_srgb(vec3 x) {
   vec3 shoulder = 0.8 + 0.2 * (1.0 - (1.0 - t) * (1.0 - t));
   x = mix(x, shoulder, step(0.8, x));
   vec3 lo = 12.92 * x;
-  // 1.055 x^(1/2.4) - 0.055 from three square roots (within 0.25/255 on [0.0031308, 1]): a
-  // native instruction each, where pow costs llvmpipe an exp2/log2 pair per channel.
-  vec3 s1 = sqrt(x), s2 = sqrt(s1), s3 = sqrt(s2);
-  vec3 hi = 0.662002687 * s1 + 0.684122060 * s2 - 0.323583601 * s3 - 0.0225411470 * x;
-  return clamp(mix(hi, lo, step(x, vec3(0.0031308))), 0.0, 1.0);
+  // 1.055 x^(1/2.4) - 0.055 as a quartic in sqrt(x) (within 0.2/255 on [0.0031308, 1]): one
+  // native square root per channel, where pow costs llvmpipe an exp2/log2 pair.
+  vec3 r = sqrt(x);
+  vec3 hi = -0.03699928 + r * (1.44782413 + r * (-0.94458718 + r * (0.84243875 + r * -0.30942634)));
+  return clamp(mix(hi, lo, lessThan(x, vec3(0.0031308))), 0.0, 1.0);
 }
 
 // Fraction of the sun visible from `world`. SHADOW_TAPS (set by the renderer) picks the filter:

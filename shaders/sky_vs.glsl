@@ -2,14 +2,16 @@
 // everything else so the depth test leaves only uncovered pixels to shade.
 uniform mat4 u_inverse_view_projection;
 
-// The pixel's ray as homogeneous points on the near and far planes: linear in the window
-// position, so interpolating them is exact and the fragment shader needs no matrix products.
-out vec4 v_near_point;
-out vec4 v_far_point;
+// The pixel's ray direction, unnormalised: far-plane point minus near-plane point. For a
+// perspective camera it is (far - near) (forward + x right + y up) in window units x, y, and
+// for an orthographic one (far - near) forward: linear in the window position either way, so
+// interpolating three components across the triangle is exact.
+out vec3 v_ray;
 
 void main() {
   vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;
-  v_near_point = u_inverse_view_projection * vec4(p, -1.0, 1.0);
-  v_far_point = u_inverse_view_projection * vec4(p, 1.0, 1.0);
+  vec4 near_point = u_inverse_view_projection * vec4(p, -1.0, 1.0);
+  vec4 far_point = u_inverse_view_projection * vec4(p, 1.0, 1.0);
+  v_ray = far_point.xyz / far_point.w - near_point.xyz / near_point.w;
   gl_Position = vec4(p, 1.0, 1.0);
 }

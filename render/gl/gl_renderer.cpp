@@ -129,7 +129,10 @@ class GlRenderer final : public Renderer {
     // fails here, with its name, instead of in the middle of a frame.
     lit_program({true, 1, true, true, false});
     lit_program({false, 1, true, false, false});
-    sky_ = build_program(gl_, {{"sky_vs.glsl"}, {"lighting.glsl", "sky_fs.glsl"}});
+    sky_ = build_program(gl_,
+                         {{"sky_vs.glsl"}, {"lighting.glsl", "sky_fs.glsl"}, "#define SOLID 0\n"});
+    solid_background_ = build_program(
+        gl_, {{"sky_vs.glsl"}, {"lighting.glsl", "sky_fs.glsl"}, "#define SOLID 1\n"});
     id_ = build_program(gl_, {{"id_vs.glsl"}, {"id_fs.glsl"}});
     shadow_ = build_program(gl_, {{"shadow_vs.glsl"}, {"shadow_fs.glsl"}});
     // The sky triangle comes from gl_VertexID; core GL still needs a bound vertex array.
@@ -280,8 +283,8 @@ class GlRenderer final : public Renderer {
     const GLuint sky = sky_.id();
     set(gl_, sky, "u_sun_dir", rig.sun_dir);
     set(gl_, sky, "u_inverse_view_projection", inverse_view_projection);
-    set(gl_, sky, "u_solid", scene.background.kind == BackgroundKind::Solid ? 1 : 0);
-    set(gl_, sky, "u_background_srgb", srgb_unit(scene.background.color));
+    set(gl_, solid_background_.id(), "u_inverse_view_projection", inverse_view_projection);
+    set(gl_, solid_background_.id(), "u_background_srgb", srgb_unit(scene.background.color));
   }
 
   // The program for `variant`, compiled the first time it is asked for.
@@ -421,7 +424,8 @@ class GlRenderer final : public Renderer {
       gl_.DepthMask(GL_FALSE);
       gl_.DepthRange(0.0, 1.0);
       gl_.Enable(GL_DEPTH_CLAMP);
-      gl_.UseProgram(sky_.id());
+      gl_.UseProgram(scene.background.kind == BackgroundKind::Solid ? solid_background_.id()
+                                                                    : sky_.id());
       gl_.BindVertexArray(empty_vertex_array_.id());
       gl_.DrawArrays(GL_TRIANGLES, 0, 3);
       gl_.Disable(GL_DEPTH_CLAMP);
@@ -463,7 +467,7 @@ class GlRenderer final : public Renderer {
   uint64_t frame_ = 0;
   int shadow_taps_ = 0;
   bool haze_ = false, voxel_edges_ = false;
-  Program sky_, id_, shadow_;
+  Program sky_, solid_background_, id_, shadow_;
   VertexArray empty_vertex_array_;
   std::string description_;
 };

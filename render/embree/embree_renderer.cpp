@@ -306,47 +306,106 @@ void sun_visibility(const Frame& f, const Lanes& s, const Eigen::Vector3f& sun, 
 }
 
 // Ambient occlusion of each hit lane: cosine-weighted rays over the hemisphere, the pattern
-// rotated per pixel. One packet holds up to 8 rays of the same pixel: one origin and nearby
-// directions keep the packet coherent, where 8 pixels' rays of one sample point every which way.
+// rotated per pixel. Interleaved over each 2x2 pixel quad of the packet: pixel k of a quad
+// (k = 0..3) traces the pattern's directions j = k, k + 4, ..., and pools the results of the
+// quad's pixels that lie on its plane nearby (same normal, < 0.05 m off the plane, within a
+// quarter of the AO radius); directions no compatible pixel traced (silhouettes, corners) the
+// pixel then traces itself. Every pixel thus gets at least ao_samples rays, for about a quarter
+// of the rays on flat faces.
 void ambient_occlusion(const Frame& f, const Lanes& s, const float* sx, const float* sy,
                        int subsample, float* ao) {
   for (int l = 0; l < kLanes; ++l) ao[l] = 1.0f;
   if (!f.ao) return;
   const int n = f.ao_samples;
+  const int group = n >= 4 ? 4 : 1;  // fewer rays than pixels per quad: no interleaving
+  Eigen::Vector3f org[kLanes], nrm[kLanes], tang[kLanes], bitang[kLanes];
+  float rc[kLanes], rs[kLanes];
   for (int l = 0; l < kLanes; ++l) {
     if (!s.hit[l]) continue;
-    const Eigen::Vector3f nrm(s.nx[l], s.ny[l], s.nz[l]);
-    Eigen::Vector3f tang, bitang;
-    embree::tangent_frame(nrm, tang, bitang);
+    nrm[l] = Eigen::Vector3f(s.nx[l], s.ny[l], s.nz[l]);
+    embree::tangent_frame(nrm[l], tang[l], bitang[l]);
     const float rot = 2.0f * kPi *
                       embree::pixel_noise(sx[l] * 4.0f + subsample, sy[l] * 4.0f + subsample * 7.0f);
-    const float rc = std::cos(rot), rs = std::sin(rot);
-    const Eigen::Vector3f o(s.px[l] + 2e-3f * s.nx[l], s.py[l] + 2e-3f * s.ny[l],
-                            s.pz[l] + 2e-3f * s.nz[l]);
-    int unoccluded = 0;
-    for (int j0 = 0; j0 < n; j0 += kLanes) {
+    rc[l] = std::cos(rot), rs[l] = std::sin(rot);
+    org[l] = Eigen::Vector3f(s.px[l], s.py[l], s.pz[l]) + 2e-3f * nrm[l];
+  }
+  // Rays to trace as (lane, sample) pairs, in packets of 8.
+  int unoccluded[kLanes] = {}, traced[kLanes] = {};
+  uint64_t done[kLanes] = {};  // per lane: sample indices traced by the lane itself
+  auto trace_jobs = [&](const int* job_lane, const int* job_sample, int jobs) {
+    for (int j0 = 0; j0 < jobs; j0 += kLanes) {
       alignas(64) RTCRay8 r;
       clear_ray8(r);
       alignas(32) int v[kLanes];
       for (int k = 0; k < kLanes; ++k) {
-        const int j = j0 + k;
-        v[k] = j < n ? -1 : 0;
-        if (j >= n) continue;
+        v[k] = j0 + k < jobs ? -1 : 0;
+        if (!v[k]) continue;
+        const int l = job_lane[j0 + k];
         // Sample j's azimuth phi_j plus the pixel's rotation, by the angle-addition formulas
         // (one sincos per pixel instead of one per ray).
-        const AoSample& h = f.ao_pattern[j];
-        const float c = h.cos_phi * rc - h.sin_phi * rs;
-        const float sn = h.sin_phi * rc + h.cos_phi * rs;
-        const Eigen::Vector3f d = (h.r * c) * tang + (h.r * sn) * bitang + h.z * nrm;
-        r.org_x[k] = o.x(), r.org_y[k] = o.y(), r.org_z[k] = o.z();
+        const AoSample& h = f.ao_pattern[job_sample[j0 + k]];
+        const float c = h.cos_phi * rc[l] - h.sin_phi * rs[l];
+        const float sn = h.sin_phi * rc[l] + h.cos_phi * rs[l];
+        const Eigen::Vector3f d = (h.r * c) * tang[l] + (h.r * sn) * bitang[l] + h.z * nrm[l];
+        r.org_x[k] = org[l].x(), r.org_y[k] = org[l].y(), r.org_z[k] = org[l].z();
         r.dir_x[k] = d.x(), r.dir_y[k] = d.y(), r.dir_z[k] = d.z();
         r.tfar[k] = f.ao_radius;
       }
       occluded8(f, v, r);
-      for (int k = 0; k < kLanes; ++k) unoccluded += v[k] && r.tfar[k] >= 0.0f;
+      for (int k = 0; k < kLanes; ++k) {
+        if (!v[k]) continue;
+        const int l = job_lane[j0 + k];
+        unoccluded[l] += r.tfar[k] >= 0.0f;
+        ++traced[l];
+      }
     }
-    ao[l] = 0.25f + 0.75f * float(unoccluded) / float(n);
+  };
+  int job_lane[kLanes * 64], job_sample[kLanes * 64], jobs = 0;
+  // Step: each pixel's share of the pattern (2x2 quads: lanes {0,1,4,5} and {2,3,6,7}).
+  auto quad_index = [](int l) { return (l % 2) + 2 * (l / kBlockW); };
+  for (int l = 0; l < kLanes; ++l) {
+    if (!s.hit[l]) continue;
+    for (int j = group == 4 ? quad_index(l) : 0; j < n; j += group) {
+      job_lane[jobs] = l, job_sample[jobs] = j, ++jobs;
+      done[l] |= uint64_t(1) << j;
+    }
   }
+  trace_jobs(job_lane, job_sample, jobs);
+  if (group == 1) {
+    for (int l = 0; l < kLanes; ++l)
+      if (s.hit[l]) ao[l] = 0.25f + 0.75f * float(unoccluded[l]) / float(n);
+    return;
+  }
+  // Step: pool within the quad; trace what no compatible pixel covered.
+  int pooled_free[kLanes] = {}, pooled_traced[kLanes] = {};
+  jobs = 0;
+  const float near2 = 0.0625f * f.ao_radius * f.ao_radius;
+  for (int l = 0; l < kLanes; ++l) {
+    if (!s.hit[l]) continue;
+    const int base = (l % kBlockW) / 2 * 2;  // first column of l's quad
+    uint64_t covered = 0;
+    for (int m : {base, base + 1, base + kBlockW, base + kBlockW + 1}) {
+      if (!s.hit[m]) continue;
+      if (m != l) {
+        const Eigen::Vector3f dp = org[m] - org[l];
+        if (nrm[l].dot(nrm[m]) < 0.95f || std::abs(nrm[l].dot(dp)) > 0.05f ||
+            dp.squaredNorm() > near2)
+          continue;
+      }
+      covered |= done[m];
+      pooled_free[l] += unoccluded[m];
+      pooled_traced[l] += traced[m];
+    }
+    for (int j = 0; j < n; ++j)
+      if (!(covered >> j & 1u)) job_lane[jobs] = l, job_sample[jobs] = j, ++jobs;
+  }
+  // The extra rays count for their own pixel only.
+  for (int l = 0; l < kLanes; ++l) unoccluded[l] = traced[l] = 0;
+  trace_jobs(job_lane, job_sample, jobs);
+  for (int l = 0; l < kLanes; ++l)
+    if (s.hit[l])
+      ao[l] = 0.25f + 0.75f * float(pooled_free[l] + unoccluded[l]) /
+                          float(std::max(1, pooled_traced[l] + traced[l]));
 }
 
 // Traces and shades one packet of primary rays at pixel positions (sx, sy); writes linear

@@ -1,6 +1,6 @@
 // Voxel grids as triangle meshes of their exposed faces, merged greedily into rectangles per
-// class and plane (a full Occ3D frame: ~56k exposed faces become ~2.6k quads). Shared by the
-// renderers and the mesh exporter.
+// class and plane (the real Occ3D frame: 90k exposed faces become 30k quads in ~5 ms on one
+// core, see docs/PERFORMANCE.md). Shared by the renderers and the mesh exporter.
 #pragma once
 
 #include <cstdint>

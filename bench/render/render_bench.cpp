@@ -32,7 +32,7 @@ void BM_VoxelMeshGreedy(benchmark::State& state) {
     state.counters["triangles"] = double(m.triangle_count());
   }
 }
-BENCHMARK(BM_VoxelMeshGreedy)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VoxelMeshGreedy)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_VoxelMeshPerFace(benchmark::State& state) {
   VoxelMeshOptions o;

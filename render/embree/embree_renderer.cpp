@@ -97,8 +97,18 @@ bool overlay_lanes(const Frame& f, const Ray8& r, const int* valid, int* out) {
   for (int l = 0; l < kLanes; ++l) {
     const float o[3] = {r.org_x[l], r.org_y[l], r.org_z[l]};
     const float d[3] = {r.dir_x[l], r.dir_y[l], r.dir_z[l]};
-    const bool cross = valid[l] && r.tfar[l] >= r.tnear[l] &&
-                       crosses_box(f.overlay.lower, f.overlay.upper, o, d, r.tnear[l], r.tfar[l]);
+    bool cross = valid[l] && r.tfar[l] >= r.tnear[l];
+    if (cross) {
+      // Cheap reject first: the box around the segment's end points misses the overlay (most
+      // primary and AO rays, whose segments are short or end on the ground).
+      const float t1 = std::min(r.tfar[l], 1e4f);
+      for (int a = 0; a < 3 && cross; ++a) {
+        const float e0 = o[a] + r.tnear[l] * d[a], e1 = o[a] + t1 * d[a];
+        cross = std::max(e0, e1) >= f.overlay.lower[a] && std::min(e0, e1) <= f.overlay.upper[a];
+      }
+      cross = cross &&
+              crosses_box(f.overlay.lower, f.overlay.upper, o, d, r.tnear[l], r.tfar[l]);
+    }
     out[l] = cross ? -1 : 0;
     any |= cross;
   }
@@ -312,8 +322,9 @@ void sun_visibility(const Frame& f, const Lanes& s, const Eigen::Vector3f& sun, 
 // quarter of the AO radius); directions no compatible pixel traced (silhouettes, corners) the
 // pixel then traces itself. Every pixel thus gets at least ao_samples rays, for about a quarter
 // of the rays on flat faces.
-void ambient_occlusion(const Frame& f, const Lanes& s, const float* sx, const float* sy,
-                       int subsample, float* ao) {
+// Not inlined: its ray lists would make every packet's stack frame 4 KB larger.
+__attribute__((noinline)) void ambient_occlusion(const Frame& f, const Lanes& s, const float* sx,
+                                                 const float* sy, int subsample, float* ao) {
   for (int l = 0; l < kLanes; ++l) ao[l] = 1.0f;
   if (!f.ao) return;
   const int n = f.ao_samples;
@@ -419,7 +430,11 @@ void shade_packet(const Frame& f, const int* valid, int subsample, const float* 
 
   float vis[kLanes], ao[kLanes];
   sun_visibility(f, s, f.sun_dirs[subsample], vis);
-  ambient_occlusion(f, s, sx, sy, subsample, ao);
+  if (f.ao) {
+    ambient_occlusion(f, s, sx, sy, subsample, ao);
+  } else {
+    for (int l = 0; l < kLanes; ++l) ao[l] = 1.0f;
+  }
 
   // Step: compose.
   for (int l = 0; l < kLanes; ++l) {

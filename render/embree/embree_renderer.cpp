@@ -106,8 +106,7 @@ bool overlay_lanes(const Frame& f, const Ray8& r, const int* valid, int* out) {
         const float e0 = o[a] + r.tnear[l] * d[a], e1 = o[a] + t1 * d[a];
         cross = std::max(e0, e1) >= f.overlay.lower[a] && std::min(e0, e1) <= f.overlay.upper[a];
       }
-      cross = cross &&
-              crosses_box(f.overlay.lower, f.overlay.upper, o, d, r.tnear[l], r.tfar[l]);
+      cross = cross && crosses_box(f.overlay.lower, f.overlay.upper, o, d, r.tnear[l], r.tfar[l]);
     }
     out[l] = cross ? -1 : 0;
     any |= cross;
@@ -335,8 +334,8 @@ __attribute__((noinline)) void ambient_occlusion(const Frame& f, const Lanes& s,
     if (!s.hit[l]) continue;
     nrm[l] = Eigen::Vector3f(s.nx[l], s.ny[l], s.nz[l]);
     embree::tangent_frame(nrm[l], tang[l], bitang[l]);
-    const float rot = 2.0f * kPi *
-                      embree::pixel_noise(sx[l] * 4.0f + subsample, sy[l] * 4.0f + subsample * 7.0f);
+    const float rot =
+        2.0f * kPi * embree::pixel_noise(sx[l] * 4.0f + subsample, sy[l] * 4.0f + subsample * 7.0f);
     rc[l] = std::cos(rot), rs[l] = std::sin(rot);
     org[l] = Eigen::Vector3f(s.px[l], s.py[l], s.pz[l]) + 2e-3f * nrm[l];
   }
@@ -421,8 +420,8 @@ __attribute__((noinline)) void ambient_occlusion(const Frame& f, const Lanes& s,
 
 // Traces and shades one packet of primary rays at pixel positions (sx, sy); writes linear
 // colour and coverage per lane, and what each lane sees into `s`.
-void shade_packet(const Frame& f, const int* valid, int subsample, const float* sx,
-                  const float* sy, float (*color)[kLanes], float* coverage, Lanes& s) {
+void shade_packet(const Frame& f, const int* valid, int subsample, const float* sx, const float* sy,
+                  float (*color)[kLanes], float* coverage, Lanes& s) {
   alignas(64) RTCRayHit8 rh;
   primary_rays(f, sx, sy, rh);
   intersect8(f, valid, rh);
@@ -449,8 +448,7 @@ void shade_packet(const Frame& f, const int* valid, int subsample, const float* 
         c = f.solid_bg;
       } else {
         c = sky_radiance(
-            f.rig,
-            Eigen::Vector3f(rh.ray.dir_x[l], rh.ray.dir_y[l], rh.ray.dir_z[l]).normalized());
+            f.rig, Eigen::Vector3f(rh.ray.dir_x[l], rh.ray.dir_y[l], rh.ray.dir_z[l]).normalized());
       }
     } else {
       c = shade_surface(f.rig, Eigen::Vector3f(s.ar[l], s.ag[l], s.ab[l]),

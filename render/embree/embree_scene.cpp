@@ -29,14 +29,16 @@ void attach_triangles(RTCDevice device, RTCScene scene, unsigned id,
 
 template <typename T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 }  // namespace
 
 bool SolidScene::matches(const SceneGeometry& g) const {
   return scene && same_bytes(voxel_indices, g.voxels.indices) &&
-         same_bytes(ego_indices, g.ego.indices) && same_bytes(voxel_positions, g.voxels.positions) &&
+         same_bytes(ego_indices, g.ego.indices) &&
+         same_bytes(voxel_positions, g.voxels.positions) &&
          same_bytes(ego_positions, g.ego.positions);
 }
 

@@ -34,7 +34,7 @@ struct SolidScene {
 SolidScene build_solid_scene(RTCDevice device, const SceneGeometry& g);
 
 struct OverlayScene {
-  ScenePtr scene;  // null when there are no trajectories
+  ScenePtr scene;                                  // null when there are no trajectories
   Eigen::Vector3f lower{0, 0, 0}, upper{0, 0, 0};  // bounds of every curve and marker
   std::vector<Eigen::Vector3f> tube_colors;        // per curve segment
   std::vector<Eigen::Vector3f> marker_colors;      // per marker

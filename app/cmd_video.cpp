@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <future>
 #include <map>
 #include <memory>
@@ -326,7 +327,13 @@ VideoResult make_video(const VideoJob& job) {
   const GridSpec spec = truth.begin()->second.spec;
   const PanelRect& pr = compositor.panel(0);
   const Camera camera = camera_preset(job.view, spec, pr.w, pr.h);
-  std::unique_ptr<Renderer> renderer = create_renderer(job.backend);
+  // One renderer per panel on GL: the panels of a frame render at the same time on their own
+  // threads and contexts, so one panel's CPU-side work (meshing, vertex work, binning) runs while
+  // the other's llvmpipe threads rasterise, instead of leaving cores idle between renders.
+  // Embree already spreads one render over every core, so its panels take turns.
+  const bool concurrent_panels = job.backend == Backend::GL && panels.size() > 1;
+  std::vector<std::unique_ptr<Renderer>> renderers(concurrent_panels ? panels.size() : 1);
+  for (auto& r : renderers) r = create_renderer(job.backend);
 
   RenderScene base;
   base.palette = job.palette;
@@ -383,6 +390,7 @@ VideoResult make_video(const VideoJob& job) {
 
     std::vector<const ImageRGBA*> images(panels.size(), nullptr);
     std::vector<PanelOverlay> overlays(panels.size());
+    std::vector<std::pair<size_t, RenderScene>> to_render;  // (panel, scene)
     for (size_t p = 0; p < panels.size(); ++p) {
       const PanelSpec& spec_p = panels[p];
       PanelOverlay& o = overlays[p];
@@ -450,11 +458,38 @@ VideoResult make_video(const VideoJob& job) {
           }
         }
       }
-      const auto t_render = Clock::now();
-      rendered[p] = renderer->render(rs, camera).color;
-      result.render_ms += ms_since(t_render);
-      images[p] = &rendered[p];
+      to_render.emplace_back(p, std::move(rs));
     }
+    const auto t_render = Clock::now();
+    if (concurrent_panels) {
+      std::vector<std::future<void>> others;
+      for (size_t i = 1; i < to_render.size(); ++i)
+        others.push_back(std::async(std::launch::async, [&, i] {
+          const size_t p = to_render[i].first;
+          rendered[p] = renderers[p]->render(to_render[i].second, camera).color;
+        }));
+      std::exception_ptr failure;
+      if (!to_render.empty()) {
+        try {
+          const size_t p = to_render[0].first;
+          rendered[p] = renderers[p]->render(to_render[0].second, camera).color;
+        } catch (...) {
+          failure = std::current_exception();
+        }
+      }
+      for (auto& f : others) {  // every thread joins before an error leaves this scope
+        try {
+          f.get();
+        } catch (...) {
+          if (!failure) failure = std::current_exception();
+        }
+      }
+      if (failure) std::rethrow_exception(failure);
+    } else {
+      for (auto& [p, rs] : to_render) rendered[p] = renderers[0]->render(rs, camera).color;
+    }
+    result.render_ms += ms_since(t_render);
+    for (auto& [p, rs] : to_render) images[p] = &rendered[p];
 
     FrameOverlay fo;
     fo.heading = scene.name;

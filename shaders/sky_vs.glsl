@@ -1,6 +1,9 @@
-// One triangle covering the screen at the far plane (depth 1 with depth clamping), drawn after
-// everything else so the depth test leaves only uncovered pixels to shade.
+// The background at the far plane (depth 1 with depth clamping), drawn after everything else
+// so the depth test leaves only uncovered pixels to shade.
 uniform mat4 u_inverse_view_projection;
+// The screen region where nothing may cover the background, in NDC, a convex polygon drawn as a
+// triangle fan (the renderer clips the screen to the sky side of the horizon).
+uniform vec2 u_polygon[5];
 
 // The pixel's ray direction, unnormalised: far-plane point minus near-plane point. For a
 // perspective camera it is (far - near) (forward + x right + y up) in window units x, y, and
@@ -9,7 +12,7 @@ uniform mat4 u_inverse_view_projection;
 out vec3 v_ray;
 
 void main() {
-  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;
+  vec2 p = u_polygon[gl_VertexID];
   vec4 near_point = u_inverse_view_projection * vec4(p, -1.0, 1.0);
   vec4 far_point = u_inverse_view_projection * vec4(p, 1.0, 1.0);
   v_ray = far_point.xyz / far_point.w - near_point.xyz / near_point.w;

@@ -85,6 +85,7 @@ class GlContext;
   X(PFNGLPROGRAMUNIFORM1IVPROC, ProgramUniform1iv)                     \
   X(PFNGLPROGRAMUNIFORM1FPROC, ProgramUniform1f)                       \
   X(PFNGLPROGRAMUNIFORM2FPROC, ProgramUniform2f)                       \
+  X(PFNGLPROGRAMUNIFORM2FVPROC, ProgramUniform2fv)                     \
   X(PFNGLPROGRAMUNIFORM3FPROC, ProgramUniform3f)                       \
   X(PFNGLPROGRAMUNIFORM4FPROC, ProgramUniform4f)                       \
   X(PFNGLPROGRAMUNIFORM3FVPROC, ProgramUniform3fv)                     \

@@ -19,6 +19,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "render/backend_factories.h"
 #include "render/bev.h"
@@ -75,6 +76,50 @@ void unpremultiply(ImageRGBA& image) {
     if (a == 0 || a == 255) continue;
     for (int c = 0; c < 3; ++c) p[c] = uint8_t(std::min(255, (p[c] * 255 + a / 2) / a));
   }
+}
+
+// The screen region where the background can show, as a convex polygon in NDC (at most 5
+// vertices, counter-clockwise; 0 = none). A full-screen pass costs llvmpipe ~9 ms of CPU at
+// 1080p even where every block fails the depth test, so below the horizon, where the ground
+// quad covers every pixel, the sky is not drawn at all. The pixel ray's unnormalised direction
+// (far-plane point minus near-plane point) is linear in NDC for a perspective camera, so "the
+// ray may miss the ground" is a half-plane.
+int background_polygon(const Camera& camera, const Eigen::Matrix4f& inverse_view_projection,
+                       bool ground_plane, float floor_z, float out[10]) {
+  std::vector<Eigen::Vector2d> poly = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  const double height = double(camera.eye.z()) - floor_z;
+  if (ground_plane && camera.projection == ProjectionKind::Perspective && height > 0) {
+    const Eigen::Matrix4d inv = inverse_view_projection.cast<double>();
+    auto ray = [&](double x, double y) {
+      const Eigen::Vector4d n = inv * Eigen::Vector4d(x, y, -1, 1);
+      const Eigen::Vector4d f = inv * Eigen::Vector4d(x, y, 1, 1);
+      return Eigen::Vector3d(f.head<3>() / f.w() - n.head<3>() / n.w());
+    };
+    const Eigen::Vector3d r0 = ray(0, 0);
+    const double a = r0.z(), b = ray(1, 0).z() - a, c = ray(0, 1).z() - a;
+    double longest = 0;
+    for (const Eigen::Vector2d& q : poly) longest = std::max(longest, ray(q.x(), q.y()).norm());
+    // A ray misses the ground quad only if it meets the plane beyond kGroundHalfSize, i.e.
+    // r.z > -height / kGroundHalfSize * |r.xy| >= -height / kGroundHalfSize * longest; and
+    // four pixels of slack against rasterisation and rounding.
+    const double slack = height / kGroundHalfSize * longest +
+                         (std::abs(b) * 8.0 / camera.width + std::abs(c) * 8.0 / camera.height);
+    auto side = [&](const Eigen::Vector2d& q) { return a + b * q.x() + c * q.y() + slack; };
+    // Sutherland-Hodgman against side >= 0.
+    std::vector<Eigen::Vector2d> clipped;
+    for (size_t i = 0; i < poly.size(); ++i) {
+      const Eigen::Vector2d &p = poly[i], &q = poly[(i + 1) % poly.size()];
+      const double sp = side(p), sq = side(q);
+      if (sp >= 0) clipped.push_back(p);
+      if ((sp >= 0) != (sq >= 0)) clipped.push_back(p + (q - p) * (sp / (sp - sq)));
+    }
+    poly = std::move(clipped);
+  }
+  for (size_t i = 0; i < poly.size(); ++i) {
+    out[2 * i] = float(poly[i].x());
+    out[2 * i + 1] = float(poly[i].y());
+  }
+  return int(poly.size());
 }
 
 // What one frame draws, in index ranges of the uploaded mesh.
@@ -284,6 +329,11 @@ class GlRenderer final : public Renderer {
     set(gl_, sky, "u_sun_dir", rig.sun_dir);
     set(gl_, sky, "u_inverse_view_projection", inverse_view_projection);
     set(gl_, solid_background_.id(), "u_inverse_view_projection", inverse_view_projection);
+    float polygon[10] = {};
+    background_vertices_ = background_polygon(
+        camera, inverse_view_projection, scene.background.ground_plane, geometry.floor_z, polygon);
+    for (GLuint p : {sky, solid_background_.id()})
+      gl_.ProgramUniform2fv(p, gl_.GetUniformLocation(p, "u_polygon"), 5, polygon);
     set(gl_, solid_background_.id(), "u_background_srgb", srgb_unit(scene.background.color));
   }
 
@@ -418,7 +468,7 @@ class GlRenderer final : public Renderer {
       gl_.ClearBufferfv(GL_COLOR, 0, transparent);
     gl_.BindTextureUnit(0, shadow_map_.texture());
     draw_lit_surfaces(ranges);
-    if (scene.background.kind != BackgroundKind::Transparent) {
+    if (scene.background.kind != BackgroundKind::Transparent && background_vertices_ > 0) {
       // The sky at depth 1 (clamped), behind every surface: only uncovered pixels pass.
       gl_.DepthFunc(GL_LEQUAL);
       gl_.DepthMask(GL_FALSE);
@@ -427,7 +477,7 @@ class GlRenderer final : public Renderer {
       gl_.UseProgram(scene.background.kind == BackgroundKind::Solid ? solid_background_.id()
                                                                     : sky_.id());
       gl_.BindVertexArray(empty_vertex_array_.id());
-      gl_.DrawArrays(GL_TRIANGLES, 0, 3);
+      gl_.DrawArrays(GL_TRIANGLE_FAN, 0, background_vertices_);
       gl_.Disable(GL_DEPTH_CLAMP);
     }
     gl_.DepthMask(GL_TRUE);
@@ -466,6 +516,7 @@ class GlRenderer final : public Renderer {
   LitUniforms lit_uniforms_;
   uint64_t frame_ = 0;
   int shadow_taps_ = 0;
+  int background_vertices_ = 0;
   bool haze_ = false, voxel_edges_ = false;
   Program sky_, solid_background_, id_, shadow_;
   VertexArray empty_vertex_array_;

@@ -485,8 +485,8 @@ class EmbreeRenderer final : public Renderer {
       out = render_bev(scene, geom, camera);
     } else {
       // Consecutive frames of one scene (orbits, several views of a frame, benchmarks) share
-      // their mesh: the BVH (~30 ms for a full frame here) is rebuilt only when the triangles
-      // change, which the comparison (~1 ms) finds exactly.
+      // their mesh: the BVH (~8 ms for a full frame here) is rebuilt only when the triangles
+      // change, which a byte comparison (~2 MB of positions and indices) finds exactly.
       if (!solid_.matches(geom)) {
         solid_ = {};
         solid_ = embree::build_solid_scene(device_.get(), geom);
@@ -575,8 +575,8 @@ class EmbreeRenderer final : public Renderer {
       }
       _mm_setcsr(mxcsr);
     };
-    // Threads are started per frame: ~0.1 ms against a frame of ~100 ms, and nothing idles
-    // between frames.
+    // Threads are started per frame: ~0.07 ms (measured) against a frame of ~200 ms, and nothing
+    // idles between frames.
     std::vector<std::thread> pool;
     for (int t = 1; t < threads_; ++t) pool.emplace_back(worker);
     worker();

@@ -8,7 +8,6 @@
 #include <csignal>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <future>
 #include <map>
 #include <memory>
@@ -327,13 +326,7 @@ VideoResult make_video(const VideoJob& job) {
   const GridSpec spec = truth.begin()->second.spec;
   const PanelRect& pr = compositor.panel(0);
   const Camera camera = camera_preset(job.view, spec, pr.w, pr.h);
-  // One renderer per panel on GL: the panels of a frame render at the same time on their own
-  // threads and contexts, so one panel's CPU-side work (meshing, vertex work, binning) runs while
-  // the other's llvmpipe threads rasterise, instead of leaving cores idle between renders.
-  // Embree already spreads one render over every core, so its panels take turns.
-  const bool concurrent_panels = job.backend == Backend::GL && panels.size() > 1;
-  std::vector<std::unique_ptr<Renderer>> renderers(concurrent_panels ? panels.size() : 1);
-  for (auto& r : renderers) r = create_renderer(job.backend);
+  std::unique_ptr<Renderer> renderer = create_renderer(job.backend);
 
   RenderScene base;
   base.palette = job.palette;
@@ -460,34 +453,11 @@ VideoResult make_video(const VideoJob& job) {
       }
       to_render.emplace_back(p, std::move(rs));
     }
+    // The panels render one after another. Rendering them at the same time on one GL context
+    // each (one thread each) measured ~4 % more frames/s but crashed once in llvmpipe/OSMesa in
+    // ~10 runs of the video tests, so it is not done.
     const auto t_render = Clock::now();
-    if (concurrent_panels) {
-      std::vector<std::future<void>> others;
-      for (size_t i = 1; i < to_render.size(); ++i)
-        others.push_back(std::async(std::launch::async, [&, i] {
-          const size_t p = to_render[i].first;
-          rendered[p] = renderers[p]->render(to_render[i].second, camera).color;
-        }));
-      std::exception_ptr failure;
-      if (!to_render.empty()) {
-        try {
-          const size_t p = to_render[0].first;
-          rendered[p] = renderers[p]->render(to_render[0].second, camera).color;
-        } catch (...) {
-          failure = std::current_exception();
-        }
-      }
-      for (auto& f : others) {  // every thread joins before an error leaves this scope
-        try {
-          f.get();
-        } catch (...) {
-          if (!failure) failure = std::current_exception();
-        }
-      }
-      if (failure) std::rethrow_exception(failure);
-    } else {
-      for (auto& [p, rs] : to_render) rendered[p] = renderers[0]->render(rs, camera).color;
-    }
+    for (auto& [p, rs] : to_render) rendered[p] = renderer->render(rs, camera).color;
     result.render_ms += ms_since(t_render);
     for (auto& [p, rs] : to_render) images[p] = &rendered[p];
 
@@ -574,7 +544,11 @@ class InterruptGuard {
 struct VideoArgs {
   std::string data, scene, output, layout = "side-by-side", view = "chase", backend = "gl";
   std::string size = "1920x1080", walk = "rolling", palette = "occworld", metric = "occworld";
-  std::string preset = "veryfast";
+  // ultrafast: at crf 20 a 1080p side-by-side video decodes to within 52 dB PSNR of veryfast's
+  // (no visible difference on flat-shaded renders) for ~1.8x the file size, and encodes in
+  // ~12 ms instead of ~19 ms a frame on the 2-core machine, where encoding shares the cores with
+  // rendering (docs/PERFORMANCE.md, "Exports: video").
+  std::string preset = "ultrafast";
   std::vector<std::string> forecasts, labels;
   double fps = 2, horizon = 1.0;
   int anchor = -1, history = 3, crf = 20, ssaa = 1;

@@ -55,8 +55,7 @@ struct VideoResult {
   int width = 0, height = 0;
   double seconds = 0;  // wall time of the whole run, loading included
   std::string encoder;
-  // Where the time went, summed over frames (milliseconds). render_ms is the wall time of
-  // rendering each frame's panels (on GL they render at the same time).
+  // Where the time went, summed over frames (milliseconds).
   double load_ms = 0, render_ms = 0, compose_ms = 0, encode_ms = 0;
 };
 

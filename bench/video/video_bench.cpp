@@ -166,7 +166,7 @@ void BM_ComposeSideBySide1080p(benchmark::State& state) {
 
 BENCHMARK(BM_RenderPanel_GL)->ArgNames({"shadows", "edges"})->Args({1, 1})->Args({0, 1})->Args({1, 0})->Args({0, 0})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_ComposeSideBySide1080p)->Unit(benchmark::kMillisecond)->MinTime(1.0);
-// Arg: x264 preset, 0 = ultrafast, 1 = veryfast (the occ video default).
+// Arg: x264 preset, 0 = ultrafast (the occ video default), 1 = veryfast.
 BENCHMARK(BM_SideBySide1080p_GL)->ArgName("veryfast")->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_SideBySide1080p_GL_Bev)->ArgName("veryfast")->Arg(0)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_Triple1080p_GL)->ArgName("veryfast")->Arg(0)->Unit(benchmark::kSecond)->Iterations(1);

@@ -343,12 +343,17 @@ VideoResult make_video(const VideoJob& job) {
 
   const double t0 = scene.frames.front().timestamp;
   const std::string convention = job.convention == MetricConvention::OccWorld ? "OccWorld" : "Occ3D";
-  std::vector<ImageRGBA> rendered(panels.size());
-  // Two frame buffers: the encoder thread works on one while the next frame is rendered and
-  // composed into the other (renders and x264 overlap on the two cores).
-  ImageRGBA frame_images[2];
+  // Composing and encoding a frame run on a worker thread while the next frame renders (x264 and
+  // llvmpipe share the two cores), so the panels are double-buffered: the worker composes from
+  // one set while the renderer writes the other. At most one worker task runs at a time.
+  std::vector<ImageRGBA> rendered[2] = {std::vector<ImageRGBA>(panels.size()),
+                                        std::vector<ImageRGBA>(panels.size())};
+  ImageRGBA frame_image;
   int current = 0;
-  std::future<double> encoding;  // ms spent in add_frame
+  struct FinishTimes {
+    double compose_ms = 0, encode_ms = 0;
+  };
+  std::future<FinishTimes> finishing;  // compose + add_frame of the previous frame
   // The next step's forecasts are read on another thread while this step renders.
   std::future<void> prefetch;
   auto prefetch_step = [&](size_t si) {
@@ -457,9 +462,9 @@ VideoResult make_video(const VideoJob& job) {
     // each (one thread each) measured ~4 % more frames/s but crashed once in llvmpipe/OSMesa in
     // ~10 runs of the video tests, so it is not done.
     const auto t_render = Clock::now();
-    for (auto& [p, rs] : to_render) rendered[p] = renderer->render(rs, camera).color;
+    for (auto& [p, rs] : to_render) rendered[current][p] = renderer->render(rs, camera).color;
     result.render_ms += ms_since(t_render);
-    for (auto& [p, rs] : to_render) images[p] = &rendered[p];
+    for (auto& [p, rs] : to_render) images[p] = &rendered[current][p];
 
     FrameOverlay fo;
     fo.heading = scene.name;
@@ -488,23 +493,34 @@ VideoResult make_video(const VideoJob& job) {
                                 " s ahead\nmIoU/IoU: " + convention + " convention, this frame";
     }
 
-    const auto t_compose = Clock::now();
-    compositor.compose(images, overlays, fo, frame_images[current]);
-    result.compose_ms += ms_since(t_compose);
-    if (encoding.valid()) {
-      result.encode_ms += encoding.get();  // rethrows a write error
+    if (finishing.valid()) {
+      const FinishTimes t = finishing.get();  // rethrows a write error
+      result.compose_ms += t.compose_ms;
+      result.encode_ms += t.encode_ms;
       if (job.progress) job.progress(int64_t(si), int64_t(steps.size()));
     }
-    encoding = std::async(std::launch::async, [&writer, &img = frame_images[current]] {
+    finishing = std::async(std::launch::async, [&compositor, &writer, &frame_image,
+                                                images = std::move(images),
+                                                overlays = std::move(overlays),
+                                                fo = std::move(fo)] {
+      FinishTimes t;
+      const auto t_compose = Clock::now();
+      compositor.compose(images, overlays, fo, frame_image);
+      t.compose_ms = ms_since(t_compose);
       const auto t_encode = Clock::now();
-      writer.add_frame(img);
-      return ms_since(t_encode);
+      writer.add_frame(frame_image);
+      t.encode_ms = ms_since(t_encode);
+      return t;
     });
     current ^= 1;
   }
 
   const auto t_close = Clock::now();
-  if (encoding.valid()) result.encode_ms += encoding.get();
+  if (finishing.valid()) {
+    const FinishTimes t = finishing.get();
+    result.compose_ms += t.compose_ms;
+    result.encode_ms += t.encode_ms;
+  }
   if (job.progress) job.progress(int64_t(steps.size()), int64_t(steps.size()));
   writer.close();
   result.encode_ms += ms_since(t_close);

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include "app/commands.h"
@@ -37,17 +39,25 @@ void run_generate(const GenerateArgs& args) {
   };
   ProgressFn progress;
   if (!args.quiet) {
-    progress = [&, last = -1.0](const GeneratorProgress& p) mutable {
+    // A bar redrawn in place on a terminal (at most 10 updates/s); a line per 10 % in logs and CI.
+    const bool tty = isatty(fileno(stderr));
+    progress = [&, tty, last = -1.0, last_decile = -1](const GeneratorProgress& p) mutable {
       const double t = elapsed();
-      if (t - last < 0.1 && p.frames_done != p.frames_total) return;  // at most 10 updates/s
-      last = t;
+      const bool done = p.frames_done == p.frames_total;
+      if (tty) {
+        if (t - last < 0.1 && !done) return;
+        last = t;
+      } else {
+        const int decile = p.frames_total ? 10 * p.frames_done / p.frames_total : 10;
+        if (decile == last_decile) return;
+        last_decile = decile;
+      }
       const double fps = t > 0 ? p.frames_done / t : 0;
       const double eta = fps > 0 ? (p.frames_total - p.frames_done) / fps : 0;
       const int width = 30, fill = p.frames_total ? width * p.frames_done / p.frames_total : width;
-      std::fprintf(stderr, "\rgenerating [%-*s] %d/%d frames, %d/%d scenes, %.1f frames/s, ETA %.0f s ", width,
-                   std::string(size_t(fill), '#').c_str(), p.frames_done, p.frames_total, p.scenes_done,
-                   p.scenes_total, fps, eta);
-      if (p.frames_done == p.frames_total) std::fputc('\n', stderr);
+      std::fprintf(stderr, "%sgenerating [%-*s] %d/%d frames, %d/%d scenes, %.1f frames/s, ETA %.0f s %s",
+                   tty ? "\r" : "", width, std::string(size_t(fill), '#').c_str(), p.frames_done, p.frames_total,
+                   p.scenes_done, p.scenes_total, fps, eta, tty && !done ? "" : "\n");
     };
   }
   const Dataset ds = generate_dataset(args.options, out, progress);

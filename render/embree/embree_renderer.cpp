@@ -116,10 +116,16 @@ bool overlay_lanes(const Frame& f, const Ray8& r, const int* valid, int* out) {
 
 // Closest hit against the solid scene, then the overlay for the lanes that can reach it before
 // their solid hit (Embree only writes the hit of lanes where it finds a closer one).
-void intersect8(const Frame& f, const int* valid, RTCRayHit8& rh) {
+// Packets are 4x2 blocks of neighbouring pixels (or one pixel's AO rays): coherent.
+RTCIntersectContext coherent_context() {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  return ctx;
+}
+
+void intersect8(const Frame& f, const int* valid, RTCRayHit8& rh) {
+  RTCIntersectContext ctx = coherent_context();
   rtcIntersect8(valid, f.solid, &ctx, &rh);
   if (!f.overlay.scene) return;
   alignas(32) int ov[kLanes];
@@ -128,9 +134,7 @@ void intersect8(const Frame& f, const int* valid, RTCRayHit8& rh) {
 
 // Any hit: occluded lanes get tfar = -inf, as from rtcOccluded8.
 void occluded8(const Frame& f, const int* valid, RTCRay8& r) {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  RTCIntersectContext ctx = coherent_context();
   rtcOccluded8(valid, f.solid, &ctx, &r);
   if (!f.overlay.scene) return;
   alignas(32) int ov[kLanes];

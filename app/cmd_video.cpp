@@ -5,9 +5,10 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <exception>
 #include <future>
 #include <map>
 #include <memory>
@@ -140,10 +141,11 @@ std::vector<VideoStep> plan_steps(const VideoJob& job, const Scene& scene,
                                 " frames; anchor " + std::to_string(anchor) + " is out of range");
   for (const Forecaster& f : forecasters)
     if (!forecast_exists(f, scene, anchor))
-      throw Error(forecast_sample_path(f.dir, scene.name, scene.frames[size_t(anchor)].token)
-                      .string(),
-                  "no forecast for anchor frame " + std::to_string(anchor) + " (the anchor must "
-                  "be a frame the forecaster predicted from; see forecast.json)");
+      throw Error(
+          forecast_sample_path(f.dir, scene.name, scene.frames[size_t(anchor)].token).string(),
+          "no forecast for anchor frame " + std::to_string(anchor) +
+              " (the anchor must "
+              "be a frame the forecaster predicted from; see forecast.json)");
   const int horizon = forecasters.empty() ? kFutureSteps : forecasters[0].manifest.horizon;
   for (int r = -job.history_steps; r <= horizon; ++r) {
     const int n = anchor + r;
@@ -238,9 +240,8 @@ DiffCounts count_diff(const OccupancyGrid& pred, const OccupancyGrid& truth) {
 // Reads a forecast (or reuses the cached one) and checks its grid against the truth's.
 std::shared_ptr<const Forecast> load_forecast(Forecaster& f, const Scene& scene, int anchor) {
   if (f.cached_anchor == anchor && f.cached) return f.cached;
-  auto fc = std::make_shared<Forecast>(read_forecast(f.dir, scene.name,
-                                                     scene.frames[size_t(anchor)].token,
-                                                     f.manifest.horizon, f.manifest.grid));
+  auto fc = std::make_shared<Forecast>(read_forecast(
+      f.dir, scene.name, scene.frames[size_t(anchor)].token, f.manifest.horizon, f.manifest.grid));
   f.cached_anchor = anchor;
   f.cached = fc;
   return fc;
@@ -254,8 +255,9 @@ VideoResult make_video(const VideoJob& job) {
 
   // Step 1: the output's format (fail before any work), the dataset, the scene and the forecasts.
   if (!video_format_for_path(job.output))
-    throw Error(job.output.string(), "unknown video format '" + job.output.extension().string() +
-                                         "'; use .mp4, .gif or a folder (ending in /) for PNG frames");
+    throw Error(job.output.string(),
+                "unknown video format '" + job.output.extension().string() +
+                    "'; use .mp4, .gif or a folder (ending in /) for PNG frames");
   const Dataset dataset = read_dataset(job.data);
   const Scene* scene_ptr = dataset.find_scene(job.scene);
   if (!scene_ptr) {
@@ -263,10 +265,12 @@ VideoResult make_video(const VideoJob& job) {
     for (size_t i = 0; i < dataset.scenes.size() && i < 8; ++i)
       known += (i ? ", " : "") + dataset.scenes[i].name;
     if (dataset.scenes.size() > 8) known += ", ...";
-    throw Error(job.data.string(), "dataset has no scene '" + job.scene + "' (it has " + known + ")");
+    throw Error(job.data.string(),
+                "dataset has no scene '" + job.scene + "' (it has " + known + ")");
   }
   const Scene& scene = *scene_ptr;
-  if (scene.frames.empty()) throw Error(job.data.string(), "scene '" + job.scene + "' has no frames");
+  if (scene.frames.empty())
+    throw Error(job.data.string(), "scene '" + job.scene + "' has no frames");
 
   std::vector<Forecaster> forecasters;
   for (size_t i = 0; i < job.forecasts.size(); ++i) {
@@ -294,15 +298,32 @@ VideoResult make_video(const VideoJob& job) {
 
   // Step 2: every ground-truth frame the video shows, read once (they also fix the legend).
   auto t_load = Clock::now();
-  std::map<int, OccupancyGrid> truth;
-  std::vector<ClassHistogram> histograms;
-  for (const VideoStep& s : steps) {
-    if (truth.count(s.frame)) continue;
-    OccupancyGrid g = read_labels_npz(frame_labels_path(dataset.root, scene,
-                                                        scene.frames[size_t(s.frame)]));
-    histograms.push_back(g.histogram());
-    truth.emplace(s.frame, std::move(g));
+  // Two readers (inflating is most of it): every other frame on a second thread.
+  std::vector<int> shown;
+  for (const VideoStep& s : steps)
+    if (std::find(shown.begin(), shown.end(), s.frame) == shown.end()) shown.push_back(s.frame);
+  std::vector<OccupancyGrid> grids(shown.size());
+  std::vector<ClassHistogram> histograms(shown.size());
+  auto read_every_other = [&](size_t first) {
+    for (size_t i = first; i < shown.size(); i += 2) {
+      grids[i] =
+          read_labels_npz(frame_labels_path(dataset.root, scene, scene.frames[size_t(shown[i])]));
+      histograms[i] = grids[i].histogram();
+    }
+  };
+  {
+    std::future<void> odd = std::async(std::launch::async, read_every_other, size_t(1));
+    std::exception_ptr failure;
+    try {
+      read_every_other(0);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    odd.get();  // rethrows the second reader's error (naming the file)
+    if (failure) std::rethrow_exception(failure);
   }
+  std::map<int, OccupancyGrid> truth;
+  for (size_t i = 0; i < shown.size(); ++i) truth.emplace(shown[i], std::move(grids[i]));
   result.load_ms += ms_since(t_load);
 
   // Step 3: the layout, the legend and the renderer.
@@ -317,12 +338,13 @@ VideoResult make_video(const VideoJob& job) {
       legend.push_back({Color::from(diff_color(label)), name});
   if (job.trajectories) {
     legend.push_back({Color::from(kTruthTrajectory), "true ego path", true, false});
-    if (!forecasters.empty()) legend.push_back({Color::from(kPredictedTrajectory), "predicted", true});
+    if (!forecasters.empty())
+      legend.push_back({Color::from(kPredictedTrajectory), "predicted", true});
   }
-  VideoCompositor compositor(job.width, job.height, int(panels.size()),
-                             job.layout == VideoLayout::Grid ? PanelArrangement::Grid
-                                                             : PanelArrangement::Row,
-                             std::move(legend));
+  VideoCompositor compositor(
+      job.width, job.height, int(panels.size()),
+      job.layout == VideoLayout::Grid ? PanelArrangement::Grid : PanelArrangement::Row,
+      std::move(legend));
   const GridSpec spec = truth.begin()->second.spec;
   const PanelRect& pr = compositor.panel(0);
   const Camera camera = camera_preset(job.view, spec, pr.w, pr.h);
@@ -342,7 +364,8 @@ VideoResult make_video(const VideoJob& job) {
   result.height = job.height;
 
   const double t0 = scene.frames.front().timestamp;
-  const std::string convention = job.convention == MetricConvention::OccWorld ? "OccWorld" : "Occ3D";
+  const std::string convention =
+      job.convention == MetricConvention::OccWorld ? "OccWorld" : "Occ3D";
   // Composing and encoding a frame run on a worker thread while the next frame renders (x264 and
   // llvmpipe share the two cores), so the panels are double-buffered: the worker composes from
   // one set while the renderer writes the other. At most one worker task runs at a time.
@@ -354,41 +377,28 @@ VideoResult make_video(const VideoJob& job) {
     double compose_ms = 0, encode_ms = 0;
   };
   std::future<FinishTimes> finishing;  // compose + add_frame of the previous frame
-  // The next step's forecasts are read on another thread while this step renders.
-  std::future<void> prefetch;
-  auto prefetch_step = [&](size_t si) {
-    std::vector<std::pair<size_t, int>> wanted;
-    if (si < steps.size())
-      for (size_t i = 0; i < forecasters.size(); ++i)
-        if (steps[si].picks[i].anchor >= 0 && steps[si].picks[i].anchor != forecasters[i].cached_anchor)
-          wanted.emplace_back(i, steps[si].picks[i].anchor);
-    if (wanted.empty()) return std::future<void>();
-    return std::async(std::launch::async, [&forecasters, &scene, wanted] {
-      for (auto [i, a] : wanted) load_forecast(forecasters[i], scene, a);
-    });
+  // The CPU half of a video frame, done on a worker thread one frame ahead of the renderer:
+  // read its forecasts, score them, and build each panel's scene geometry (labels, greedy mesh),
+  // so the main thread only draws. Only this worker touches the forecasters' caches.
+  struct StepWork {
+    std::vector<PanelOverlay> overlays;
+    std::vector<std::pair<size_t, std::shared_ptr<const PreparedScene>>>
+        to_render;  // (panel, scene)
+    double load_ms = 0;
   };
-  prefetch = prefetch_step(0);
-
-  // Step 4: per video frame: load forecasts, score, render panels, compose, encode.
-  for (size_t si = 0; si < steps.size(); ++si) {
-    if (job.cancel && job.cancel->load())
-      throw Error(job.output.string(), "interrupted; no video written");
+  auto build_step = [&](size_t si) {
+    StepWork work;
     const VideoStep& step = steps[si];
     const Frame& frame = scene.frames[size_t(step.frame)];
     const OccupancyGrid& gt = truth.at(step.frame);
-
-    t_load = Clock::now();
-    if (prefetch.valid()) prefetch.get();  // rethrows a read error (naming the file)
+    const auto t_read = Clock::now();
     std::vector<std::shared_ptr<const Forecast>> fcs(forecasters.size());
     for (size_t i = 0; i < forecasters.size(); ++i)
       if (step.picks[i].anchor >= 0)
         fcs[i] = load_forecast(forecasters[i], scene, step.picks[i].anchor);
-    result.load_ms += ms_since(t_load);
-    prefetch = prefetch_step(si + 1);
-
-    std::vector<const ImageRGBA*> images(panels.size(), nullptr);
-    std::vector<PanelOverlay> overlays(panels.size());
-    std::vector<std::pair<size_t, RenderScene>> to_render;  // (panel, scene)
+    work.load_ms = ms_since(t_read);
+    std::vector<PanelOverlay>& overlays = work.overlays;
+    overlays.resize(panels.size());
     for (size_t p = 0; p < panels.size(); ++p) {
       const PanelSpec& spec_p = panels[p];
       PanelOverlay& o = overlays[p];
@@ -427,9 +437,10 @@ VideoResult make_video(const VideoJob& job) {
         } else {
           const OccupancyGrid& pred = fc->steps.at(size_t(pick.step));
           if (pred.spec != gt.spec)
-            throw Error(forecast_sample_path(f.dir, scene.name,
-                                             scene.frames[size_t(pick.anchor)].token).string(),
-                        "forecast grid differs from the ground truth's grid");
+            throw Error(
+                forecast_sample_path(f.dir, scene.name, scene.frames[size_t(pick.anchor)].token)
+                    .string(),
+                "forecast grid differs from the ground truth's grid");
           OccupancyMetrics metrics(1, job.convention);
           metrics.add(0, pred, gt, scene.name + "/" + frame.token);
           const StepScores sc = metrics.scores(0);
@@ -437,8 +448,7 @@ VideoResult make_video(const VideoJob& job) {
           if (spec_p.kind == PanelKind::Diff) {
             const DiffCounts d = count_diff(pred, gt);
             o.caption = "wrong " + compact_count(d.wrong) + "  FP " +
-                        compact_count(d.false_positive) + "  FN " +
-                        compact_count(d.false_negative);
+                        compact_count(d.false_positive) + "  FN " + compact_count(d.false_negative);
             rs.truth = gt;
           } else {
             o.caption = "mIoU " + fixed(100 * sc.miou, 1) + "  IoU " + fixed(100 * sc.iou, 1);
@@ -456,15 +466,34 @@ VideoResult make_video(const VideoJob& job) {
           }
         }
       }
-      to_render.emplace_back(p, std::move(rs));
+      work.to_render.emplace_back(p, prepare_scene(std::move(rs), camera));
     }
+    return work;
+  };
+  // Declared after everything build_step reads, so that an exception waits for it first.
+  std::future<StepWork> next_step = std::async(std::launch::async, build_step, size_t(0));
+
+  // Step 4: per video frame: take the prepared panels, render them, compose and encode.
+  for (size_t si = 0; si < steps.size(); ++si) {
+    if (job.cancel && job.cancel->load())
+      throw Error(job.output.string(), "interrupted; no video written");
+    const VideoStep& step = steps[si];
+    const Frame& frame = scene.frames[size_t(step.frame)];
+
+    StepWork work = next_step.get();  // rethrows a read error (naming the file)
+    result.load_ms += work.load_ms;
+    if (si + 1 < steps.size()) next_step = std::async(std::launch::async, build_step, si + 1);
+    std::vector<PanelOverlay> overlays = std::move(work.overlays);
+    std::vector<const ImageRGBA*> images(panels.size(), nullptr);
+
     // The panels render one after another. Rendering them at the same time on one GL context
     // each (one thread each) measured ~4 % more frames/s but crashed once in llvmpipe/OSMesa in
     // ~10 runs of the video tests, so it is not done.
     const auto t_render = Clock::now();
-    for (auto& [p, rs] : to_render) rendered[current][p] = renderer->render(rs, camera).color;
+    for (auto& [p, prepared] : work.to_render)
+      rendered[current][p] = renderer->render(*prepared, camera).color;
     result.render_ms += ms_since(t_render);
-    for (auto& [p, rs] : to_render) images[p] = &rendered[current][p];
+    for (auto& [p, prepared] : work.to_render) images[p] = &rendered[current][p];
 
     FrameOverlay fo;
     fo.heading = scene.name;
@@ -499,19 +528,18 @@ VideoResult make_video(const VideoJob& job) {
       result.encode_ms += t.encode_ms;
       if (job.progress) job.progress(int64_t(si), int64_t(steps.size()));
     }
-    finishing = std::async(std::launch::async, [&compositor, &writer, &frame_image,
-                                                images = std::move(images),
-                                                overlays = std::move(overlays),
-                                                fo = std::move(fo)] {
-      FinishTimes t;
-      const auto t_compose = Clock::now();
-      compositor.compose(images, overlays, fo, frame_image);
-      t.compose_ms = ms_since(t_compose);
-      const auto t_encode = Clock::now();
-      writer.add_frame(frame_image);
-      t.encode_ms = ms_since(t_encode);
-      return t;
-    });
+    finishing = std::async(std::launch::async,
+                           [&compositor, &writer, &frame_image, images = std::move(images),
+                            overlays = std::move(overlays), fo = std::move(fo)] {
+                             FinishTimes t;
+                             const auto t_compose = Clock::now();
+                             compositor.compose(images, overlays, fo, frame_image);
+                             t.compose_ms = ms_since(t_compose);
+                             const auto t_encode = Clock::now();
+                             writer.add_frame(frame_image);
+                             t.encode_ms = ms_since(t_encode);
+                             return t;
+                           });
     current ^= 1;
   }
 
@@ -535,7 +563,9 @@ namespace {
 // is removed instead of being left beside the destination. The one process-wide flag a signal
 // handler can set.
 std::atomic<bool> g_interrupted{false};
-extern "C" void on_interrupt(int) { g_interrupted.store(true); }
+extern "C" void on_interrupt(int) {
+  g_interrupted.store(true);
+}
 
 // Installs the handlers for the lifetime of one run and restores the previous ones.
 class InterruptGuard {
@@ -587,21 +617,24 @@ void run_video(const VideoArgs& a) {
   for (const auto& f : a.forecasts) job.forecasts.emplace_back(f);
   job.labels = a.labels;
   if (!job.labels.empty() && job.labels.size() != job.forecasts.size())
-    throw Error("--label", "give one label per --forecast (" + std::to_string(job.forecasts.size()) +
-                               "), got " + std::to_string(job.labels.size()));
+    throw Error("--label", "give one label per --forecast (" +
+                               std::to_string(job.forecasts.size()) + "), got " +
+                               std::to_string(job.labels.size()));
   const std::map<std::string, VideoLayout> layouts = {{"single", VideoLayout::Single},
                                                       {"side-by-side", VideoLayout::SideBySide},
                                                       {"triple", VideoLayout::Triple},
                                                       {"grid", VideoLayout::Grid}};
   if (!layouts.count(a.layout))
-    throw Error("--layout", "expected single, side-by-side, triple or grid, got '" + a.layout + "'");
+    throw Error("--layout",
+                "expected single, side-by-side, triple or grid, got '" + a.layout + "'");
   job.layout = layouts.at(a.layout);
   if (a.walk != "rolling" && a.walk != "anchor")
     throw Error("--walk", "expected rolling or anchor, got '" + a.walk + "'");
   job.walk = a.walk == "rolling" ? VideoWalk::Rolling : VideoWalk::Anchor;
   const double steps = a.horizon / kStepSeconds;
   if (!(steps >= 1) || std::abs(steps - std::round(steps)) > 1e-6)
-    throw Error("--horizon", "expected a multiple of 0.5 s (0.5 .. 3.0), got " + fixed(a.horizon, 2));
+    throw Error("--horizon",
+                "expected a multiple of 0.5 s (0.5 .. 3.0), got " + fixed(a.horizon, 2));
   job.horizon_steps = int(std::lround(steps));
   job.anchor = a.anchor;
   if (a.history < 0) throw Error("--history", "must be >= 0");
@@ -636,19 +669,20 @@ void run_video(const VideoArgs& a) {
       const int64_t decile = done * 10 / total;
       if (!tty && decile == *last && done != total) return;
       *last = decile;
-      std::fprintf(stderr, "%socc video: frame %lld/%lld  %.1f fps  ETA %.0f s%s",
-                   tty ? "\r" : "", (long long)done, (long long)total, fps,
-                   fps > 0 ? (total - done) / fps : 0.0, tty && done != total ? "" : "\n");
+      std::fprintf(stderr, "%socc video: frame %lld/%lld  %.1f fps  ETA %.0f s%s", tty ? "\r" : "",
+                   (long long)done, (long long)total, fps, fps > 0 ? (total - done) / fps : 0.0,
+                   tty && done != total ? "" : "\n");
       std::fflush(stderr);
     };
   InterruptGuard guard;
   job.cancel = &g_interrupted;
   const VideoResult r = make_video(job);
-  std::printf("wrote %s: %lld frames, %dx%d, %s, %.1f s (%.1f frames/s; render %.0f ms/frame, "
-              "compose %.0f, encode %.0f, load %.0f)\n",
-              a.output.c_str(), (long long)r.frames, r.width, r.height, r.encoder.c_str(),
-              r.seconds, r.frames / std::max(r.seconds, 1e-9), r.render_ms / r.frames,
-              r.compose_ms / r.frames, r.encode_ms / r.frames, r.load_ms / r.frames);
+  std::printf(
+      "wrote %s: %lld frames, %dx%d, %s, %.1f s (%.1f frames/s; render %.0f ms/frame, "
+      "compose %.0f, encode %.0f, load %.0f)\n",
+      a.output.c_str(), (long long)r.frames, r.width, r.height, r.encoder.c_str(), r.seconds,
+      r.frames / std::max(r.seconds, 1e-9), r.render_ms / r.frames, r.compose_ms / r.frames,
+      r.encode_ms / r.frames, r.load_ms / r.frames);
 }
 
 }  // namespace
@@ -660,8 +694,7 @@ void add_video_command(CLI::App& app) {
       "Render a scene into a video (MP4/H.264, GIF or a PNG folder): ground truth, forecasts side "
       "by side, their difference, or a grid of forecasters; titled panels, time stamps, legend, "
       "per-frame mIoU/IoU and trajectories. See docs/RENDERING.md, \"Videos\".");
-  cmd->add_option("--data", args->data, "dataset root (holds occ_infos.json and gts/)")
-      ->required();
+  cmd->add_option("--data", args->data, "dataset root (holds occ_infos.json and gts/)")->required();
   cmd->add_option("--scene", args->scene, "scene name, e.g. scene-0001")->required();
   cmd->add_option("--forecast", args->forecasts,
                   "forecast folder (from `occ forecast` or the model); repeat for --layout grid");
@@ -676,14 +709,17 @@ void add_video_command(CLI::App& app) {
                   "--horizon earlier; anchor: one forecast from --anchor, its history then its "
                   "future steps (t = -1.5 s .. +3.0 s)")
       ->capture_default_str();
-  cmd->add_option("--horizon", args->horizon, "rolling walk: seconds ahead (0.5 .. 3.0, steps of 0.5)")
+  cmd->add_option("--horizon", args->horizon,
+                  "rolling walk: seconds ahead (0.5 .. 3.0, steps of 0.5)")
       ->capture_default_str();
   cmd->add_option("--anchor", args->anchor,
                   "anchor walk: 0-based index of the last observed frame (default: the first "
                   "frame with a forecast)");
-  cmd->add_option("--history", args->history, "anchor walk: observed frames shown before the anchor")
+  cmd->add_option("--history", args->history,
+                  "anchor walk: observed frames shown before the anchor")
       ->capture_default_str();
-  cmd->add_option("--view", args->view, "camera preset: bev, chase, front, orbit, overview (follows the ego)")
+  cmd->add_option("--view", args->view,
+                  "camera preset: bev, chase, front, orbit, overview (follows the ego)")
       ->capture_default_str();
   cmd->add_option("--backend", args->backend, "renderer: gl (fast) or embree (ray traced)")
       ->capture_default_str();
@@ -700,7 +736,8 @@ void add_video_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--crf", args->crf, "MP4 quality: x264 CRF, 0 (lossless) .. 51; 18-23 is typical")
       ->capture_default_str();
-  cmd->add_option("--preset", args->preset, "x264 preset: ultrafast .. veryslow")->capture_default_str();
+  cmd->add_option("--preset", args->preset, "x264 preset: ultrafast .. veryslow")
+      ->capture_default_str();
   cmd->add_option("--ssaa", args->ssaa, "supersampling per axis, 1..4")->capture_default_str();
   cmd->add_flag("--no-shadows", args->no_shadows, "no sun shadows (faster)");
   cmd->add_flag("--no-trajectories", args->no_trajectories, "don't draw ego trajectories");

@@ -1,6 +1,9 @@
 #include "render/renderer.h"
 
+#include <chrono>
+
 #include "render/backend_factories.h"
+#include "render/scene_geometry.h"
 #include "scenes/error.h"
 
 namespace occ {
@@ -13,6 +16,15 @@ std::optional<Backend> parse_backend(std::string_view name) {
   if (name == "embree") return Backend::Embree;
   if (name == "gl" || name == "osmesa") return Backend::GL;
   return std::nullopt;
+}
+
+RenderOutput Renderer::render(const RenderScene& scene, const Camera& camera) {
+  const auto start = std::chrono::steady_clock::now();
+  camera.validate();
+  RenderOutput out = render(*prepare_scene(scene, camera), camera);
+  out.milliseconds =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return out;
 }
 
 bool backend_available(Backend backend) {

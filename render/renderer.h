@@ -37,11 +37,24 @@ struct RenderOutput {
   double milliseconds = 0;     // wall time of render(), for progress lines and benchmarks
 };
 
+// A scene with the CPU half of a frame done: validated, the voxel labels chosen (diff and mask
+// modes), the greedy voxel mesh, materials, ego and trajectory geometry built. Defined in
+// render/scene_geometry.h; backends only read it.
+struct PreparedScene;
+
+// Builds a PreparedScene for drawing with `camera` (a top-down camera on the exact BEV path needs
+// no mesh). Needs no renderer and runs on any thread, so a caller can prepare the next frame while
+// a renderer draws this one (occ video does). Throws occ::Error for an invalid scene.
+std::shared_ptr<const PreparedScene> prepare_scene(RenderScene scene, const Camera& camera);
+
 class Renderer {
  public:
   virtual ~Renderer() = default;
   // Throws occ::Error for an invalid scene or camera (see their validate()).
-  virtual RenderOutput render(const RenderScene& scene, const Camera& camera) = 0;
+  RenderOutput render(const RenderScene& scene, const Camera& camera);
+  // The same for a prepared scene (any camera: a mesh the camera needs is built if missing).
+  // RenderOutput::milliseconds then counts the drawing only.
+  virtual RenderOutput render(const PreparedScene& prepared, const Camera& camera) = 0;
   virtual Backend backend() const = 0;
   // One line for logs: backend, device, threads ("embree 3.13.5, 2 threads, avx512").
   virtual std::string description() const = 0;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 
@@ -10,6 +11,7 @@
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
 
+#include "render/camera.h"
 #include "render/renderer.h"
 #include "render/shading.h"
 #include "scenes/error.h"
@@ -140,33 +142,48 @@ void TriangleMesh::append(const TriangleMesh& other) {
 std::vector<uint8_t> display_labels(const RenderScene& scene) {
   const OccupancyGrid& grid = scene.grid;
   const size_t n = grid.spec.count();
-  std::vector<uint8_t> labels(n, kLabelEmpty);
   // Diff views take visibility from the ground truth's mask (what could be seen at all).
   const std::vector<uint8_t>* mask = nullptr;
   if (scene.truth && scene.truth->has_camera_mask())
     mask = &scene.truth->mask_camera;
   else if (grid.has_camera_mask())
     mask = &grid.mask_camera;
+  if (scene.mask_mode == MaskMode::Show) mask = nullptr;
   const bool errors_only = scene.truth && scene.diff_mode == DiffMode::ErrorsOnly;
 
-  for (size_t v = 0; v < n; ++v) {
-    const uint8_t f = grid.semantics[v];
-    uint8_t label = kLabelEmpty;
-    if (scene.truth) {
-      const uint8_t t = scene.truth->semantics[v];
+  // Table-driven (a branchy per-voxel loop was ~1 ms a frame): the label of each (forecast,
+  // truth) pair of values, then what a label becomes outside the mask.
+  constexpr int kValues = 32;  // classes 0..16 and free (17); larger values count as themselves
+  auto clamp_value = [](uint8_t v) { return std::min<int>(v, kValues - 1); };
+  std::array<uint8_t, kValues * kValues> pair_label{};
+  for (int f = 0; f < kValues; ++f)
+    for (int t = 0; t < kValues; ++t) {
+      uint8_t label = kLabelEmpty;
       const bool fo = f != kFree, to = t != kFree;
-      if (fo && to)
-        label = f == t ? (errors_only ? kLabelEmpty : f) : kPixelWrongClass;
+      if (!scene.truth)
+        label = fo ? uint8_t(f) : kLabelEmpty;
+      else if (fo && to)
+        label = f == t ? (errors_only ? kLabelEmpty : uint8_t(f)) : kPixelWrongClass;
       else if (fo)
         label = kPixelFalsePositive;
       else if (to)
         label = kPixelFalseNegative;
-    } else if (f != kFree) {
-      label = f;
+      pair_label[size_t(f * kValues + t)] = label;
     }
-    if (label != kLabelEmpty && mask && scene.mask_mode != MaskMode::Show && !(*mask)[v])
-      label = scene.mask_mode == MaskMode::Hide ? kLabelEmpty : uint8_t(label | kLabelDimmed);
-    labels[v] = label;
+  std::array<uint8_t, 256> outside_mask{};
+  for (int l = 0; l < 256; ++l)
+    outside_mask[size_t(l)] = l == kLabelEmpty || scene.mask_mode == MaskMode::Hide
+                                  ? kLabelEmpty
+                                  : uint8_t(l | kLabelDimmed);
+
+  std::vector<uint8_t> labels(n);
+  const uint8_t* f = grid.semantics.data();
+  const uint8_t* t = scene.truth ? scene.truth->semantics.data() : nullptr;
+  const uint8_t* m = mask ? mask->data() : nullptr;
+  for (size_t v = 0; v < n; ++v) {
+    const uint8_t label =
+        pair_label[size_t(clamp_value(f[v]) * kValues + (t ? clamp_value(t[v]) : kFree))];
+    labels[v] = m && !m[v] ? outside_mask[label] : label;
   }
   return labels;
 }
@@ -388,6 +405,14 @@ SceneGeometry build_scene_geometry(const RenderScene& scene, bool voxel_mesh) {
     g.trajectories.push_back(std::move(tg));
   }
   return g;
+}
+
+std::shared_ptr<const PreparedScene> prepare_scene(RenderScene scene, const Camera& camera) {
+  auto prepared = std::make_shared<PreparedScene>();
+  prepared->voxel_mesh = !(scene.quality.fast_bev && is_top_down(camera));
+  prepared->geometry = build_scene_geometry(scene, prepared->voxel_mesh);  // validates the scene
+  prepared->scene = std::move(scene);
+  return prepared;
 }
 
 }  // namespace occ

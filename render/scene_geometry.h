@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "render/render_scene.h"
+#include "render/renderer.h"
 #include "scenes/voxel_mesh.h"
 
 namespace occ {
@@ -82,6 +83,14 @@ struct SceneGeometry {
 // Validates the scene, then builds everything a backend draws. Throws occ::Error.
 // `voxel_mesh` = false skips the mesh (the BEV path reads the labels directly).
 SceneGeometry build_scene_geometry(const RenderScene& scene, bool voxel_mesh = true);
+
+// What prepare_scene() (render/renderer.h) returns: the scene and its geometry, built for
+// `voxel_mesh` (false when the camera takes the exact BEV path, which reads labels directly).
+struct PreparedScene {
+  RenderScene scene;
+  SceneGeometry geometry;
+  bool voxel_mesh = true;
+};
 
 // Ground height near the ego: top of the flat classes (11..14) in the columns around the
 // origin, or the grid's bottom (origin z) when there are none.

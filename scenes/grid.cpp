@@ -1,5 +1,6 @@
 #include "scenes/grid.h"
 
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -22,9 +23,21 @@ OccupancyGrid OccupancyGrid::empty(const GridSpec& spec) {
 }
 
 ClassHistogram OccupancyGrid::histogram() const {
+  // Four interleaved counters per value: consecutive equal voxels (most of a grid) would
+  // otherwise serialise on one counter's store-to-load chain.
+  std::array<std::array<uint32_t, 256>, 4> counts{};
+  const size_t n = semantics.size();
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    ++counts[0][semantics[i]];
+    ++counts[1][semantics[i + 1]];
+    ++counts[2][semantics[i + 2]];
+    ++counts[3][semantics[i + 3]];
+  }
+  for (; i < n; ++i) ++counts[0][semantics[i]];
   ClassHistogram h{};
-  for (uint8_t v : semantics)
-    if (v < kNumClasses) ++h[v];
+  for (int v = 0; v < kNumClasses; ++v)
+    h[size_t(v)] = uint64_t(counts[0][v]) + counts[1][v] + counts[2][v] + counts[3][v];
   return h;
 }
 
@@ -38,8 +51,8 @@ void OccupancyGrid::validate(const std::string& where) const {
   if (spec.nx <= 0 || spec.ny <= 0 || spec.nz <= 0 || !(spec.voxel_size > 0))
     throw Error(where, "invalid grid dimensions");
   if (semantics.size() != spec.count())
-    throw Error(where, "semantics has " + std::to_string(semantics.size()) + " voxels, grid needs " +
-                           std::to_string(spec.count()));
+    throw Error(where, "semantics has " + std::to_string(semantics.size()) +
+                           " voxels, grid needs " + std::to_string(spec.count()));
   if (!mask_lidar.empty() && mask_lidar.size() != spec.count())
     throw Error(where, "mask_lidar size does not match the grid");
   if (!mask_camera.empty() && mask_camera.size() != spec.count())

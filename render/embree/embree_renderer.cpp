@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -479,11 +480,15 @@ class EmbreeRenderer final : public Renderer {
            " threads, 8-ray packets";
   }
 
-  RenderOutput render(const RenderScene& scene, const Camera& camera) override {
+  using Renderer::render;
+  RenderOutput render(const PreparedScene& prepared, const Camera& camera) override {
     const auto t0 = std::chrono::steady_clock::now();
     camera.validate();
+    const RenderScene& scene = prepared.scene;
     const bool bev = scene.quality.fast_bev && is_top_down(camera);
-    const SceneGeometry geom = build_scene_geometry(scene, /*voxel_mesh=*/!bev);
+    std::optional<SceneGeometry> own_geometry;
+    if (!bev && !prepared.voxel_mesh) own_geometry = build_scene_geometry(scene);
+    const SceneGeometry& geom = own_geometry ? *own_geometry : prepared.geometry;
     RenderOutput out;
     if (bev) {
       out = render_bev(scene, geom, camera);

@@ -198,11 +198,16 @@ class GlRenderer final : public Renderer {
   Backend backend() const override { return Backend::GL; }
   std::string description() const override { return description_; }
 
-  RenderOutput render(const RenderScene& scene, const Camera& camera) override {
+  using Renderer::render;
+  RenderOutput render(const PreparedScene& prepared, const Camera& camera) override {
     const auto start = std::chrono::steady_clock::now();
     camera.validate();
-    const SceneGeometry geometry = build_scene_geometry(scene);  // validates the scene
-    if (scene.quality.fast_bev && is_top_down(camera)) {
+    const RenderScene& scene = prepared.scene;
+    const bool bev = scene.quality.fast_bev && is_top_down(camera);
+    std::optional<SceneGeometry> own_geometry;
+    if (!bev && !prepared.voxel_mesh) own_geometry = build_scene_geometry(scene);
+    const SceneGeometry& geometry = own_geometry ? *own_geometry : prepared.geometry;
+    if (bev) {
       // The exact per-column path both backends share (render/bev.h): same pixels, no GL.
       RenderOutput out = render_bev(scene, geometry, camera);
       out.milliseconds =
@@ -237,7 +242,10 @@ class GlRenderer final : public Renderer {
       bounds.extend(scene.grid.spec.origin);
       bounds.extend(scene.grid.spec.max_corner());
       sun = fit_sun_camera(rig.sun_dir, bounds, kShadowMapSize);
-      shadow_pass(*sun, ranges);
+      // Look-ups reach 1.5 texels (4 taps) + 1 (bilinear) + the normal offset (1.5) around the
+      // point: 5 texels of margin.
+      shadow_pass(*sun, ranges,
+                  visible_shadow_texels(*sun, camera.view_projection(), kShadowMapSize, 5));
     }
     // Shadow filter: none, one bilinear PCF tap (the fast path), four (with supersampling).
     shadow_taps_ = !sun ? 0 : samples > 1 ? 4 : 1;
@@ -270,7 +278,9 @@ class GlRenderer final : public Renderer {
   }
 
  private:
-  void shadow_pass(const SunCamera& sun, const DrawRanges& ranges) {
+  // Draws the casters into the map, within `visible` only (a scissor; the rest keeps the cleared
+  // depth 1, i.e. lit, and no pixel of the camera looks it up).
+  void shadow_pass(const SunCamera& sun, const DrawRanges& ranges, const TexelRect& visible) {
     gl_.ClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE);  // the map is sampled bottom-up
     gl_.BindFramebuffer(GL_FRAMEBUFFER, shadow_map_.fbo());
     gl_.Viewport(0, 0, kShadowMapSize, kShadowMapSize);
@@ -281,6 +291,12 @@ class GlRenderer final : public Renderer {
     gl_.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     const float one = 1.0f;
     gl_.ClearBufferfv(GL_DEPTH, 0, &one);
+    if (visible.empty()) {
+      gl_.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+      return;
+    }
+    gl_.Enable(GL_SCISSOR_TEST);
+    gl_.Scissor(visible.x0, visible.y0, visible.x1 - visible.x0, visible.y1 - visible.y0);
     gl_.Disable(GL_CULL_FACE);  // both sides cast: thin and open meshes too
     // Slope-scaled bias against acne on faces lit at grazing angles.
     gl_.Enable(GL_POLYGON_OFFSET_FILL);
@@ -288,6 +304,7 @@ class GlRenderer final : public Renderer {
     gl_.UseProgram(shadow_.id());
     set(gl_, shadow_.id(), "u_light_view_projection", sun.view_projection);
     mesh_.draw(0, ranges.casters);
+    gl_.Disable(GL_SCISSOR_TEST);
     gl_.Disable(GL_POLYGON_OFFSET_FILL);
     gl_.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   }

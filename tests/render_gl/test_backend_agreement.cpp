@@ -6,7 +6,9 @@
 
 #include "exports/png.h"
 #include "render/renderer.h"
+#include "render/scene_geometry.h"
 #include "render_gl_fixtures.h"
+#include "scenes/error.h"
 #include "scenes/generator.h"
 
 namespace occ {
@@ -102,6 +104,39 @@ TEST(BackendAgreement, RasterisedBevMatchesRayTracedBev) {
   RenderScene scene = fast_scene(*grid);
   scene.quality.fast_bev = false;
   expect_backends_agree(scene, "sample_raster", 600, 600, {"bev"});
+}
+
+// prepare_scene() + render(prepared) is render(scene) split in two (occ video prepares the next
+// frame while this one draws): the same pixels in both backends, also when a scene prepared
+// for a top-down camera (no mesh: the BEV path reads labels) is drawn with another camera.
+TEST(PreparedScene, DrawsTheSamePixelsAsRenderingTheScene) {
+  auto grid = test::load_occ3d_sample();
+  if (!grid) GTEST_SKIP() << "no " << test::occ3d_sample_path();
+  const RenderScene scene = test::scene_with_trajectories(*grid);
+  const Camera chase = camera_preset("chase", scene.grid.spec, 240, 135);
+  const Camera bev = camera_preset("bev", scene.grid.spec, 200, 200);
+  const auto for_chase = prepare_scene(scene, chase);
+  const auto for_bev = prepare_scene(scene, bev);
+  EXPECT_TRUE(for_chase->voxel_mesh);
+  EXPECT_FALSE(for_bev->voxel_mesh);
+  EXPECT_GT(for_chase->geometry.voxels.indices.size(), 0u);
+  for (Backend backend : {Backend::GL, Backend::Embree}) {
+    if (!backend_available(backend)) continue;
+    std::unique_ptr<Renderer> renderer = create_renderer(backend);
+    const std::string name(backend_name(backend));
+    const RenderOutput direct = renderer->render(scene, chase);
+    const RenderOutput prepared = renderer->render(*for_chase, chase);
+    const RenderOutput lazily_meshed = renderer->render(*for_bev, chase);
+    EXPECT_EQ(prepared.color.pixels, direct.color.pixels) << name;
+    EXPECT_EQ(prepared.class_id.values, direct.class_id.values) << name;
+    EXPECT_EQ(lazily_meshed.color.pixels, direct.color.pixels) << name;
+    EXPECT_EQ(renderer->render(*for_bev, bev).color.pixels,
+              renderer->render(scene, bev).color.pixels)
+        << name;
+  }
+  RenderScene bad = scene;
+  bad.grid.semantics.pop_back();
+  EXPECT_THROW(prepare_scene(bad, chase), Error);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
@@ -251,6 +252,21 @@ class GlRenderer final : public Renderer {
     shadow_taps_ = !sun ? 0 : samples > 1 ? 4 : 1;
     set_frame_uniforms(scene, camera, geometry, rig, sun);
 
+    // The sky of a camera that draws a second frame (a video, a benchmark, a figure's cells)
+    // is kept from then on: pixels nothing covered take it after the read-back, instead of a
+    // sky pass (~4.5 ms of llvmpipe per 1080p frame, even where surfaces cover it).
+    composite_sky_ = false;
+    if (scene.background.kind == BackgroundKind::Sky && samples == 1) {
+      const std::vector<float> key = sky_key(camera, rig.sun_dir);
+      if (key != sky_key_) {
+        sky_key_ = key;
+        sky_image_ = ImageRGBA();
+      } else if (sky_image_.pixels.empty()) {
+        render_sky_image(camera);
+      }
+      composite_sky_ = !sky_image_.pixels.empty() && background_vertices_ > 0;
+    }
+
     const bool want_ids = scene.outputs.class_id || scene.outputs.depth;
     if (samples == 1 && want_ids) {
       id_pass(camera, ranges, true);
@@ -270,6 +286,7 @@ class GlRenderer final : public Renderer {
     RenderOutput out;
     read_back(scene, camera, out);
     gl_.check("rendering a frame");
+    if (composite_sky_) fill_uncovered(out.color, sky_image_, background_rows_);
     if (scene.background.kind == BackgroundKind::Transparent && samples > 1)
       unpremultiply(out.color);
     out.milliseconds =
@@ -351,6 +368,18 @@ class GlRenderer final : public Renderer {
         camera, inverse_view_projection, scene.background.ground_plane, geometry.floor_z, polygon);
     for (GLuint p : {sky, solid_background_.id()})
       gl_.ProgramUniform2fv(p, gl_.GetUniformLocation(p, "u_polygon"), 5, polygon);
+    // The image rows the background polygon touches (NDC y up, image rows top first), +1 row.
+    background_rows_ = {0, 0};
+    if (background_vertices_ > 0) {
+      float lo = 1, hi = -1;
+      for (int v = 0; v < background_vertices_; ++v) {
+        lo = std::min(lo, polygon[2 * v + 1]);
+        hi = std::max(hi, polygon[2 * v + 1]);
+      }
+      const float h = float(camera.height);
+      background_rows_ = {std::clamp(int(std::floor(0.5f * (1 - hi) * h)) - 1, 0, camera.height),
+                          std::clamp(int(std::ceil(0.5f * (1 - lo) * h)) + 1, 0, camera.height)};
+    }
     set(gl_, solid_background_.id(), "u_background_srgb", srgb_unit(scene.background.color));
   }
 
@@ -481,11 +510,12 @@ class GlRenderer final : public Renderer {
       gl_.ClearBufferfv(GL_DEPTH, 0, &one);
     }
     const float transparent[4] = {0, 0, 0, 0};
-    if (scene.background.kind == BackgroundKind::Transparent)
+    if (scene.background.kind == BackgroundKind::Transparent || composite_sky_)
       gl_.ClearBufferfv(GL_COLOR, 0, transparent);
     gl_.BindTextureUnit(0, shadow_map_.texture());
     draw_lit_surfaces(ranges);
-    if (scene.background.kind != BackgroundKind::Transparent && background_vertices_ > 0) {
+    if (scene.background.kind != BackgroundKind::Transparent && !composite_sky_ &&
+        background_vertices_ > 0) {
       // The sky at depth 1 (clamped), behind every surface: only uncovered pixels pass.
       gl_.DepthFunc(GL_LEQUAL);
       gl_.DepthMask(GL_FALSE);
@@ -498,6 +528,56 @@ class GlRenderer final : public Renderer {
       gl_.Disable(GL_DEPTH_CLAMP);
     }
     gl_.DepthMask(GL_TRUE);
+  }
+
+  // What the sky depends on: the camera's pose, projection and size, and the sun.
+  static std::vector<float> sky_key(const Camera& c, const Eigen::Vector3f& sun_dir) {
+    std::vector<float> key = {float(c.projection == ProjectionKind::Orthographic),
+                              c.fov_y_deg,
+                              c.ortho_height,
+                              float(c.width),
+                              float(c.height),
+                              c.near_clip,
+                              c.far_clip};
+    for (const Eigen::Vector3f* v : {&c.eye, &c.target, &c.up, &sun_dir})
+      key.insert(key.end(), v->data(), v->data() + 3);
+    return key;
+  }
+
+  // The sky pass alone over the whole screen (the frame's uniforms are set), read back.
+  void render_sky_image(const Camera& camera) {
+    begin_camera_pass(targets_->color_fbo(), camera);
+    gl_.Disable(GL_DEPTH_TEST);
+    const float screen[10] = {-1, -1, 1, -1, 1, 1, -1, 1, 0, 0};
+    gl_.ProgramUniform2fv(sky_.id(), gl_.GetUniformLocation(sky_.id(), "u_polygon"), 5, screen);
+    gl_.UseProgram(sky_.id());
+    gl_.BindVertexArray(empty_vertex_array_.id());
+    gl_.DrawArrays(GL_TRIANGLE_FAN, 0, 4);
+    gl_.Enable(GL_DEPTH_TEST);
+    sky_image_ = ImageRGBA(camera.width, camera.height);
+    gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, targets_->color_fbo());
+    gl_.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl_.ReadPixels(0, 0, camera.width, camera.height, GL_RGBA, GL_UNSIGNED_BYTE,
+                   sky_image_.pixels.data());
+    gl_.check("drawing the sky");
+  }
+
+  // Pixels of `rows` nothing was drawn on (alpha 0 after the transparent clear) take the sky's.
+  static void fill_uncovered(ImageRGBA& color, const ImageRGBA& sky, std::pair<int, int> rows) {
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "alpha is the top byte of a word");
+    constexpr uint32_t kAlpha = 0xFF000000u;
+    const size_t first = size_t(rows.first) * size_t(color.width);
+    const size_t n = size_t(rows.second - rows.first) * size_t(color.width);
+    uint8_t* c = color.pixels.data() + 4 * first;
+    const uint8_t* k = sky.pixels.data() + 4 * first;
+    for (size_t i = 0; i < n; ++i) {  // whole words: a select the compiler vectorises
+      uint32_t drawn, background;
+      std::memcpy(&drawn, c + 4 * i, 4);
+      std::memcpy(&background, k + 4 * i, 4);
+      drawn = (drawn & kAlpha) ? drawn : background;
+      std::memcpy(c + 4 * i, &drawn, 4);
+    }
   }
 
   void read_back(const RenderScene& scene, const Camera& camera, RenderOutput& out) {
@@ -534,6 +614,10 @@ class GlRenderer final : public Renderer {
   uint64_t frame_ = 0;
   int shadow_taps_ = 0;
   int background_vertices_ = 0;
+  std::pair<int, int> background_rows_{0, 0};  // [first, last) image rows it may cover
+  std::vector<float> sky_key_;                 // the camera and sun of the last frame with a sky
+  ImageRGBA sky_image_;                        // their sky, once a second frame used them
+  bool composite_sky_ = false;                 // this frame takes its sky from sky_image_
   bool haze_ = false, voxel_edges_ = false;
   Program sky_, solid_background_, id_, shadow_;
   VertexArray empty_vertex_array_;

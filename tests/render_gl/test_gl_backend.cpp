@@ -214,5 +214,58 @@ TEST(GlBackend, RendersManySizesWithOneContext) {
   }
 }
 
+// From the second frame with the same camera and sun the renderer keeps the sky and fills it in
+// after the read-back instead of running the sky pass: the frames must look the same as ones
+// drawn with the pass (a fresh renderer's first frame), for a changed grid too, and a changed
+// camera or sun must not reuse the old sky.
+TEST(GlBackend, KeptSkyLooksLikeTheSkyPass) {
+  auto grid = test::load_occ3d_sample();
+  if (!grid) GTEST_SKIP() << "no " << test::occ3d_sample_path();
+  RenderScene scene = test::scene_with_trajectories(*grid);
+  scene.outputs.class_id = false;
+  scene.outputs.depth = false;
+  RenderScene moved = scene;  // another frame: the grid shifted by 3 voxels
+  moved.grid = OccupancyGrid::empty(grid->spec);
+  const GridSpec& s = grid->spec;
+  for (int i = 0; i < s.nx; ++i)
+    for (int j = 0; j < s.ny; ++j)
+      for (int k = 0; k < s.nz; ++k) moved.grid.at(i, j, k) = grid->at((i + 3) % s.nx, j, k);
+  RenderScene low_sun = scene;
+  low_sun.light.sun_elevation_deg = 12.0f;  // ahead, in view: its glow moves the sky
+  low_sun.light.sun_azimuth_deg = 10.0f;
+
+  auto first_frame = [](const RenderScene& sc, const Camera& cam) {
+    return create_renderer(Backend::GL)->render(sc, cam).color;
+  };
+  auto expect_alike = [](const ImageRGBA& a, const ImageRGBA& b, const std::string& what) {
+    ASSERT_EQ(a.pixels.size(), b.pixels.size()) << what;
+    size_t differ = 0;
+    int worst = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i) {
+      const int d = std::abs(int(a.pixels[i]) - int(b.pixels[i]));
+      differ += d > 0;
+      worst = std::max(worst, d);
+    }
+    EXPECT_LE(worst, 2) << what;
+    EXPECT_LT(differ, a.pixels.size() / 100) << what;
+  };
+  std::unique_ptr<Renderer> renderer = create_renderer(Backend::GL);
+  const Camera chase = camera_preset("chase", s, 320, 180);
+  const Camera front = camera_preset("front", s, 320, 180);
+  const ImageRGBA reference = first_frame(scene, chase);
+  renderer->render(scene, chase);  // first frame: sky pass; the second keeps the sky
+  for (int frame = 0; frame < 2; ++frame)
+    expect_alike(renderer->render(scene, chase).color, reference, "same frame again");
+  expect_alike(renderer->render(moved, chase).color, first_frame(moved, chase), "next frame");
+  for (int frame = 0; frame < 2; ++frame)  // the second keeps the front camera's sky
+    expect_alike(renderer->render(scene, front).color, first_frame(scene, front), "new camera");
+  expect_alike(renderer->render(low_sun, front).color, first_frame(low_sun, front), "new sun");
+  // Most of the frame is sky when the grid is empty.
+  RenderScene empty = low_sun;
+  empty.grid = OccupancyGrid::empty(s);
+  for (int frame = 0; frame < 2; ++frame)
+    expect_alike(renderer->render(empty, front).color, first_frame(empty, front), "empty grid");
+}
+
 }  // namespace
 }  // namespace occ

@@ -19,6 +19,8 @@ if(TARGET occ_model)
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
   # Building occ builds the plugin, so `occ tokenize` works after any build of occ.
   add_dependencies(occ occ_model_commands)
+  target_link_libraries(occ PRIVATE occ_thread_environment)
+  target_compile_definitions(occ PRIVATE OCC_WITH_THREAD_ENVIRONMENT=1)
 endif()
 # jemalloc (retain, no decay) for libtorch's big tensors: model/malloc_conf.cpp's malloc_conf
 # symbol must be in the executable itself (the allocator is chosen before the plugin loads).

@@ -7,6 +7,9 @@
 #include <vector>
 
 #include "app/model_commands/model_commands.h"
+#ifdef OCC_WITH_THREAD_ENVIRONMENT
+#include "model/thread_environment.h"
+#endif
 #include "scenes/error.h"
 
 namespace occ::app {
@@ -21,21 +24,28 @@ fs::path plugin_path() {
 }
 
 int run_plugin(std::vector<std::string> args) {
+#ifdef OCC_WITH_THREAD_ENVIRONMENT
+  model::ensure_thread_environment();  // may re-execute occ once, before libtorch is loaded
+#endif
   const fs::path path = plugin_path();
   // Loaded once per process and never closed: libtorch does not support being unloaded.
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle)
-    throw Error(path.string(), std::string("cannot load the model commands (build the occ_model_commands target, or "
-                                           "set OCC_MODEL_COMMANDS): ") +
-                                   dlerror());
+    throw Error(
+        path.string(),
+        std::string("cannot load the model commands (build the occ_model_commands target, or "
+                    "set OCC_MODEL_COMMANDS): ") +
+            dlerror());
   using AbiFn = int (*)();
   using MainFn = int (*)(int, char**);
   auto abi = reinterpret_cast<AbiFn>(dlsym(handle, "occ_model_commands_abi"));
   auto main_fn = reinterpret_cast<MainFn>(dlsym(handle, "occ_model_commands_main"));
-  if (!abi || !main_fn) throw Error(path.string(), "is not an occ model-commands plugin (entry points missing)");
+  if (!abi || !main_fn)
+    throw Error(path.string(), "is not an occ model-commands plugin (entry points missing)");
   if (abi() != kModelCommandsAbi)
-    throw Error(path.string(), "was built for interface " + std::to_string(abi()) + ", this occ needs " +
-                                   std::to_string(kModelCommandsAbi) + " (rebuild both)");
+    throw Error(path.string(), "was built for interface " + std::to_string(abi()) +
+                                   ", this occ needs " + std::to_string(kModelCommandsAbi) +
+                                   " (rebuild both)");
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -52,9 +62,12 @@ void add_model_commands(CLI::App& app, int& status) {
   // The descriptions match the plugin's own subcommands (`occ <name> --help` shows the options).
   static const Entry entries[] = {
       {"train", "Train a model stage (tokenizer)"},
-      {"tokenize", "Encode occupancy into scene tokens: FRAME (labels.npz) -> .npy, or DATASET -> token cache folder"},
+      {"tokenize",
+       "Encode occupancy into scene tokens: FRAME (labels.npz) -> .npy, or DATASET -> token cache "
+       "folder"},
       {"reconstruct",
-       "Encode and decode occupancy through the tokenizer (or decode a token .npy) into labels.npz"},
+       "Encode and decode occupancy through the tokenizer (or decode a token .npy) into "
+       "labels.npz"},
   };
   for (const Entry& e : entries) {
     CLI::App* cmd = app.add_subcommand(e.name, e.description);

@@ -20,6 +20,12 @@ endif()
 # Torch headers in the private sources and the tests that include model/internal/.
 target_include_directories(occ_model SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 
+# Thread-pool settings for OpenMP and OpenBLAS (model/thread_environment.h), without torch: the
+# `occ` launcher applies them before it loads the model-commands plugin.
+add_library(occ_thread_environment STATIC thread_environment.cpp)
+target_include_directories(occ_thread_environment PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_thread_environment PRIVATE occ_warnings)
+
 # jemalloc with retain + no decay: glibc returns big tensors' pages to the OS and re-faults them
 # at ~2.5 ms/MB (MEASURED.md), which makes training 4-6x slower. Executables that run the model
 # link this object library directly (its malloc_conf symbol must end up in the executable).

@@ -13,6 +13,7 @@
 #include <filesystem>
 
 #include "model/internal/tokenizer_net.h"
+#include "model/thread_environment.h"
 #include "scenes/occ3d_io.h"
 
 using namespace occ;
@@ -21,7 +22,8 @@ using namespace occ::model;
 namespace {
 
 const OccupancyGrid& real_frame() {
-  static const OccupancyGrid g = read_labels_npz(std::filesystem::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz");
+  static const OccupancyGrid g =
+      read_labels_npz(std::filesystem::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz");
   return g;
 }
 
@@ -33,7 +35,8 @@ double peak_rss_mib() {
 
 TokenizerNet make_net(const std::string& config) {
   if (config == "default")
-    return load_tokenizer_weights(read_safetensors(default_tokenizer_weights()), default_tokenizer_weights().string());
+    return load_tokenizer_weights(read_safetensors(default_tokenizer_weights()),
+                                  default_tokenizer_weights().string());
   return TokenizerNet(load_tokenizer_config(config));
 }
 
@@ -89,11 +92,38 @@ void BM_TrainStep(benchmark::State& state, const std::string& config) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_Encode, default, std::string("default"))->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
-BENCHMARK_CAPTURE(BM_Decode, default, std::string("default"))->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
-BENCHMARK_CAPTURE(BM_TrainStep, default, std::string("default"))->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
-BENCHMARK_CAPTURE(BM_Encode, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK_CAPTURE(BM_Decode, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK_CAPTURE(BM_TrainStep, paper, std::string("paper"))->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, default, std::string("default"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(3);
+BENCHMARK_CAPTURE(BM_Decode, default, std::string("default"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(3);
+BENCHMARK_CAPTURE(BM_TrainStep, default, std::string("default"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
+BENCHMARK_CAPTURE(BM_Encode, paper, std::string("paper"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_Decode, paper, std::string("paper"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_TrainStep, paper, std::string("paper"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
-BENCHMARK_MAIN();
+// The thread-pool settings `occ` uses (model/thread_environment.h; re-executes once). For the
+// libraries' defaults: OMP_WAIT_POLICY=ACTIVE OPENBLAS_THREAD_TIMEOUT=28 bench_model.
+int main(int argc, char** argv) {
+  occ::model::ensure_thread_environment();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -3,3 +3,10 @@ occ_add_test(model_io_test SOURCES model_io_test.cpp LIBS occ_model occ_malloc)
 occ_add_test(model_tokenizer_test SOURCES model_tokenizer_test.cpp LIBS occ_model occ_malloc TIMEOUT 240)
 occ_add_test(model_tokenizer_slow_test SOURCES model_tokenizer_slow_test.cpp LIBS occ_model occ_malloc
              LABEL slow TIMEOUT 400)
+# No torch: the launcher's thread-pool settings, through a helper process it runs.
+add_executable(thread_env_probe thread_env_probe.cpp)
+target_link_libraries(thread_env_probe PRIVATE occ_thread_environment occ_warnings)
+occ_add_test(thread_environment_test SOURCES thread_environment_test.cpp)
+target_compile_definitions(thread_environment_test PRIVATE
+  THREAD_ENV_PROBE="$<TARGET_FILE:thread_env_probe>")
+add_dependencies(thread_environment_test thread_env_probe)

@@ -4,3 +4,6 @@ add_executable(bench_video video_bench.cpp ${PROJECT_SOURCE_DIR}/app/cmd_video.c
 target_link_libraries(bench_video PRIVATE
   occ_render occ_exports occ_analysis occ_scenes CLI11::CLI11 benchmark::benchmark occ_warnings)
 target_compile_definitions(bench_video PRIVATE OCC_BINARY_DIR="${CMAKE_BINARY_DIR}")
+if(TARGET occ_malloc)  # the allocator `occ` runs with
+  target_link_libraries(bench_video PRIVATE occ_malloc)
+endif()

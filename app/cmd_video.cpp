@@ -8,7 +8,6 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <exception>
 #include <future>
 #include <map>
 #include <memory>
@@ -144,8 +143,7 @@ std::vector<VideoStep> plan_steps(const VideoJob& job, const Scene& scene,
       throw Error(
           forecast_sample_path(f.dir, scene.name, scene.frames[size_t(anchor)].token).string(),
           "no forecast for anchor frame " + std::to_string(anchor) +
-              " (the anchor must "
-              "be a frame the forecaster predicted from; see forecast.json)");
+              " (the anchor must be a frame the forecaster predicted from; see forecast.json)");
   const int horizon = forecasters.empty() ? kFutureSteps : forecasters[0].manifest.horizon;
   for (int r = -job.history_steps; r <= horizon; ++r) {
     const int n = anchor + r;
@@ -313,14 +311,8 @@ VideoResult make_video(const VideoJob& job) {
   };
   {
     std::future<void> odd = std::async(std::launch::async, read_every_other, size_t(1));
-    std::exception_ptr failure;
-    try {
-      read_every_other(0);
-    } catch (...) {
-      failure = std::current_exception();
-    }
-    odd.get();  // rethrows the second reader's error (naming the file)
-    if (failure) std::rethrow_exception(failure);
+    read_every_other(0);  // if it throws, odd's destructor waits for the second reader
+    odd.get();            // rethrows the second reader's error (naming the file)
   }
   std::map<int, OccupancyGrid> truth;
   for (size_t i = 0; i < shown.size(); ++i) truth.emplace(shown[i], std::move(grids[i]));

@@ -109,6 +109,9 @@ void BM_ChaseShadowsMsaa(benchmark::State& s) {
 void BM_SampleChaseShadows(benchmark::State& s) {
   render_view(s, "chase", {false, true, false, 1});
 }
+void BM_SampleChaseNoShadows(benchmark::State& s) {
+  render_view(s, "chase", {false, false, false, 1});
+}
 void BM_SampleChaseShadowsWithBuffers(benchmark::State& s) {
   render_view(s, "chase", {false, true, true, 1});
 }
@@ -134,6 +137,11 @@ OCC_GL_BENCH(BM_Overview, 1920, 1080);
 OCC_GL_BENCH(BM_Front, 1920, 1080);
 OCC_GL_BENCH(BM_Bev, 1080, 1080);
 OCC_GL_BENCH(BM_ChaseShadows, 960, 540);
+// Tiny frames: what the geometry costs (vertex shading, clipping, binning) without the pixels.
+OCC_GL_BENCH(BM_SampleChaseShadows, 96, 54);
+OCC_GL_BENCH(BM_SampleChaseNoShadows, 96, 54);
+OCC_GL_BENCH(BM_ChaseShadows, 96, 54);
+OCC_GL_BENCH(BM_ChaseNoShadows, 96, 54);
 
 }  // namespace
 }  // namespace occ

@@ -33,6 +33,7 @@ target_sources(occ_render PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/gl_functions.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/shader_library.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/gl_geometry.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/clip_culling.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/gl_targets.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sun_camera.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/gl_renderer.cpp

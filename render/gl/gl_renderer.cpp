@@ -24,6 +24,7 @@
 
 #include "render/backend_factories.h"
 #include "render/bev.h"
+#include "render/gl/clip_culling.h"
 #include "render/gl/gl_context.h"
 #include "render/gl/gl_functions.h"
 #include "render/gl/gl_geometry.h"
@@ -123,13 +124,64 @@ int background_polygon(const Camera& camera, const Eigen::Matrix4f& inverse_view
   return int(poly.size());
 }
 
-// What one frame draws, in index ranges of the uploaded mesh.
+// What one frame draws, in index ranges of the uploaded mesh: the camera passes' triangles,
+// then the shadow pass's (each culled to its own view, render/gl/clip_culling.h).
 struct DrawRanges {
   uint32_t voxels = 0;   // [0, voxels): closed voxel mesh (back faces culled)
   uint32_t casters = 0;  // [voxels, casters): ego and trajectories
   uint32_t ground_first = 0, ground_count = 0;
   std::vector<FaceGroup> voxel_groups;  // [0, voxels) by face direction and pattern
+  uint32_t shadow_first = 0, shadow_count = 0;  // the casters the shadow pass rasterises
 };
+
+// Replaces mesh.indices by the triangles each pass can see, laid out as DrawRanges says:
+// the camera's (voxel groups, curved casters, the ground unculled: it is drawn with depth
+// clamping), then the sun's within `shadow_texels` (when there is a sun; `sun_dir` points to it).
+DrawRanges cull_to_passes(GlMeshData& mesh, const Eigen::Matrix4f& view_projection,
+                          uint32_t ground_first, uint32_t ground_count,
+                          const std::optional<SunCamera>& sun, const Eigen::Vector3f& sun_dir,
+                          const TexelRect& shadow_texels) {
+  DrawRanges ranges;
+  std::vector<uint32_t> indices;
+  indices.reserve(mesh.indices.size());
+  const ClipCuller camera_view(mesh.vertices, view_projection);
+  for (FaceGroup group : mesh.voxel_groups) {
+    const uint32_t first = uint32_t(indices.size());
+    group.count = camera_view.append_visible(mesh.indices, group.first, group.count, indices);
+    group.first = first;
+    if (group.count > 0) ranges.voxel_groups.push_back(group);
+  }
+  ranges.voxels = uint32_t(indices.size());
+  camera_view.append_visible(mesh.indices, mesh.voxel_indices,
+                             mesh.caster_indices - mesh.voxel_indices, indices);
+  ranges.casters = uint32_t(indices.size());
+  ranges.ground_first = ranges.casters;
+  ranges.ground_count = ground_count;
+  indices.insert(indices.end(), mesh.indices.begin() + ground_first,
+                 mesh.indices.begin() + ground_first + ground_count);
+  ranges.shadow_first = uint32_t(indices.size());
+  if (sun && !shadow_texels.empty()) {
+    // The scissor's rectangle in the map's NDC, a texel wider on each side.
+    const float to_ndc = 2.0f / float(kShadowMapSize);
+    ClipBox box;
+    box.x0 = float(shadow_texels.x0 - 1) * to_ndc - 1;
+    box.x1 = float(shadow_texels.x1 + 1) * to_ndc - 1;
+    box.y0 = float(shadow_texels.y0 - 1) * to_ndc - 1;
+    box.y1 = float(shadow_texels.y1 + 1) * to_ndc - 1;
+    const ClipCuller sun_view(mesh.vertices, sun->view_projection, box);
+    // Voxel faces turned away from the sun are left out: along a ray from the sun the closed
+    // voxel mesh is always entered through a face that looks at the sun, so the nearest depth
+    // the map keeps comes from those (the open curved meshes cast with both sides).
+    for (const FaceGroup& group : mesh.voxel_groups)
+      if (!group.axis_aligned || group.normal.dot(sun_dir) > 0.0f)
+        sun_view.append_visible(mesh.indices, group.first, group.count, indices);
+    sun_view.append_visible(mesh.indices, mesh.voxel_indices,
+                            mesh.caster_indices - mesh.voxel_indices, indices);
+    ranges.shadow_count = uint32_t(indices.size()) - ranges.shadow_first;
+  }
+  mesh.indices = std::move(indices);
+  return ranges;
+}
 
 // One compiled form of the lit shader (the switches of lit_fs.glsl).
 struct LitVariant {
@@ -217,27 +269,19 @@ class GlRenderer final : public Renderer {
       return out;
     }
     GlMeshData mesh_data = scene_mesh_data(geometry);
-    DrawRanges ranges;
-    ranges.voxels = mesh_data.voxel_indices;
-    ranges.casters = mesh_data.caster_indices;
-    ranges.voxel_groups = std::move(mesh_data.voxel_groups);
+    uint32_t ground_first = 0, ground_count = 0;
     if (scene.background.ground_plane) {
-      ranges.ground_first = uint32_t(mesh_data.indices.size());
+      ground_first = uint32_t(mesh_data.indices.size());
       append_ground(mesh_data, geometry.floor_z, camera.eye.head<2>(), kGroundHalfSize,
                     srgb_to_linear(scene.background.ground_color));
-      ranges.ground_count = uint32_t(mesh_data.indices.size()) - ranges.ground_first;
+      ground_count = uint32_t(mesh_data.indices.size()) - ground_first;
     }
 
-    context_->make_current();
-    mesh_.upload(mesh_data);
-    const int samples = scene.quality.supersample >= 2 ? kMsaaSamples : 1;
-    if (!targets_ || targets_->width() != camera.width || targets_->height() != camera.height ||
-        targets_->samples() != samples)
-      targets_ = std::make_unique<FrameTargets>(gl_, camera.width, camera.height, samples);
-
+    const Eigen::Matrix4f view_projection = camera.view_projection();
     const LightRig rig = make_light_rig(scene.light);
     std::optional<SunCamera> sun;
-    if (scene.light.shadows && ranges.casters > 0) {
+    TexelRect shadow_texels;
+    if (scene.light.shadows && mesh_data.caster_indices > 0) {
       // The map covers the casters and the grid's floor (which receives their shadows).
       Eigen::AlignedBox3f bounds = mesh_data.bounds;
       bounds.extend(scene.grid.spec.origin);
@@ -245,9 +289,19 @@ class GlRenderer final : public Renderer {
       sun = fit_sun_camera(rig.sun_dir, bounds, kShadowMapSize);
       // Look-ups reach 1.5 texels (4 taps) + 1 (bilinear) + the normal offset (1.5) around the
       // point: 5 texels of margin.
-      shadow_pass(*sun, ranges,
-                  visible_shadow_texels(*sun, camera.view_projection(), kShadowMapSize, 5));
+      shadow_texels = visible_shadow_texels(*sun, view_projection, kShadowMapSize, 5);
     }
+    const DrawRanges ranges =
+        cull_to_passes(mesh_data, view_projection, ground_first, ground_count, sun, rig.sun_dir,
+                       shadow_texels);
+
+    context_->make_current();
+    mesh_.upload(mesh_data);
+    const int samples = scene.quality.supersample >= 2 ? kMsaaSamples : 1;
+    if (!targets_ || targets_->width() != camera.width || targets_->height() != camera.height ||
+        targets_->samples() != samples)
+      targets_ = std::make_unique<FrameTargets>(gl_, camera.width, camera.height, samples);
+    if (sun) shadow_pass(*sun, ranges, shadow_texels);
     // Shadow filter: none, one bilinear PCF tap (the fast path), four (with supersampling).
     shadow_taps_ = !sun ? 0 : samples > 1 ? 4 : 1;
     set_frame_uniforms(scene, camera, geometry, rig, sun);
@@ -320,7 +374,7 @@ class GlRenderer final : public Renderer {
     gl_.PolygonOffset(1.5f, 4.0f);
     gl_.UseProgram(shadow_.id());
     set(gl_, shadow_.id(), "u_light_view_projection", sun.view_projection);
-    mesh_.draw(0, ranges.casters);
+    mesh_.draw(ranges.shadow_first, ranges.shadow_count);
     gl_.Disable(GL_SCISSOR_TEST);
     gl_.Disable(GL_POLYGON_OFFSET_FILL);
     gl_.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);

@@ -22,6 +22,7 @@
 #include "analysis/forecast_io.h"
 #include "analysis/occupancy_metrics.h"
 #include "app/commands.h"
+#include "app/serial_worker.h"
 #include "app/video_pipeline.h"
 #include "exports/video_compositor.h"
 #include "exports/video_writer.h"
@@ -368,6 +369,7 @@ VideoResult make_video(const VideoJob& job) {
   struct FinishTimes {
     double compose_ms = 0, encode_ms = 0;
   };
+  SerialWorker finisher;               // composes and encodes, one frame behind the renderer
   std::future<FinishTimes> finishing;  // compose + add_frame of the previous frame
   // The CPU half of a video frame, done on a worker thread one frame ahead of the renderer:
   // read its forecasts, score them, and build each panel's scene geometry (labels, greedy mesh),
@@ -463,7 +465,8 @@ VideoResult make_video(const VideoJob& job) {
     return work;
   };
   // Declared after everything build_step reads, so that an exception waits for it first.
-  std::future<StepWork> next_step = std::async(std::launch::async, build_step, size_t(0));
+  SerialWorker preparer;
+  std::future<StepWork> next_step = preparer.submit([&build_step] { return build_step(0); });
 
   // Step 4: per video frame: take the prepared panels, render them, compose and encode.
   for (size_t si = 0; si < steps.size(); ++si) {
@@ -474,7 +477,8 @@ VideoResult make_video(const VideoJob& job) {
 
     StepWork work = next_step.get();  // rethrows a read error (naming the file)
     result.load_ms += work.load_ms;
-    if (si + 1 < steps.size()) next_step = std::async(std::launch::async, build_step, si + 1);
+    if (si + 1 < steps.size())
+      next_step = preparer.submit([&build_step, si] { return build_step(si + 1); });
     std::vector<PanelOverlay> overlays = std::move(work.overlays);
     std::vector<const ImageRGBA*> images(panels.size(), nullptr);
 
@@ -520,18 +524,17 @@ VideoResult make_video(const VideoJob& job) {
       result.encode_ms += t.encode_ms;
       if (job.progress) job.progress(int64_t(si), int64_t(steps.size()));
     }
-    finishing = std::async(std::launch::async,
-                           [&compositor, &writer, &frame_image, images = std::move(images),
-                            overlays = std::move(overlays), fo = std::move(fo)] {
-                             FinishTimes t;
-                             const auto t_compose = Clock::now();
-                             compositor.compose(images, overlays, fo, frame_image);
-                             t.compose_ms = ms_since(t_compose);
-                             const auto t_encode = Clock::now();
-                             writer.add_frame(frame_image);
-                             t.encode_ms = ms_since(t_encode);
-                             return t;
-                           });
+    finishing = finisher.submit([&compositor, &writer, &frame_image, images = std::move(images),
+                                 overlays = std::move(overlays), fo = std::move(fo)] {
+      FinishTimes t;
+      const auto t_compose = Clock::now();
+      compositor.compose(images, overlays, fo, frame_image);
+      t.compose_ms = ms_since(t_compose);
+      const auto t_encode = Clock::now();
+      writer.add_frame(frame_image);
+      t.encode_ms = ms_since(t_encode);
+      return t;
+    });
     current ^= 1;
   }
 

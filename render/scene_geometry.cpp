@@ -180,6 +180,19 @@ std::vector<uint8_t> display_labels(const RenderScene& scene) {
   const uint8_t* f = grid.semantics.data();
   const uint8_t* t = scene.truth ? scene.truth->semantics.data() : nullptr;
   const uint8_t* m = mask ? mask->data() : nullptr;
+  if (!t) {
+    // A single grid (every video panel but the diff): the tables reduce to selects, which
+    // vectorise where the tables' gathers do not.
+    const bool hide = scene.mask_mode == MaskMode::Hide;
+    for (size_t v = 0; v < n; ++v) {
+      const uint8_t value = std::min<uint8_t>(f[v], kValues - 1);
+      const uint8_t label = value == kFree ? kLabelEmpty : value;
+      const uint8_t outside =
+          label == kLabelEmpty || hide ? kLabelEmpty : uint8_t(label | kLabelDimmed);
+      labels[v] = m && !m[v] ? outside : label;
+    }
+    return labels;
+  }
   for (size_t v = 0; v < n; ++v) {
     const uint8_t label =
         pair_label[size_t(clamp_value(f[v]) * kValues + (t ? clamp_value(t[v]) : kFree))];

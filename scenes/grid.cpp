@@ -1,5 +1,6 @@
 #include "scenes/grid.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -57,6 +58,11 @@ void OccupancyGrid::validate(const std::string& where) const {
     throw Error(where, "mask_lidar size does not match the grid");
   if (!mask_camera.empty() && mask_camera.size() != spec.count())
     throw Error(where, "mask_camera size does not match the grid");
+  // A vectorisable max over the labels first (a per-voxel early exit does not vectorise and
+  // cost ~0.6 ms a frame); the bad voxel is located only when there is one.
+  uint8_t top = 0;
+  for (uint8_t v : semantics) top = std::max(top, v);
+  if (top < kNumClasses) return;
   for (size_t n = 0; n < semantics.size(); ++n)
     if (semantics[n] >= kNumClasses)
       throw Error(where, "label " + std::to_string(int(semantics[n])) + " > 17 at flat index " +

@@ -185,7 +185,11 @@ size_t NpyArray::item_size() const {
   return descr_item_size(descr);
 }
 
-NpyArray parse_npy(const void* bytes, size_t size, const std::string& where) {
+namespace {
+
+// The header of a .npy image: the array without its data, and where the data lies.
+NpyArray parse_npy_header(const void* bytes, size_t size, const std::string& where,
+                          size_t& data_offset, size_t& data_bytes) {
   const auto* p = static_cast<const uint8_t*>(bytes);
   if (size < kMagicLen + 2 || std::memcmp(p, kMagic, kMagicLen) != 0)
     throw Error(where, "not a .npy array (missing the \\x93NUMPY magic)");
@@ -219,14 +223,34 @@ NpyArray parse_npy(const void* bytes, size_t size, const std::string& where) {
     if (d != 0 && count > SIZE_MAX / d / item) throw Error(where, "array shape overflows");
     count *= d;
   }
-  size_t data_bytes = count * item;
+  data_bytes = count * item;
   size_t available = size - prefix - header_len;
   if (available < data_bytes)
     throw Error(where, "truncated .npy data: shape " + shape_repr(a.shape) + " of " + a.descr +
                            " needs " + std::to_string(data_bytes) + " bytes, found " +
                            std::to_string(available));
-  const uint8_t* data = p + prefix + header_len;
+  data_offset = prefix + header_len;
+  return a;
+}
+
+}  // namespace
+
+NpyArray parse_npy(const void* bytes, size_t size, const std::string& where) {
+  size_t offset = 0, data_bytes = 0;
+  NpyArray a = parse_npy_header(bytes, size, where, offset, data_bytes);
+  const auto* data = static_cast<const uint8_t*>(bytes) + offset;
   a.data.assign(data, data + data_bytes);
+  return a;
+}
+
+NpyArray parse_npy(std::vector<uint8_t>&& bytes, const std::string& where) {
+  size_t offset = 0, data_bytes = 0;
+  NpyArray a = parse_npy_header(bytes.data(), bytes.size(), where, offset, data_bytes);
+  // The data moves down over the header inside the same buffer: no second allocation (whose
+  // fresh pages cost more than the copy) for the megabytes of a forecast.
+  bytes.erase(bytes.begin(), bytes.begin() + ptrdiff_t(offset));
+  bytes.resize(data_bytes);
+  a.data = std::move(bytes);
   return a;
 }
 

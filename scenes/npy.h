@@ -22,6 +22,8 @@ struct NpyArray {
 
 // Parses one .npy image; `where` names the file (and member) in errors.
 NpyArray parse_npy(const void* bytes, size_t size, const std::string& where);
+// The same, keeping `bytes` as the array's data (no copy of the payload).
+NpyArray parse_npy(std::vector<uint8_t>&& bytes, const std::string& where);
 // Serialises as numpy.save would (version 1.0 header padded to 64 bytes; 2.0 if it must grow).
 std::vector<uint8_t> serialize_npy(const NpyArray& array);
 

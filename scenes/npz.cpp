@@ -138,7 +138,7 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
   }
   std::map<std::string, NpyArray> out;
   zip_int64_t n = zip_get_num_entries(za.get(), 0);
-  std::vector<uint8_t> buffer, compressed;
+  std::vector<uint8_t> compressed;
   std::unique_ptr<libdeflate_decompressor, DecompressorFree> inflater;
   for (zip_int64_t i = 0; i < n; ++i) {
     zip_stat_t st;
@@ -159,7 +159,7 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
         st.size > max_size)
       throw Error(member_where, "damaged zip entry: it declares " + std::to_string(st.size) +
                                     " bytes from " + std::to_string(st.comp_size) + " compressed");
-    buffer.resize(size_t(st.size));
+    std::vector<uint8_t> buffer(size_t(st.size));  // becomes the array's data
     if (deflated) {
       // Raw deflate stream -> libdeflate -> CRC check against the central directory.
       Member f(zip_fopen_index(za.get(), zip_uint64_t(i), ZIP_FL_COMPRESSED));
@@ -190,7 +190,7 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
         throw Error(member_where, "truncated: read " + std::to_string(got) + " of " +
                                       std::to_string(st.size) + " bytes");
     }
-    out[name.substr(0, name.size() - 4)] = parse_npy(buffer.data(), buffer.size(), member_where);
+    out[name.substr(0, name.size() - 4)] = parse_npy(std::move(buffer), member_where);
   }
   return out;
 }

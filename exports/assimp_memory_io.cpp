@@ -41,7 +41,6 @@ class MemoryStream : public Assimp::IOStream {
   size_t FileSize() const override { return data_.size(); }
   void Flush() override {}
 
-
  private:
   std::map<std::string, std::string>& files_;
   std::string path_;
@@ -51,7 +50,9 @@ class MemoryStream : public Assimp::IOStream {
 
 }  // namespace
 
-bool MemoryIOSystem::Exists(const char* path) const { return files_.count(path) > 0; }
+bool MemoryIOSystem::Exists(const char* path) const {
+  return files_.count(path) > 0;
+}
 
 Assimp::IOStream* MemoryIOSystem::Open(const char* path, const char* mode) {
   std::string_view m(mode ? mode : "rb");
@@ -61,6 +62,8 @@ Assimp::IOStream* MemoryIOSystem::Open(const char* path, const char* mode) {
   return new MemoryStream(files_, path, writing ? std::string() : it->second);
 }
 
-void MemoryIOSystem::Close(Assimp::IOStream* stream) { delete stream; }
+void MemoryIOSystem::Close(Assimp::IOStream* stream) {
+  delete stream;
+}
 
 }  // namespace occ::detail

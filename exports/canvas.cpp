@@ -31,7 +31,9 @@ struct ContextDeleter {
 using SurfacePtr = std::unique_ptr<cairo_surface_t, SurfaceDeleter>;
 using ContextPtr = std::unique_ptr<cairo_t, ContextDeleter>;
 
-void set_color(cairo_t* cr, Color c) { cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a); }
+void set_color(cairo_t* cr, Color c) {
+  cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a);
+}
 
 // Opaque pixels (the common case: renders and video frames) swap R and B as 32-bit words, a loop
 // compilers vectorise; the general paths below handle translucency.
@@ -209,10 +211,17 @@ struct Canvas::Impl {
     if (style.halign == HAlign::Right) x -= w;
     double baseline = anchor.y;
     switch (style.valign) {
-      case VAlign::Top: baseline = anchor.y + fe.ascent; break;
-      case VAlign::Middle: baseline = anchor.y + (fe.ascent - fe.descent) / 2; break;
-      case VAlign::Baseline: break;
-      case VAlign::Bottom: baseline = anchor.y - fe.descent; break;
+      case VAlign::Top:
+        baseline = anchor.y + fe.ascent;
+        break;
+      case VAlign::Middle:
+        baseline = anchor.y + (fe.ascent - fe.descent) / 2;
+        break;
+      case VAlign::Baseline:
+        break;
+      case VAlign::Bottom:
+        baseline = anchor.y - fe.descent;
+        break;
     }
     if (origin) *origin = {x, baseline};
     return {x, baseline - fe.ascent, w, fe.ascent + fe.descent};
@@ -346,9 +355,15 @@ Canvas Canvas::svg(const std::filesystem::path& path, double width_pt, double he
   return make_vector(path, width_pt, height_pt, false);
 }
 
-double Canvas::width() const { return impl_->width; }
-double Canvas::height() const { return impl_->height; }
-bool Canvas::is_vector() const { return impl_->vector; }
+double Canvas::width() const {
+  return impl_->width;
+}
+double Canvas::height() const {
+  return impl_->height;
+}
+bool Canvas::is_vector() const {
+  return impl_->vector;
+}
 
 void Canvas::fill_rect(const Rect& r, Color fill, double radius) {
   cairo_t* c = impl_->ctx();
@@ -366,7 +381,9 @@ void Canvas::stroke_rect(const Rect& r, const LineStyle& line, double radius) {
   cairo_stroke(c);
 }
 
-void Canvas::line(Point2 a, Point2 b, const LineStyle& style) { polyline({a, b}, style, false); }
+void Canvas::line(Point2 a, Point2 b, const LineStyle& style) {
+  polyline({a, b}, style, false);
+}
 
 void Canvas::polyline(const std::vector<Point2>& points, const LineStyle& style, bool closed) {
   if (points.size() < 2) return;

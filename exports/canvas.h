@@ -25,7 +25,9 @@ struct Color {
   static Color rgb8(uint8_t r, uint8_t g, uint8_t b, uint8_t a = 255) {
     return {r / 255.f, g / 255.f, b / 255.f, a / 255.f};
   }
-  static Color from(Rgb c, float alpha = 1) { return {c.r / 255.f, c.g / 255.f, c.b / 255.f, alpha}; }
+  static Color from(Rgb c, float alpha = 1) {
+    return {c.r / 255.f, c.g / 255.f, c.b / 255.f, alpha};
+  }
   // 0xRRGGBBAA, the same packing as ImageRGBA's fill argument.
   static Color hex(uint32_t rgba) {
     return rgb8(uint8_t(rgba >> 24), uint8_t(rgba >> 16), uint8_t(rgba >> 8), uint8_t(rgba));
@@ -65,11 +67,11 @@ struct LineStyle {
 
 struct LegendStyle {
   double font_size = 13;
-  double swatch = 13;         // square swatch side
-  double gap = 6;             // swatch-to-text gap
-  double item_spacing = 16;   // between items in a row
-  double row_spacing = 6;     // between rows
-  double padding = 8;         // inside the background box
+  double swatch = 13;        // square swatch side
+  double gap = 6;            // swatch-to-text gap
+  double item_spacing = 16;  // between items in a row
+  double row_spacing = 6;    // between rows
+  double padding = 8;        // inside the background box
   Color text{0.1f, 0.1f, 0.1f, 1};
   Color background{1, 1, 1, 0.85f};  // alpha 0 = no box
   Color swatch_border{0, 0, 0, 0.35f};

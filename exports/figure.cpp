@@ -15,13 +15,14 @@ struct ThemeColors {
 
 ThemeColors theme_of(FigureTheme t) {
   if (t == FigureTheme::Dark)
-    return {Color::hex(0x0f1115ff), Color::hex(0xeceff1ff), Color::hex(0xa7adb3ff), Color::hex(0x1b1f25ff),
-            Color::hex(0x3a4048ff), Color{0, 0, 0, 0}};
-  return {Color::hex(0xffffffff), Color::hex(0x161616ff), Color::hex(0x5f6368ff), Color::hex(0xf3f4f6ff),
-          Color::hex(0xc8ccd0ff), Color{0, 0, 0, 0}};
+    return {Color::hex(0x0f1115ff), Color::hex(0xeceff1ff), Color::hex(0xa7adb3ff),
+            Color::hex(0x1b1f25ff), Color::hex(0x3a4048ff), Color{0, 0, 0, 0}};
+  return {Color::hex(0xffffffff), Color::hex(0x161616ff), Color::hex(0x5f6368ff),
+          Color::hex(0xf3f4f6ff), Color::hex(0xc8ccd0ff), Color{0, 0, 0, 0}};
 }
 
-TextStyle style_of(const FigureSpec& spec, const ThemeColors& theme, double scale, bool bold = false) {
+TextStyle style_of(const FigureSpec& spec, const ThemeColors& theme, double scale,
+                   bool bold = false) {
   TextStyle t;
   t.size = spec.font_size * scale;
   t.bold = bold;
@@ -54,7 +55,9 @@ Canvas& measuring_canvas() {
 }
 
 // Rounds a coordinate in points to the PNG's pixel grid, so panels land on whole pixels.
-double snap(double pt, double dpi) { return std::round(pt * dpi / 72.0) * 72.0 / dpi; }
+double snap(double pt, double dpi) {
+  return std::round(pt * dpi / 72.0) * 72.0 / dpi;
+}
 
 // Rows, columns and page parameters; panel images are checked separately (the panel width is
 // needed before the panels are rendered).
@@ -70,29 +73,34 @@ void check_structure(const FigureSpec& spec) {
     throw Error("figure", std::to_string(spec.column_titles.size()) + " column titles for " +
                               std::to_string(cols) + " columns");
   if (!(spec.dpi >= 10 && spec.dpi <= 2400)) throw Error("figure", "dpi must be in 10..2400");
-  if (!(spec.font_size > 1 && spec.font_size < 72)) throw Error("figure", "font size must be in 1..72 points");
-  if (!(spec.width_pt >= 72 && spec.width_pt <= 14400)) throw Error("figure", "width must be 1..200 in");
+  if (!(spec.font_size > 1 && spec.font_size < 72))
+    throw Error("figure", "font size must be in 1..72 points");
+  if (!(spec.width_pt >= 72 && spec.width_pt <= 14400))
+    throw Error("figure", "width must be 1..200 in");
 }
 
 void check_spec(const FigureSpec& spec) {
   check_structure(spec);
   const size_t cols = spec.rows.front().cells.size();
   const ImageRGBA& first = spec.rows.front().cells.front().image;
-  if (first.empty()) throw Error("figure", "panel 1 of row '" + spec.rows.front().label + "' is empty");
+  if (first.empty())
+    throw Error("figure", "panel 1 of row '" + spec.rows.front().label + "' is empty");
   for (const FigureRow& row : spec.rows) {
     for (size_t c = 0; c < cols; ++c)
       if (row.cells[c].image.width != first.width || row.cells[c].image.height != first.height)
         throw Error("figure", "panel " + std::to_string(c + 1) + " of row '" + row.label + "' is " +
                                   std::to_string(row.cells[c].image.width) + " x " +
                                   std::to_string(row.cells[c].image.height) + ", the first is " +
-                                  std::to_string(first.width) + " x " + std::to_string(first.height));
+                                  std::to_string(first.width) + " x " +
+                                  std::to_string(first.height));
   }
 }
 
 double row_label_width(const FigureSpec& spec, const ThemeColors& theme) {
   double w = 0;
   TextStyle t = style_of(spec, theme, 1.0, true);
-  for (const FigureRow& r : spec.rows) w = std::max(w, measuring_canvas().measure_text(r.label, t).w);
+  for (const FigureRow& r : spec.rows)
+    w = std::max(w, measuring_canvas().measure_text(r.label, t).w);
   return w > 0 ? w + spec.font_size * 0.8 : 0;
 }
 
@@ -103,11 +111,13 @@ double figure_panel_width(const FigureSpec& spec) {
   const ThemeColors theme = theme_of(spec.theme);
   const double margin = spec.font_size * 0.8;
   const size_t cols = spec.rows.front().cells.size();
-  double w = (spec.width_pt - 2 * margin - row_label_width(spec, theme) - double(cols - 1) * spec.column_gap_pt) /
+  double w = (spec.width_pt - 2 * margin - row_label_width(spec, theme) -
+              double(cols - 1) * spec.column_gap_pt) /
              double(cols);
   if (w < spec.font_size * 3)
-    throw Error("figure", "a page " + std::to_string(int(spec.width_pt)) + " pt wide leaves no room for " +
-                              std::to_string(cols) + " columns of panels");
+    throw Error("figure", "a page " + std::to_string(int(spec.width_pt)) +
+                              " pt wide leaves no room for " + std::to_string(cols) +
+                              " columns of panels");
   return w;
 }
 
@@ -164,7 +174,8 @@ FigureLayout layout_figure(const FigureSpec& spec) {
     std::vector<Rect> panels, captions;
     for (size_t c = 0; c < cols; ++c) {
       panels.push_back({col_x(c), top, snap(pw, dpi), snap(ph, dpi)});
-      captions.push_back({col_x(c), top + snap(ph, dpi) + fs * 0.12, pw, any_caption ? caption_h : 0});
+      captions.push_back(
+          {col_x(c), top + snap(ph, dpi) + fs * 0.12, pw, any_caption ? caption_h : 0});
     }
     Rect label = m.measure_text(spec.rows[r].label, style_of(spec, theme, 1.0, true));
     L.row_labels.push_back({margin, top + ph / 2 - label.h / 2, label.w, label.h});
@@ -191,14 +202,16 @@ void write_figure(const std::filesystem::path& path, const FigureSpec& spec) {
   const ThemeColors theme = theme_of(spec.theme);
   const double fs = spec.font_size;
   write_page(path, L.width, L.height, theme.background, spec.dpi, [&](Canvas& c) {
-    if (!spec.title.empty()) c.text(spec.title, {L.title.x, L.title.y}, style_of(spec, theme, 1.3, true));
+    if (!spec.title.empty())
+      c.text(spec.title, {L.title.x, L.title.y}, style_of(spec, theme, 1.3, true));
     if (!spec.subtitle.empty()) {
       TextStyle t = style_of(spec, theme, 0.9);
       t.color = theme.muted;
       c.text(spec.subtitle, {L.subtitle.x, L.subtitle.y}, t);
     }
     for (size_t i = 0; i < L.column_titles.size(); ++i)
-      c.text(spec.column_titles[i], {L.column_titles[i].x, L.column_titles[i].y}, style_of(spec, theme, 1.0, true));
+      c.text(spec.column_titles[i], {L.column_titles[i].x, L.column_titles[i].y},
+             style_of(spec, theme, 1.0, true));
     TextStyle caption = style_of(spec, theme, 0.82);
     caption.color = theme.muted;
     caption.halign = HAlign::Center;
@@ -206,7 +219,8 @@ void write_figure(const std::filesystem::path& path, const FigureSpec& spec) {
       const FigureRow& row = spec.rows[r];
       if (row.separated) {
         const double ry = L.panels[r].front().y - spec.row_gap_pt / 2 - fs * 0.3;
-        c.line({L.row_labels[r].x, ry}, {L.panels[r].back().right(), ry}, LineStyle{0.5, theme.rule, {}});
+        c.line({L.row_labels[r].x, ry}, {L.panels[r].back().right(), ry},
+               LineStyle{0.5, theme.rule, {}});
       }
       c.text(row.label, {L.row_labels[r].x, L.row_labels[r].y}, style_of(spec, theme, 1.0, true));
       for (size_t col = 0; col < row.cells.size(); ++col) {

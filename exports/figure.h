@@ -35,9 +35,9 @@ struct FigureSpec {
   std::vector<FigureRow> rows;             // every row has one cell per column
   std::vector<LegendItem> legend;          // under the grid; empty = none
   FigureTheme theme = FigureTheme::Light;
-  double width_pt = 504;   // page width in points (504 = 7 in, a two-column paper's text width)
-  double dpi = 300;        // PNG output, and the resolution panels should be rendered at
-  double font_size = 7;    // points
+  double width_pt = 504;  // page width in points (504 = 7 in, a two-column paper's text width)
+  double dpi = 300;       // PNG output, and the resolution panels should be rendered at
+  double font_size = 7;   // points
   double column_gap_pt = 3;
   double row_gap_pt = 3;
   bool panel_background = true;  // a faint box behind each panel, so cells read as cells
@@ -62,7 +62,8 @@ double figure_panel_width(const FigureSpec& spec);
 // that leaves no room for panels, or a non-positive dpi/font size.
 FigureLayout layout_figure(const FigureSpec& spec);
 
-// Writes the figure; the extension picks PNG (at spec.dpi), PDF or SVG. Atomic; errors name the path.
+// Writes the figure; the extension picks PNG (at spec.dpi), PDF or SVG. Atomic; errors name the
+// path.
 void write_figure(const std::filesystem::path& path, const FigureSpec& spec);
 
 // Cropping to content: the bounding box of pixels with alpha > threshold (nullopt when none),

@@ -9,8 +9,12 @@ namespace {
 
 constexpr int kBins = 1 << 15;  // 5 bits per channel
 
-inline int bin_of(const uint8_t* p) { return (p[0] >> 3) << 10 | (p[1] >> 3) << 5 | (p[2] >> 3); }
-inline int channel(int bin, int c) { return (bin >> (10 - 5 * c)) & 31; }
+inline int bin_of(const uint8_t* p) {
+  return (p[0] >> 3) << 10 | (p[1] >> 3) << 5 | (p[2] >> 3);
+}
+inline int channel(int bin, int c) {
+  return (bin >> (10 - 5 * c)) & 31;
+}
 
 struct Histogram {
   std::vector<uint32_t> count = std::vector<uint32_t>(kBins, 0);
@@ -86,7 +90,9 @@ class ColorTable {
   int count_ = 0;
 };
 
-inline uint32_t rgb24(const uint8_t* p) { return uint32_t(p[0]) << 16 | uint32_t(p[1]) << 8 | p[2]; }
+inline uint32_t rgb24(const uint8_t* p) {
+  return uint32_t(p[0]) << 16 | uint32_t(p[1]) << 8 | p[2];
+}
 
 // The frame's distinct colours in order of first appearance, or nothing when there are more.
 bool exact_palette(const ImageRGBA& image, int max_colors, GifPalette& out) {

@@ -1,6 +1,7 @@
 // Colour quantisation for GIF frames: the frame's own colours when it has at most 256 (flat-shaded
 // renders often do), else a median-cut palette built from a 15-bit colour histogram with a
-// nearest-colour mapping through a 32x32x32 lookup table. Renders of voxel scenes have few distinct colours, so no dithering is applied.
+// nearest-colour mapping through a 32x32x32 lookup table. Renders of voxel scenes have few distinct
+// colours, so no dithering is applied.
 #pragma once
 
 #include <array>

@@ -6,9 +6,9 @@
 #include <memory>
 #include <optional>
 
-#include <assimp/Exporter.hpp>
 #include <assimp/material.h>
 #include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
 
 #include "exports/assimp_memory_io.h"
 #include "exports/mesh_geometry.h"
@@ -67,8 +67,8 @@ aiMaterial* make_material(const Part& part) {
   m->AddProperty(&name, AI_MATKEY_NAME);
   aiColor4D c(part.color.r / 255.f, part.color.g / 255.f, part.color.b / 255.f, 1.f);
   aiColor3D c3(c.r, c.g, c.b);
-  m->AddProperty(&c3, 1, AI_MATKEY_COLOR_DIFFUSE);   // OBJ Kd, PLY, legacy importers
-  m->AddProperty(&c, 1, AI_MATKEY_BASE_COLOR);        // glTF pbrMetallicRoughness.baseColorFactor
+  m->AddProperty(&c3, 1, AI_MATKEY_COLOR_DIFFUSE);  // OBJ Kd, PLY, legacy importers
+  m->AddProperty(&c, 1, AI_MATKEY_BASE_COLOR);      // glTF pbrMetallicRoughness.baseColorFactor
   float metallic = 0.f, roughness = part.roughness;
   m->AddProperty(&metallic, 1, AI_MATKEY_METALLIC_FACTOR);
   m->AddProperty(&roughness, 1, AI_MATKEY_ROUGHNESS_FACTOR);
@@ -116,8 +116,8 @@ std::unique_ptr<aiScene> make_scene(const std::vector<Part>& parts, MeshFormat f
   scene->mRootNode = new aiNode("occ_scene");
   if (format == MeshFormat::Glb || format == MeshFormat::Gltf) {
     // Ego (x fwd, y left, z up) -> glTF (x, z, -y): x stays forward, z becomes glTF's up.
-    scene->mRootNode->mTransformation = aiMatrix4x4(1, 0, 0, 0,  //
-                                                    0, 0, 1, 0,  //
+    scene->mRootNode->mTransformation = aiMatrix4x4(1, 0, 0, 0,   //
+                                                    0, 0, 1, 0,   //
                                                     0, -1, 0, 0,  //
                                                     0, 0, 0, 1);
   }
@@ -142,12 +142,16 @@ std::unique_ptr<aiScene> make_scene(const std::vector<Part>& parts, MeshFormat f
 
 const char* assimp_format_id(MeshFormat f) {
   switch (f) {
-    case MeshFormat::Glb: return "glb2";
-    case MeshFormat::Gltf: return "gltf2";
+    case MeshFormat::Glb:
+      return "glb2";
+    case MeshFormat::Gltf:
+      return "gltf2";
     // ASCII: assimp 5.2.5's binary PLY writer declares uchar colours but writes floats, which
     // MeshLab (and assimp itself) then read as garbage.
-    case MeshFormat::Ply: return "ply";
-    case MeshFormat::Obj: return "obj";
+    case MeshFormat::Ply:
+      return "ply";
+    case MeshFormat::Obj:
+      return "obj";
   }
   return "";
 }
@@ -156,7 +160,8 @@ const char* assimp_format_id(MeshFormat f) {
 
 MeshFormat mesh_format_for_path(const fs::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
   if (ext == ".glb") return MeshFormat::Glb;
   if (ext == ".gltf") return MeshFormat::Gltf;
   if (ext == ".ply") return MeshFormat::Ply;
@@ -166,12 +171,16 @@ MeshFormat mesh_format_for_path(const fs::path& path) {
 
 std::string_view mesh_format_name(MeshFormat format) {
   switch (format) {
-    case MeshFormat::Glb: return "glb";
-    case MeshFormat::Gltf: return "gltf";
+    case MeshFormat::Glb:
+      return "glb";
+    case MeshFormat::Gltf:
+      return "gltf";
     // ASCII: assimp 5.2.5's binary PLY writer declares uchar colours but writes floats, which
     // MeshLab (and assimp itself) then read as garbage.
-    case MeshFormat::Ply: return "ply";
-    case MeshFormat::Obj: return "obj";
+    case MeshFormat::Ply:
+      return "ply";
+    case MeshFormat::Obj:
+      return "obj";
   }
   return "?";
 }
@@ -200,7 +209,8 @@ MeshExportResult export_mesh(const fs::path& path, const VoxelMesh& mesh,
     parts.push_back(std::move(ego));
   }
   // PLY has no line elements MeshLab shows, so trajectories there are always tubes.
-  bool polylines = options.trajectory_style == MeshTrajectoryStyle::Polyline && format != MeshFormat::Ply;
+  bool polylines =
+      options.trajectory_style == MeshTrajectoryStyle::Polyline && format != MeshFormat::Ply;
   for (size_t i = 0; i < trajectories.size(); ++i) {
     const MeshPolyline& tr = trajectories[i];
     Part part;
@@ -212,7 +222,8 @@ MeshExportResult export_mesh(const fs::path& path, const VoxelMesh& mesh,
                           : detail::tube_mesh(tr.points, options.tube_radius, options.tube_sides);
     if (!part.mesh.indices.empty()) parts.push_back(std::move(part));
   }
-  if (parts.empty()) throw Error(path.string(), "nothing to export: the grid is empty and no trajectory was given");
+  if (parts.empty())
+    throw Error(path.string(), "nothing to export: the grid is empty and no trajectory was given");
 
   MeshExportResult result;
   for (const Part& p : parts) {

@@ -46,7 +46,7 @@ struct MeshExportOptions {
   MeshTrajectoryStyle trajectory_style = MeshTrajectoryStyle::Tube;
   float tube_radius = 0.15f;  // metres
   int tube_sides = 12;
-  bool ego_vehicle = true;  // a 4.084 x 1.85 x 1.6 m box at the origin, as the ST-P3 footprint
+  bool ego_vehicle = true;    // a 4.084 x 1.85 x 1.6 m box at the origin, as the ST-P3 footprint
   float ego_ground_z = 0.0f;  // z of the ego box's bottom (the ground under the ego), metres
 };
 

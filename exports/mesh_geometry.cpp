@@ -21,7 +21,8 @@ std::vector<Eigen::Vector3f> distinct_points(const std::vector<Eigen::Vector3f>&
 
 // Any unit vector perpendicular to `t`.
 Eigen::Vector3f perpendicular(const Eigen::Vector3f& t) {
-  Eigen::Vector3f helper = std::abs(t.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX();
+  Eigen::Vector3f helper =
+      std::abs(t.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX();
   return t.cross(helper).normalized();
 }
 
@@ -103,7 +104,8 @@ IndexedMesh polyline_mesh(const std::vector<Eigen::Vector3f>& input) {
     m.positions.clear();
     return m;
   }
-  for (uint32_t i = 0; i + 1 < m.positions.size(); ++i) m.indices.insert(m.indices.end(), {i, i + 1});
+  for (uint32_t i = 0; i + 1 < m.positions.size(); ++i)
+    m.indices.insert(m.indices.end(), {i, i + 1});
   return m;
 }
 

@@ -12,7 +12,8 @@ namespace occ {
 
 PageFormat page_format_for_path(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
   if (ext == ".svg") return PageFormat::Svg;
   if (ext == ".pdf") return PageFormat::Pdf;
   if (ext == ".png") return PageFormat::Png;
@@ -21,22 +22,28 @@ PageFormat page_format_for_path(const std::filesystem::path& path) {
 
 std::string_view page_format_name(PageFormat format) {
   switch (format) {
-    case PageFormat::Svg: return "svg";
-    case PageFormat::Pdf: return "pdf";
-    case PageFormat::Png: return "png";
+    case PageFormat::Svg:
+      return "svg";
+    case PageFormat::Pdf:
+      return "pdf";
+    case PageFormat::Png:
+      return "png";
   }
   return "?";
 }
 
-int page_pixels(double points, double dpi) { return int(std::ceil(points * dpi / 72.0 - 1e-6)); }
+int page_pixels(double points, double dpi) {
+  return int(std::ceil(points * dpi / 72.0 - 1e-6));
+}
 
-void write_page(const std::filesystem::path& path, double width_pt, double height_pt, Color background,
-                double dpi, const std::function<void(Canvas&)>& draw) {
+void write_page(const std::filesystem::path& path, double width_pt, double height_pt,
+                Color background, double dpi, const std::function<void(Canvas&)>& draw) {
   PageFormat format = page_format_for_path(path);
   if (!(width_pt > 0 && height_pt > 0 && std::isfinite(width_pt) && std::isfinite(height_pt)))
     throw Error(path.string(), "invalid page size");
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw Error(path.string(), "is a folder, expected a file name");
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(path.string(), "is a folder, expected a file name");
   if (format == PageFormat::Png) {
     if (!(dpi >= 10 && dpi <= 2400)) throw Error(path.string(), "dpi must be in 10..2400");
     int w = page_pixels(width_pt, dpi), h = page_pixels(height_pt, dpi);

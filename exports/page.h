@@ -23,7 +23,7 @@ int page_pixels(double points, double dpi);
 // Creates the canvas for `path` (page width x height in points; PNG at dpi), fills it with
 // `background`, lets `draw` draw on it and writes the file atomically. Throws occ::Error naming
 // the path; a failure inside `draw` leaves no file behind.
-void write_page(const std::filesystem::path& path, double width_pt, double height_pt, Color background,
-                double dpi, const std::function<void(Canvas&)>& draw);
+void write_page(const std::filesystem::path& path, double width_pt, double height_pt,
+                Color background, double dpi, const std::function<void(Canvas&)>& draw);
 
 }  // namespace occ

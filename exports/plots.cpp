@@ -18,10 +18,10 @@ struct Theme {
 
 Theme theme_of(PlotTheme t) {
   if (t == PlotTheme::Dark)
-    return {Color::hex(0x121519ff), Color::hex(0xe8e8e8ff), Color::hex(0x9aa0a6ff), Color::hex(0xb0b4b8ff),
-            Color::hex(0x2f353bff), Color::hex(0x121519e0)};
-  return {Color::hex(0xffffffff), Color::hex(0x1a1a1aff), Color::hex(0x6b6b6bff), Color::hex(0x3a3a3aff),
-          Color::hex(0xe4e4e4ff), Color::hex(0xffffffe6)};
+    return {Color::hex(0x121519ff), Color::hex(0xe8e8e8ff), Color::hex(0x9aa0a6ff),
+            Color::hex(0xb0b4b8ff), Color::hex(0x2f353bff), Color::hex(0x121519e0)};
+  return {Color::hex(0xffffffff), Color::hex(0x1a1a1aff), Color::hex(0x6b6b6bff),
+          Color::hex(0x3a3a3aff), Color::hex(0xe4e4e4ff), Color::hex(0xffffffe6)};
 }
 
 // Okabe-Ito: distinguishable with colour-vision deficiencies; black is left out because it is
@@ -34,9 +34,12 @@ Color series_color(size_t i) {
 // Past the eight colours, dash patterns keep curves apart (and in grayscale print).
 std::vector<double> series_dashes(size_t i, double unit) {
   switch ((i / 8) % 3) {
-    case 1: return {3 * unit, 1.5 * unit};
-    case 2: return {0.6 * unit, 1.4 * unit};
-    default: return {};
+    case 1:
+      return {3 * unit, 1.5 * unit};
+    case 2:
+      return {0.6 * unit, 1.4 * unit};
+    default:
+      return {};
   }
 }
 
@@ -84,7 +87,8 @@ std::string pretty_class(int id) {
   return s;
 }
 
-TextStyle text_style(const PlotStyle& style, const Theme& theme, double scale = 1, bool bold = false) {
+TextStyle text_style(const PlotStyle& style, const Theme& theme, double scale = 1,
+                     bool bold = false) {
   TextStyle t;
   t.size = style.font_size * scale;
   t.bold = bold;
@@ -137,7 +141,8 @@ void validate(const ClassIoUChart& chart) {
   if (chart.methods.empty() || chart.iou.size() != chart.methods.size())
     throw Error("plot", "'" + chart.title + "': need one row of values per method");
   for (int id : chart.class_ids)
-    if (id < 0 || id >= kNumSemanticClasses) throw Error("plot", "class id " + std::to_string(id) + " outside 0..16");
+    if (id < 0 || id >= kNumSemanticClasses)
+      throw Error("plot", "class id " + std::to_string(id) + " outside 0..16");
   for (size_t m = 0; m < chart.iou.size(); ++m)
     if (chart.iou[m].size() != chart.class_ids.size())
       throw Error("plot", "'" + chart.title + "': method '" + chart.methods[m] + "' has " +
@@ -145,7 +150,8 @@ void validate(const ClassIoUChart& chart) {
                               std::to_string(chart.class_ids.size()) + " classes");
 }
 
-void draw_horizon_chart(Canvas& c, const Rect& area, const HorizonChart& chart, const PlotStyle& style) {
+void draw_horizon_chart(Canvas& c, const Rect& area, const HorizonChart& chart,
+                        const PlotStyle& style) {
   validate(chart);
   const Theme theme = theme_of(style.theme);
   const double fs = style.font_size;
@@ -160,20 +166,26 @@ void draw_horizon_chart(Canvas& c, const Rect& area, const HorizonChart& chart, 
   std::vector<double> yticks = nice_ticks(max_finite(values) * 1.05, 5, &y_top);
   int decimals = tick_decimals(yticks);
   double label_w = 0;
-  for (double t : yticks) label_w = std::max(label_w, c.measure_text(format_value(t, decimals), tick).w);
+  for (double t : yticks)
+    label_w = std::max(label_w, c.measure_text(format_value(t, decimals), tick).w);
   double tick_h = c.measure_text("0", tick).h;
   TextStyle axis_label = text_style(style, theme, 0.95);
-  double y_label_h = chart.y_label.empty() ? 0 : c.measure_text(chart.y_label, axis_label).h + fs * 0.3;
-  double x_label_h = chart.x_label.empty() ? 0 : c.measure_text(chart.x_label, axis_label).h + fs * 0.2;
+  double y_label_h =
+      chart.y_label.empty() ? 0 : c.measure_text(chart.y_label, axis_label).h + fs * 0.3;
+  double x_label_h =
+      chart.x_label.empty() ? 0 : c.measure_text(chart.x_label, axis_label).h + fs * 0.2;
   Rect plot{area.x + label_w + fs * 0.6, top + y_label_h + fs * 0.2, 0, 0};
   plot.w = area.right() - plot.x - fs * 0.4;
   plot.h = area.bottom() - plot.y - tick_h - fs * 0.4 - x_label_h;
-  if (plot.w < 4 * fs || plot.h < 4 * fs) throw Error("plot", "'" + chart.title + "': area too small to draw");
+  if (plot.w < 4 * fs || plot.h < 4 * fs)
+    throw Error("plot", "'" + chart.title + "': area too small to draw");
 
   double x_min = *std::min_element(chart.seconds.begin(), chart.seconds.end());
   double x_max = *std::max_element(chart.seconds.begin(), chart.seconds.end());
   double pad = x_max > x_min ? (x_max - x_min) * 0.08 : 0.5;
-  auto px = [&](double s) { return plot.x + (s - (x_min - pad)) / (x_max - x_min + 2 * pad) * plot.w; };
+  auto px = [&](double s) {
+    return plot.x + (s - (x_min - pad)) / (x_max - x_min + 2 * pad) * plot.w;
+  };
   auto py = [&](double v) { return plot.bottom() - v / y_top * plot.h; };
 
   // Step 2: grid, then axes over it.
@@ -224,7 +236,8 @@ void draw_horizon_chart(Canvas& c, const Rect& area, const HorizonChart& chart, 
 
   // Step 4: the legend, top right inside the axes (curves fall with the horizon, so it is free).
   std::vector<LegendItem> items;
-  for (size_t i = 0; i < chart.series.size(); ++i) items.push_back({series_color(i), chart.series[i].label});
+  for (size_t i = 0; i < chart.series.size(); ++i)
+    items.push_back({series_color(i), chart.series[i].label});
   LegendStyle ls = legend_style(style, theme);
   ls.vertical = true;
   Rect box = c.measure_legend(items, ls);
@@ -236,10 +249,12 @@ double class_iou_chart_height(const ClassIoUChart& chart, const PlotStyle& style
   double bar_h = fs * 0.8;
   double row_h = std::max(fs * 1.3, double(chart.methods.size()) * bar_h + fs * 0.5);
   double title_h = chart.title.empty() ? 0 : fs * 1.15 * 1.2 + fs * 0.5;
-  return title_h + fs * 2.2 /* legend */ + double(chart.class_ids.size()) * row_h + fs * 3.0 /* axis */;
+  return title_h + fs * 2.2 /* legend */ + double(chart.class_ids.size()) * row_h +
+         fs * 3.0 /* axis */;
 }
 
-void draw_class_iou_chart(Canvas& c, const Rect& area, const ClassIoUChart& chart, const PlotStyle& style) {
+void draw_class_iou_chart(Canvas& c, const Rect& area, const ClassIoUChart& chart,
+                          const PlotStyle& style) {
   validate(chart);
   const Theme theme = theme_of(style.theme);
   const double fs = style.font_size;
@@ -266,22 +281,26 @@ void draw_class_iou_chart(Canvas& c, const Rect& area, const ClassIoUChart& char
   tick.color = theme.muted;
   tick.halign = HAlign::Center;
   double name_w = 0;
-  for (int id : chart.class_ids) name_w = std::max(name_w, c.measure_text(pretty_class(id), name).w);
+  for (int id : chart.class_ids)
+    name_w = std::max(name_w, c.measure_text(pretty_class(id), name).w);
   double swatch = fs * 0.8;
   double bar_h = fs * 0.8;
   double row_h = std::max(fs * 1.3, double(methods) * bar_h + fs * 0.5);
   double value_w = c.measure_text("100.0", value).w + fs * 0.3;
   double tick_h = c.measure_text("0", tick).h;
-  Rect plot{area.x + swatch + fs * 0.4 + name_w + fs * 0.6, top, 0, double(chart.class_ids.size()) * row_h};
+  Rect plot{area.x + swatch + fs * 0.4 + name_w + fs * 0.6, top, 0,
+            double(chart.class_ids.size()) * row_h};
   plot.w = area.right() - plot.x - value_w;
   double bottom_needed = tick_h + fs * 1.6;
   plot.h = std::min(plot.h, area.bottom() - plot.y - bottom_needed);
-  if (plot.w < 4 * fs || plot.h < fs) throw Error("plot", "'" + chart.title + "': area too small to draw");
+  if (plot.w < 4 * fs || plot.h < fs)
+    throw Error("plot", "'" + chart.title + "': area too small to draw");
   row_h = plot.h / double(chart.class_ids.size());
   bar_h = std::min(bar_h, (row_h - fs * 0.4) / double(methods));
 
   double x_top = 0;
-  std::vector<double> xticks = nice_ticks(std::min(100.0, std::max(1.0, max_finite(chart.iou) * 1.05)), 5, &x_top);
+  std::vector<double> xticks =
+      nice_ticks(std::min(100.0, std::max(1.0, max_finite(chart.iou) * 1.05)), 5, &x_top);
   auto px = [&](double v) { return plot.x + std::clamp(v, 0.0, x_top) / x_top * plot.w; };
 
   LineStyle grid{fs * 0.05, theme.grid, {}};
@@ -295,9 +314,13 @@ void draw_class_iou_chart(Canvas& c, const Rect& area, const ClassIoUChart& char
     int id = chart.class_ids[r];
     double cy = plot.y + (double(r) + 0.5) * row_h;
     // Zebra rows guide the eye from the name to the bars.
-    if (r % 2 == 1) c.fill_rect({area.x, plot.y + double(r) * row_h, area.w, row_h}, theme.grid.with_alpha(0.35f));
-    c.fill_rect({area.x, cy - swatch / 2, swatch, swatch}, Color::from(class_color(id, chart.palette)), fs * 0.12);
-    c.stroke_rect({area.x, cy - swatch / 2, swatch, swatch}, {fs * 0.04, theme.muted.with_alpha(0.6f), {}}, fs * 0.12);
+    if (r % 2 == 1)
+      c.fill_rect({area.x, plot.y + double(r) * row_h, area.w, row_h},
+                  theme.grid.with_alpha(0.35f));
+    c.fill_rect({area.x, cy - swatch / 2, swatch, swatch},
+                Color::from(class_color(id, chart.palette)), fs * 0.12);
+    c.stroke_rect({area.x, cy - swatch / 2, swatch, swatch},
+                  {fs * 0.04, theme.muted.with_alpha(0.6f), {}}, fs * 0.12);
     c.text(pretty_class(id), {area.x + swatch + fs * 0.4, cy}, name);
     double group_top = cy - bar_h * double(methods) / 2;
     for (size_t m = 0; m < methods; ++m) {
@@ -320,7 +343,8 @@ void draw_class_iou_chart(Canvas& c, const Rect& area, const ClassIoUChart& char
   c.text("IoU (%)", {plot.x + plot.w / 2, plot.bottom() + tick_h + fs * 0.6}, xl);
 }
 
-void write_horizon_chart(const std::filesystem::path& path, const HorizonChart& chart, const PlotStyle& style) {
+void write_horizon_chart(const std::filesystem::path& path, const HorizonChart& chart,
+                         const PlotStyle& style) {
   validate(chart);
   double w = style.width_pt > 0 ? style.width_pt : 252;  // 3.5 in: one column of a two-column paper
   double h = w * 0.72;
@@ -330,7 +354,8 @@ void write_horizon_chart(const std::filesystem::path& path, const HorizonChart& 
   });
 }
 
-void write_class_iou_chart(const std::filesystem::path& path, const ClassIoUChart& chart, const PlotStyle& style) {
+void write_class_iou_chart(const std::filesystem::path& path, const ClassIoUChart& chart,
+                           const PlotStyle& style) {
   validate(chart);
   double w = style.width_pt > 0 ? style.width_pt : 252;
   double m = style.font_size * 0.6;
@@ -340,7 +365,8 @@ void write_class_iou_chart(const std::filesystem::path& path, const ClassIoUChar
   });
 }
 
-void write_metric_plots(const std::filesystem::path& path, const MetricPlots& plots, const PlotStyle& style) {
+void write_metric_plots(const std::filesystem::path& path, const MetricPlots& plots,
+                        const PlotStyle& style) {
   validate(plots.miou);
   validate(plots.iou);
   bool with_classes = !plots.classes.class_ids.empty() && !plots.classes.methods.empty();
@@ -372,7 +398,8 @@ void write_metric_plots(const std::filesystem::path& path, const MetricPlots& pl
     draw_horizon_chart(c, {m, y, chart_w, chart_h}, plots.miou, style);
     draw_horizon_chart(c, {m + chart_w + fs * 1.5, y, chart_w, chart_h}, plots.iou, style);
     y += chart_h + fs;
-    if (with_classes) draw_class_iou_chart(c, {m, y, w - 2 * m, classes_h - fs}, plots.classes, style);
+    if (with_classes)
+      draw_class_iou_chart(c, {m, y, w - 2 * m, classes_h - fs}, plots.classes, style);
   });
 }
 

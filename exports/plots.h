@@ -20,10 +20,10 @@ struct HorizonSeries {
 };
 
 struct HorizonChart {
-  std::string title;                  // above the axes, e.g. "mIoU over horizon"
-  std::string y_label = "mIoU (%)";   // drawn horizontally above the y axis
+  std::string title;                 // above the axes, e.g. "mIoU over horizon"
+  std::string y_label = "mIoU (%)";  // drawn horizontally above the y axis
   std::string x_label = "horizon (s)";
-  std::vector<double> seconds;        // x positions, e.g. 0.5, 1.0, ... 3.0
+  std::vector<double> seconds;  // x positions, e.g. 0.5, 1.0, ... 3.0
   std::vector<HorizonSeries> series;
 };
 
@@ -60,14 +60,19 @@ void validate(const HorizonChart& chart);
 void validate(const ClassIoUChart& chart);
 
 // Draw into a rectangle of a canvas (user units = points); used by the writers and by figures.
-void draw_horizon_chart(Canvas& canvas, const Rect& area, const HorizonChart& chart, const PlotStyle& style);
-void draw_class_iou_chart(Canvas& canvas, const Rect& area, const ClassIoUChart& chart, const PlotStyle& style);
+void draw_horizon_chart(Canvas& canvas, const Rect& area, const HorizonChart& chart,
+                        const PlotStyle& style);
+void draw_class_iou_chart(Canvas& canvas, const Rect& area, const ClassIoUChart& chart,
+                          const PlotStyle& style);
 // Height the per-class chart needs at a given width (it grows with classes and methods).
 double class_iou_chart_height(const ClassIoUChart& chart, const PlotStyle& style);
 
 // Files: the extension picks SVG, PDF or PNG. Atomic; errors name the path.
-void write_horizon_chart(const std::filesystem::path& path, const HorizonChart& chart, const PlotStyle& style = {});
-void write_class_iou_chart(const std::filesystem::path& path, const ClassIoUChart& chart, const PlotStyle& style = {});
-void write_metric_plots(const std::filesystem::path& path, const MetricPlots& plots, const PlotStyle& style = {});
+void write_horizon_chart(const std::filesystem::path& path, const HorizonChart& chart,
+                         const PlotStyle& style = {});
+void write_class_iou_chart(const std::filesystem::path& path, const ClassIoUChart& chart,
+                           const PlotStyle& style = {});
+void write_metric_plots(const std::filesystem::path& path, const MetricPlots& plots,
+                        const PlotStyle& style = {});
 
 }  // namespace occ

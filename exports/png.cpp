@@ -49,7 +49,9 @@ struct IgzipBuffers {
   std::vector<uint8_t> idat = std::vector<uint8_t>(1 << 18);  // one IDAT chunk's payload
 };
 
-bool uses_igzip(const PngWriteOptions& o) { return o.compression_level == 1 && !o.filter; }
+bool uses_igzip(const PngWriteOptions& o) {
+  return o.compression_level == 1 && !o.filter;
+}
 
 // Rows go through igzip in batches that stay in cache; a full output buffer becomes one IDAT.
 void write_idat_igzip(png_structp png, const ImageRGBA& image, int channels, IgzipBuffers& buf) {

@@ -14,8 +14,8 @@ struct PngWriteOptions {
   // zlib 0..9. 1 without filter (the default) deflates with igzip level 1, ~20x faster than zlib
   // level 6 and ~1.3x larger; every other setting goes through libpng's zlib path.
   int compression_level = 1;
-  bool filter = false;        // PNG row filters (smaller files for photos, slower)
-  bool alpha = true;          // false writes RGB (drops the alpha channel)
+  bool filter = false;  // PNG row filters (smaller files for photos, slower)
+  bool alpha = true;    // false writes RGB (drops the alpha channel)
 };
 
 // Atomic (temporary + rename); throws occ::Error naming the path on failure or an empty image.

@@ -44,7 +44,8 @@ bool replaceable(const fs::path& dir, std::string& why) {
 
 class PngSequenceSink final : public VideoWriter::Sink {
  public:
-  PngSequenceSink(const fs::path& dir, const VideoOptions& options) : dest_(dir), where_(dir.string()) {
+  PngSequenceSink(const fs::path& dir, const VideoOptions& options)
+      : dest_(dir), where_(dir.string()) {
     png_.compression_level = options.png_compression_level;
     png_.alpha = false;
     std::string why;

@@ -20,20 +20,28 @@ const Color kPlaceholder = Color::hex(0x262a33ff);
 
 Color phase_color(VideoPhase p) {
   switch (p) {
-    case VideoPhase::History: return kHistory;
-    case VideoPhase::Now: return kNow;
-    case VideoPhase::Future: return kFuture;
-    case VideoPhase::None: break;
+    case VideoPhase::History:
+      return kHistory;
+    case VideoPhase::Now:
+      return kNow;
+    case VideoPhase::Future:
+      return kFuture;
+    case VideoPhase::None:
+      break;
   }
   return kMuted;
 }
 
 const char* phase_word(VideoPhase p) {
   switch (p) {
-    case VideoPhase::History: return "HISTORY";
-    case VideoPhase::Now: return "NOW";
-    case VideoPhase::Future: return "FUTURE";
-    case VideoPhase::None: break;
+    case VideoPhase::History:
+      return "HISTORY";
+    case VideoPhase::Now:
+      return "NOW";
+    case VideoPhase::Future:
+      return "FUTURE";
+    case VideoPhase::None:
+      break;
   }
   return "";
 }
@@ -175,9 +183,9 @@ void VideoCompositor::draw_header(const FrameOverlay& f) {
   right.halign = HAlign::Right;
   const size_t nl = f.right_text.find('\n');
   double right_w = 0;
-  for (const std::string& line : {f.right_text.substr(0, nl), nl == std::string::npos
-                                                                  ? std::string()
-                                                                  : f.right_text.substr(nl + 1)})
+  for (const std::string& line :
+       {f.right_text.substr(0, nl),
+        nl == std::string::npos ? std::string() : f.right_text.substr(nl + 1)})
     right_w = std::max(right_w, canvas_.measure_text(line, right).w);
   if (right_w > right_room) {
     // no room: leave it out
@@ -194,7 +202,8 @@ void VideoCompositor::draw_header(const FrameOverlay& f) {
   // Timeline: one cell per step, history in blue, future in amber, the current one bright.
   if (f.timeline_steps > 0) {
     const double y = h - timeline_h - 2 * s, cell_gap = 3 * s;
-    const double cell_w = (width_ - 2 * margin - cell_gap * (f.timeline_steps - 1)) / f.timeline_steps;
+    const double cell_w =
+        (width_ - 2 * margin - cell_gap * (f.timeline_steps - 1)) / f.timeline_steps;
     for (int i = 0; i < f.timeline_steps; ++i) {
       const Color base = i < f.timeline_history ? kHistory : kFuture;
       const bool current = i == f.timeline_current;

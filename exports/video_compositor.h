@@ -22,11 +22,11 @@ struct PanelOverlay {
 };
 
 struct FrameOverlay {
-  std::string heading;     // header left, bold: the scene name
-  std::string subheading;  // header left, below: "frame 12 / 40"
-  std::string time_label;  // header centre: "t = +1.0 s"
+  std::string heading;                  // header left, bold: the scene name
+  std::string subheading;               // header left, below: "frame 12 / 40"
+  std::string time_label;               // header centre: "t = +1.0 s"
   VideoPhase phase = VideoPhase::None;  // pill beside the time: HISTORY / NOW / FUTURE
-  std::string right_text;  // header right; '\n' splits it into two lines
+  std::string right_text;               // header right; '\n' splits it into two lines
   // A timeline along the header's bottom edge: timeline_steps cells, the first timeline_history
   // of them history (incl. now), cell timeline_current highlighted. 0 steps = no timeline.
   int timeline_steps = 0, timeline_history = 0, timeline_current = -1;

@@ -14,9 +14,12 @@ namespace fs = std::filesystem;
 
 std::string_view video_format_name(VideoFormat f) {
   switch (f) {
-    case VideoFormat::Mp4: return "mp4";
-    case VideoFormat::Gif: return "gif";
-    case VideoFormat::PngSequence: return "png";
+    case VideoFormat::Mp4:
+      return "mp4";
+    case VideoFormat::Gif:
+      return "gif";
+    case VideoFormat::PngSequence:
+      return "png";
   }
   return "?";
 }
@@ -28,7 +31,8 @@ std::optional<VideoFormat> video_format_for_path(const fs::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) return VideoFormat::PngSequence;
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   if (ext.empty()) return VideoFormat::PngSequence;
   if (ext == ".mp4") return VideoFormat::Mp4;
   if (ext == ".gif") return VideoFormat::Gif;
@@ -100,12 +104,24 @@ void VideoWriter::close() {
   sink->finish();  // on failure the sink's destructor removes the temporary
 }
 
-void VideoWriter::abort() { sink_.reset(); }
+void VideoWriter::abort() {
+  sink_.reset();
+}
 
-bool VideoWriter::is_open() const { return sink_ != nullptr; }
-int64_t VideoWriter::frame_count() const { return frames_; }
-VideoFormat VideoWriter::format() const { return format_; }
-std::string VideoWriter::encoder_name() const { return encoder_; }
-const fs::path& VideoWriter::path() const { return path_; }
+bool VideoWriter::is_open() const {
+  return sink_ != nullptr;
+}
+int64_t VideoWriter::frame_count() const {
+  return frames_;
+}
+VideoFormat VideoWriter::format() const {
+  return format_;
+}
+std::string VideoWriter::encoder_name() const {
+  return encoder_;
+}
+const fs::path& VideoWriter::path() const {
+  return path_;
+}
 
 }  // namespace occ

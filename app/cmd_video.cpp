@@ -364,7 +364,6 @@ VideoResult make_video(const VideoJob& job) {
   // one set while the renderer writes the other. At most one worker task runs at a time.
   std::vector<ImageRGBA> rendered[2] = {std::vector<ImageRGBA>(panels.size()),
                                         std::vector<ImageRGBA>(panels.size())};
-  ImageRGBA frame_image;
   int current = 0;
   struct FinishTimes {
     double compose_ms = 0, encode_ms = 0;
@@ -524,11 +523,11 @@ VideoResult make_video(const VideoJob& job) {
       result.encode_ms += t.encode_ms;
       if (job.progress) job.progress(int64_t(si), int64_t(steps.size()));
     }
-    finishing = finisher.submit([&compositor, &writer, &frame_image, images = std::move(images),
+    finishing = finisher.submit([&compositor, &writer, images = std::move(images),
                                  overlays = std::move(overlays), fo = std::move(fo)] {
       FinishTimes t;
       const auto t_compose = Clock::now();
-      compositor.compose(images, overlays, fo, frame_image);
+      const FrameBgra frame_image = compositor.compose(images, overlays, fo);
       t.compose_ms = ms_since(t_compose);
       const auto t_encode = Clock::now();
       writer.add_frame(frame_image);

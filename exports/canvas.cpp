@@ -12,11 +12,9 @@
 #include <cairo-svg.h>
 #include <cairo.h>
 
+#include "exports/pixel_swizzle.h"
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
-
-static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
-              "the pixel swizzles assume Cairo's ARGB32 is B,G,R,A in memory");
 
 namespace occ {
 
@@ -33,17 +31,6 @@ using ContextPtr = std::unique_ptr<cairo_t, ContextDeleter>;
 
 void set_color(cairo_t* cr, Color c) {
   cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a);
-}
-
-// Opaque pixels (the common case: renders and video frames) swap R and B as 32-bit words, a loop
-// compilers vectorise; the general paths below handle translucency.
-inline void swap_red_blue(const uint8_t* src, uint8_t* dst, int count) {
-  for (int n = 0; n < count; ++n) {
-    uint32_t v;
-    std::memcpy(&v, src + 4 * size_t(n), 4);
-    v = (v & 0xFF00FF00u) | ((v >> 16) & 0xFFu) | ((v & 0xFFu) << 16);
-    std::memcpy(dst + 4 * size_t(n), &v, 4);
-  }
 }
 
 inline bool all_opaque(const uint8_t* px, int count) {
@@ -522,6 +509,14 @@ ImageRGBA Canvas::to_image() const {
   ImageRGBA out;
   to_image(out);
   return out;
+}
+
+const uint8_t* Canvas::raster_pixels(int* stride) const {
+  if (impl_->vector) throw Error("canvas", "raster_pixels() needs a raster canvas");
+  cairo_surface_t* s = impl_->surface.get();
+  cairo_surface_flush(s);
+  *stride = cairo_image_surface_get_stride(s);
+  return cairo_image_surface_get_data(s);
 }
 
 void Canvas::to_image(ImageRGBA& out) const {

@@ -155,6 +155,10 @@ class Canvas {
   ImageRGBA to_image() const;
   // Copies the pixels into out (resized as needed): no allocation when out already has the size.
   void to_image(ImageRGBA& out) const;
+  // Raster canvases: the pixels in place, without a copy: Cairo's ARGB32, i.e. premultiplied
+  // B, G, R, A bytes, height() rows of *stride bytes, top row first; valid until the next call
+  // that draws. Throws on a vector canvas.
+  const uint8_t* raster_pixels(int* stride) const;
 
   // Vector canvases: completes the document and renames it into place. Throws occ::Error naming
   // the file when it cannot be written. A no-op for raster canvases.

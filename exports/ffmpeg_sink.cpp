@@ -28,6 +28,10 @@ std::string av_error(int code) {
   return buf;
 }
 
+// SWS_FULL_CHR_H_INP takes swscale's full-resolution chroma input path: 4.5 instead of 8.3 ms
+// a 1080p frame here, chroma within 0.6 levels rms of the default's.
+constexpr int kScaleFlags = SWS_BILINEAR | SWS_FULL_CHR_H_INP;
+
 class FfmpegSink final : public VideoWriter::Sink {
  public:
   FfmpegSink(const std::filesystem::path& path, VideoFormat format, int width, int height,
@@ -61,6 +65,24 @@ class FfmpegSink final : public VideoWriter::Sink {
       const int strides[1] = {src->width * 4};
       sws_scale(sws_, planes, strides, 0, src->height, frame_->data, frame_->linesize);
     }
+    frame_->pts = next_pts_++;
+    encode(frame_);
+  }
+
+  // Cairo's B, G, R, A straight into swscale (MP4 at an even size; the rest converts first).
+  void add(const FrameBgra& frame) override {
+    if (format_ == VideoFormat::Gif || frame.width != enc_width_ || frame.height != enc_height_)
+      return Sink::add(frame);
+    if (!sws_bgra_) {
+      sws_bgra_ = sws_getContext(enc_width_, enc_height_, AV_PIX_FMT_BGRA, enc_width_, enc_height_,
+                                 AV_PIX_FMT_YUV420P, kScaleFlags, nullptr, nullptr, nullptr);
+      if (!sws_bgra_) throw Error(where_, "cannot set up the BGRA -> yuv420p conversion");
+      set_bt709(sws_bgra_);
+    }
+    check(av_frame_make_writable(frame_), "cannot get a frame buffer");
+    const uint8_t* planes[1] = {frame.pixels};
+    const int strides[1] = {frame.stride};
+    sws_scale(sws_bgra_, planes, strides, 0, frame.height, frame_->data, frame_->linesize);
     frame_->pts = next_pts_++;
     encode(frame_);
   }
@@ -183,16 +205,17 @@ class FfmpegSink final : public VideoWriter::Sink {
     check(av_frame_get_buffer(frame_, 0), "cannot allocate a frame");
 
     if (!gif) {
-      // SWS_FULL_CHR_H_INP takes swscale's full-resolution chroma input path: 4.5 instead of
-      // 8.3 ms a 1080p frame here, chroma within 0.6 levels rms of the default's.
       sws_ = sws_getContext(enc_width_, enc_height_, AV_PIX_FMT_RGBA, enc_width_, enc_height_,
-                            AV_PIX_FMT_YUV420P, SWS_BILINEAR | SWS_FULL_CHR_H_INP, nullptr, nullptr,
-                            nullptr);
+                            AV_PIX_FMT_YUV420P, kScaleFlags, nullptr, nullptr, nullptr);
       if (!sws_) throw Error(where_, "cannot set up the RGBA -> yuv420p conversion");
-      // BT.709 matrix into limited range, matching the stream's colour tags.
-      const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
-      sws_setColorspaceDetails(sws_, bt709, 1, bt709, 0, 0, 1 << 16, 1 << 16);
+      set_bt709(sws_);
     }
+  }
+
+  // BT.709 matrix into limited range, matching the stream's colour tags.
+  static void set_bt709(SwsContext* sws) {
+    const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
+    sws_setColorspaceDetails(sws, bt709, 1, bt709, 0, 0, 1 << 16, 1 << 16);
   }
 
   // The frame padded to even sizes by repeating its last column and row.
@@ -223,7 +246,8 @@ class FfmpegSink final : public VideoWriter::Sink {
 
   void release() {
     if (sws_) sws_freeContext(sws_);
-    sws_ = nullptr;
+    if (sws_bgra_) sws_freeContext(sws_bgra_);
+    sws_ = sws_bgra_ = nullptr;
     av_frame_free(&frame_);
     av_packet_free(&packet_);
     avcodec_free_context(&cc_);
@@ -245,7 +269,8 @@ class FfmpegSink final : public VideoWriter::Sink {
   AVCodecContext* cc_ = nullptr;
   AVFrame* frame_ = nullptr;
   AVPacket* packet_ = nullptr;
-  SwsContext* sws_ = nullptr;
+  SwsContext* sws_ = nullptr;       // RGBA frames
+  SwsContext* sws_bgra_ = nullptr;  // B, G, R, A frames, made on the first one
   ImageRGBA padded_;
   int64_t next_pts_ = 0;
 };

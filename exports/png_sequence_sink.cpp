@@ -66,6 +66,7 @@ class PngSequenceSink final : public VideoWriter::Sink {
     }
   }
 
+  using Sink::add;  // B, G, R, A frames: converted by the base
   void add(const ImageRGBA& frame) override {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%05d.png", next_++);

@@ -110,6 +110,13 @@ VideoCompositor::VideoCompositor(int width, int height, int panel_count,
 void VideoCompositor::compose(const std::vector<const ImageRGBA*>& images,
                               const std::vector<PanelOverlay>& overlays, const FrameOverlay& frame,
                               ImageRGBA& out) {
+  compose(images, overlays, frame);
+  canvas_.to_image(out);
+}
+
+FrameBgra VideoCompositor::compose(const std::vector<const ImageRGBA*>& images,
+                                   const std::vector<PanelOverlay>& overlays,
+                                   const FrameOverlay& frame) {
   canvas_.fill_rect({0, 0, double(width_), double(height_)}, kChrome);
   for (size_t i = 0; i < panels_.size(); ++i) {
     const PanelRect& r = panels_[i];
@@ -128,7 +135,11 @@ void VideoCompositor::compose(const std::vector<const ImageRGBA*>& images,
     const Rect box = canvas_.measure_legend(legend_, legend_style_);
     canvas_.legend(legend_, {(width_ - box.w) / 2, double(height_ - footer_h_)}, legend_style_);
   }
-  canvas_.to_image(out);
+  FrameBgra out;
+  out.width = width_;
+  out.height = height_;
+  out.pixels = canvas_.raster_pixels(&out.stride);
+  return out;
 }
 
 void VideoCompositor::draw_header(const FrameOverlay& f) {

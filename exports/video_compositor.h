@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "exports/canvas.h"
+#include "exports/video_writer.h"
 #include "scenes/image.h"
 
 namespace occ {
@@ -56,6 +57,10 @@ class VideoCompositor {
   void compose(const std::vector<const ImageRGBA*>& images,
                const std::vector<PanelOverlay>& overlays, const FrameOverlay& frame,
                ImageRGBA& out);
+  // The same frame left in the compositor's canvas, for VideoWriter::add_frame: no conversion
+  // to RGBA. Valid until the next compose.
+  FrameBgra compose(const std::vector<const ImageRGBA*>& images,
+                    const std::vector<PanelOverlay>& overlays, const FrameOverlay& frame);
 
  private:
   void draw_header(const FrameOverlay& frame);

@@ -11,10 +11,16 @@
 namespace occ {
 
 struct VideoWriter::Sink {
+ public:
   virtual ~Sink() = default;
   virtual void add(const ImageRGBA& frame) = 0;  // frame is exactly the opened size
+  // The default converts to RGBA and calls add(); a sink that reads BGRA directly overrides it.
+  virtual void add(const FrameBgra& frame);
   virtual void finish() = 0;
   virtual std::string encoder() const = 0;
+
+ private:
+  ImageRGBA converted_;
 };
 
 // MP4 (H.264 or the mpeg4 fallback) and GIF through libavformat/libavcodec.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <system_error>
 
+#include "exports/pixel_swizzle.h"
 #include "exports/video_sink.h"
 #include "scenes/error.h"
 
@@ -74,10 +75,19 @@ void VideoWriter::open(const fs::path& path, int width, int height, double fps,
   frames_ = 0;
 }
 
-void VideoWriter::add_frame(const ImageRGBA& frame) {
+void VideoWriter::Sink::add(const FrameBgra& frame) {
+  if (converted_.width != frame.width || converted_.height != frame.height)
+    converted_ = ImageRGBA(frame.width, frame.height);
+  for (int y = 0; y < frame.height; ++y)
+    swap_red_blue(frame.pixels + size_t(y) * size_t(frame.stride), converted_.at(0, y),
+                  frame.width);
+  add(converted_);
+}
+
+template <class Frame>
+void VideoWriter::add_checked(const Frame& frame, bool complete) {
   if (!sink_) throw Error(path_.string(), "add_frame() on a video writer that is not open");
-  if (frame.width != width_ || frame.height != height_ ||
-      frame.pixels.size() != size_t(width_) * size_t(height_) * 4) {
+  if (frame.width != width_ || frame.height != height_ || !complete) {
     const std::string what = "frame " + std::to_string(frames_) + " is " +
                              std::to_string(frame.width) + "x" + std::to_string(frame.height) +
                              ", the video is " + std::to_string(width_) + "x" +
@@ -92,6 +102,14 @@ void VideoWriter::add_frame(const ImageRGBA& frame) {
     throw;
   }
   ++frames_;
+}
+
+void VideoWriter::add_frame(const ImageRGBA& frame) {
+  add_checked(frame, frame.pixels.size() == size_t(width_) * size_t(height_) * 4);
+}
+
+void VideoWriter::add_frame(const FrameBgra& frame) {
+  add_checked(frame, frame.pixels != nullptr && frame.stride >= 4 * frame.width);
 }
 
 void VideoWriter::close() {

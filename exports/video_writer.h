@@ -45,6 +45,13 @@ struct VideoOptions {
   int png_compression_level = 1;
 };
 
+// A frame as B, G, R, A bytes (what a raster Canvas holds: Canvas::raster_pixels), opaque, each
+// row `stride` bytes: encoders take it as it is, without a conversion to ImageRGBA first.
+struct FrameBgra {
+  const uint8_t* pixels = nullptr;
+  int width = 0, height = 0, stride = 0;
+};
+
 class VideoWriter {
  public:
   VideoWriter();
@@ -64,6 +71,8 @@ class VideoWriter {
   // Encodes one frame; it must be width x height. Throws occ::Error on a size mismatch or a
   // write failure (the writer is then closed and its temporary removed).
   void add_frame(const ImageRGBA& frame);
+  // The same for a B, G, R, A frame (MP4: swscale reads it directly).
+  void add_frame(const FrameBgra& frame);
   // Flushes the encoder, finalises the file (MP4: moov atom moved to the front, "+faststart")
   // and renames it into place. Throws occ::Error naming the path when no frame was added or the
   // final write fails.
@@ -84,6 +93,8 @@ class VideoWriter {
   struct Sink;  // one per format, private to exports/
 
  private:
+  template <class Frame>
+  void add_checked(const Frame& frame, bool complete);
   std::unique_ptr<Sink> sink_;
   std::filesystem::path path_;
   std::string encoder_;

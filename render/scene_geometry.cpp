@@ -182,15 +182,22 @@ std::vector<uint8_t> display_labels(const RenderScene& scene) {
   const uint8_t* m = mask ? mask->data() : nullptr;
   if (!t) {
     // A single grid (every video panel but the diff): the tables reduce to selects, which
-    // vectorise where the tables' gathers do not.
-    const bool hide = scene.mask_mode == MaskMode::Hide;
-    for (size_t v = 0; v < n; ++v) {
-      const uint8_t value = std::min<uint8_t>(f[v], kValues - 1);
-      const uint8_t label = value == kFree ? kLabelEmpty : value;
-      const uint8_t outside =
-          label == kLabelEmpty || hide ? kLabelEmpty : uint8_t(label | kLabelDimmed);
-      labels[v] = m && !m[v] ? outside : label;
-    }
+    // vectorise where the tables' gathers do not. Outside the mask a label is ORed with
+    // kLabelDimmed, or with 255 (= kLabelEmpty) to hide it; kLabelEmpty stays itself either way.
+    static_assert(kLabelEmpty == 255);
+    const uint8_t outside_bits = scene.mask_mode == MaskMode::Hide ? kLabelEmpty : kLabelDimmed;
+    // Written as masks, not ternaries, so that the loops vectorise (GCC keeps branches there).
+    auto label_of = [](uint8_t value) {
+      value = std::min<uint8_t>(value, kValues - 1);
+      return uint8_t(value | uint8_t(-uint8_t(value == kFree)));  // free -> kLabelEmpty
+    };
+    // Through a raw pointer: a byte store through labels[v] may alias the vector's own pointer.
+    uint8_t* out = labels.data();
+    if (!m)
+      for (size_t v = 0; v < n; ++v) out[v] = label_of(f[v]);
+    else
+      for (size_t v = 0; v < n; ++v)
+        out[v] = uint8_t(label_of(f[v]) | (outside_bits & uint8_t(-uint8_t(m[v] == 0))));
     return labels;
   }
   for (size_t v = 0; v < n; ++v) {

@@ -110,4 +110,18 @@ TEST(VideoCompositor, ComposesPanelsTitlesCaptionsAndLegend) {
 
   const char* dir = std::getenv("OCC_TEST_OUT");
   write_png(std::filesystem::path(dir ? dir : OCC_BINARY_DIR) / "video_compositor_sample.png", out);
+
+  // The frame left in the canvas for the encoder (B, G, R, A, opaque) is the same picture.
+  const FrameBgra bgra = c.compose({&panels[0], &panels[1]}, overlays, f);
+  ASSERT_EQ(bgra.width, 1280);
+  ASSERT_EQ(bgra.height, 720);
+  ASSERT_GE(bgra.stride, 1280 * 4);
+  int differing = 0;
+  for (int y = 0; y < 720; ++y)
+    for (int x = 0; x < 1280; ++x) {
+      const uint8_t* q = bgra.pixels + size_t(y) * size_t(bgra.stride) + 4 * size_t(x);
+      const uint8_t* p = out.at(x, y);
+      differing += q[0] != p[2] || q[1] != p[1] || q[2] != p[0] || q[3] != 255 || p[3] != 255;
+    }
+  EXPECT_EQ(differing, 0);
 }

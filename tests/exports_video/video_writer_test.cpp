@@ -330,3 +330,83 @@ TEST(VideoWriter, MemoryStaysFlatWhileStreaming) {
   // worth per frame (allow 16 MiB for allocator noise).
   EXPECT_LT(later - warm, 16 * 1024) << "RSS grew from " << warm << " KiB to " << later << " KiB";
 }
+
+namespace {
+
+// The frame as B, G, R, A rows of `stride` bytes (Canvas::raster_pixels' layout), padding
+// filled with garbage that must not show.
+std::vector<uint8_t> as_bgra(const ImageRGBA& img, int stride) {
+  std::vector<uint8_t> bytes(size_t(stride) * size_t(img.height), 0xAB);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const uint8_t* p = img.at(x, y);
+      uint8_t* q = bytes.data() + size_t(y) * size_t(stride) + 4 * size_t(x);
+      q[0] = p[2];
+      q[1] = p[1];
+      q[2] = p[0];
+      q[3] = p[3];
+    }
+  return bytes;
+}
+
+std::string decoded_md5(const fs::path& video) {
+  const std::string cmd = "ffmpeg -v error -i '" + video.string() + "' -f framemd5 - | grep -v '^#'";
+  std::string out;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, pipe)) out += buf;
+  ::pclose(pipe);
+  return out;
+}
+
+}  // namespace
+
+TEST(VideoWriter, BgraFramesEncodeLikeTheSameRgbaFrames) {
+  if (!VideoWriter::h264_available()) GTEST_SKIP() << "libx264 not in this libavcodec";
+  if (!have_tool("ffmpeg")) GTEST_SKIP() << "ffmpeg not installed";
+  const fs::path dir = fresh_dir("mp4_bgra");
+  VideoOptions opt;
+  opt.threads = 1;  // one thread: the two encodes are then deterministic to compare
+  for (const char* name : {"rgba.mp4", "bgra.mp4"}) {
+    VideoWriter w;
+    w.open(dir / name, 256, 192, 4, opt);
+    for (int n = 0; n < 6; ++n) {
+      const ImageRGBA frame = test_frame(256, 192, n);
+      if (std::string(name) == "rgba.mp4") {
+        w.add_frame(frame);
+      } else {
+        const int stride = 256 * 4 + 64;
+        const std::vector<uint8_t> bytes = as_bgra(frame, stride);
+        w.add_frame(FrameBgra{bytes.data(), 256, 192, stride});
+      }
+    }
+    w.close();
+  }
+  const std::string rgba = decoded_md5(dir / "rgba.mp4");
+  EXPECT_EQ(std::count(rgba.begin(), rgba.end(), '\n'), 6);
+  EXPECT_EQ(decoded_md5(dir / "bgra.mp4"), rgba);
+}
+
+TEST(VideoWriter, BgraFramesToPngAreConvertedExactly) {
+  const fs::path dir = fresh_dir("png_bgra");
+  const ImageRGBA frame = test_frame(64, 48, 3);
+  const std::vector<uint8_t> bytes = as_bgra(frame, 64 * 4 + 12);
+  VideoWriter w;
+  w.open((dir / "frames").string() + "/", 64, 48, 2, {});
+  w.add_frame(FrameBgra{bytes.data(), 64, 48, 64 * 4 + 12});
+  w.close();
+  EXPECT_TRUE(compare_images(frame, read_png(dir / "frames" / "frame_00000.png"), 0).within(0));
+}
+
+TEST(VideoWriter, BgraFrameOfTheWrongSizeNamesThePathAndLeavesNothing) {
+  const fs::path dir = fresh_dir("bgra_size");
+  const std::vector<uint8_t> bytes(64 * 4 * 40);
+  VideoWriter w;
+  w.open(dir / "clip.gif", 64, 48, 2, {});
+  const std::string e = error_of([&] { w.add_frame(FrameBgra{bytes.data(), 64, 40, 64 * 4}); });
+  EXPECT_NE(e.find("clip.gif"), std::string::npos) << e;
+  EXPECT_NE(e.find("64x40"), std::string::npos) << e;
+  EXPECT_FALSE(w.is_open());
+  EXPECT_TRUE(entries(dir).empty());
+}

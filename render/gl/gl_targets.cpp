@@ -73,10 +73,12 @@ ShadowMap::ShadowMap(const GlFunctions& gl, int size) : size_(size) {
   gl.TextureParameteri(depth_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   gl.TextureParameteri(depth_.id(), GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
   gl.TextureParameteri(depth_.id(), GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
-  gl.TextureParameteri(depth_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
-  gl.TextureParameteri(depth_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
-  const float lit_border[4] = {1.0f, 1.0f, 1.0f, 1.0f};  // outside the map: lit
-  gl.TextureParameterfv(depth_.id(), GL_TEXTURE_BORDER_COLOR, lit_border);
+  // Outside the map is lit. fit_sun_camera() keeps every caster ~5 % of the scene away from the
+  // map's edge, so the edge texels always hold the cleared depth 1 and clamping to them gives
+  // exactly what a border colour of 1 would; llvmpipe's clamp-to-edge path is cheaper (a 1080p
+  // chase frame 51 -> 48 ms).
+  gl.TextureParameteri(depth_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl.TextureParameteri(depth_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   fbo_ = make_framebuffer(gl);
   gl.NamedFramebufferTexture(fbo_.id(), GL_DEPTH_ATTACHMENT, depth_.id(), 0);
   gl.NamedFramebufferDrawBuffer(fbo_.id(), GL_NONE);

@@ -28,9 +28,12 @@ TEST(SunCamera, BoundsFitInsideTheMapAndDepthGrowsAwayFromTheSun) {
       float lo = 1, hi = 0;
       for (int c = 0; c < 8; ++c) {
         const Eigen::Vector3f s = to_map(sun, grid.corner(Eigen::AlignedBox3f::CornerType(c)));
+        // Casters stay clear of the map's outer texels, so its edge keeps the cleared depth 1
+        // and clamping look-ups to the edge reads "lit" outside the map (gl_targets.cpp).
+        const float edge = 2.0f / 2048;
         for (int a = 0; a < 3; ++a) {
-          EXPECT_GT(s[a], 0.0f) << elevation << " " << azimuth;
-          EXPECT_LT(s[a], 1.0f) << elevation << " " << azimuth;
+          EXPECT_GT(s[a], a < 2 ? edge : 0.0f) << elevation << " " << azimuth;
+          EXPECT_LT(s[a], a < 2 ? 1.0f - edge : 1.0f) << elevation << " " << azimuth;
           lo = std::min(lo, a < 2 ? s[a] : lo);
           hi = std::max(hi, a < 2 ? s[a] : hi);
         }

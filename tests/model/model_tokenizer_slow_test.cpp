@@ -22,8 +22,8 @@ namespace {
 // Bounds set from measurement (docs/MODEL.md): the tiny config reaches 95 mIoU on its frame in
 // about N steps; the shipped weights score this on the real frame.
 constexpr int kOverfitSteps = 300;
-constexpr double kShippedIouFloor = 0.20;   // measured 0.245 (docs/MODEL.md)
-constexpr double kShippedMiouFloor = 0.40;  // measured 0.464, OccWorld convention
+constexpr double kShippedIouFloor = 0.20;   // measured 0.223 at step 30500 (docs/MODEL.md)
+constexpr double kShippedMiouFloor = 0.40;  // measured 0.476, OccWorld convention
 
 StepScores recon_scores(const OccupancyGrid& pred, const OccupancyGrid& gt) {
   OccupancyMetrics m = OccupancyMetrics::reconstruction(MetricConvention::OccWorld);

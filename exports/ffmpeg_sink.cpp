@@ -50,20 +50,15 @@ class FfmpegSink final : public VideoWriter::Sink {
   void add(const ImageRGBA& frame) override {
     const ImageRGBA* src = &frame;
     if (frame.width != enc_width_ || frame.height != enc_height_) src = &pad(frame);
+    if (format_ != VideoFormat::Gif) return encode_packed(sws_, src->pixels.data(), src->width * 4);
     check(av_frame_make_writable(frame_), "cannot get a frame buffer");
-    if (format_ == VideoFormat::Gif) {
-      const GifPalette palette = median_cut_palette(*src, 256);
-      map_to_palette(*src, palette, frame_->data[0], frame_->linesize[0]);
-      auto* pal = reinterpret_cast<uint32_t*>(frame_->data[1]);
-      for (int i = 0; i < 256; ++i) {
-        const auto c = i < int(palette.colors.size()) ? palette.colors[size_t(i)]
-                                                      : std::array<uint8_t, 3>{0, 0, 0};
-        pal[i] = 0xFF000000u | uint32_t(c[0]) << 16 | uint32_t(c[1]) << 8 | c[2];
-      }
-    } else {
-      const uint8_t* planes[1] = {src->pixels.data()};
-      const int strides[1] = {src->width * 4};
-      sws_scale(sws_, planes, strides, 0, src->height, frame_->data, frame_->linesize);
+    const GifPalette palette = median_cut_palette(*src, 256);
+    map_to_palette(*src, palette, frame_->data[0], frame_->linesize[0]);
+    auto* pal = reinterpret_cast<uint32_t*>(frame_->data[1]);
+    for (int i = 0; i < 256; ++i) {
+      const auto c = i < int(palette.colors.size()) ? palette.colors[size_t(i)]
+                                                    : std::array<uint8_t, 3>{0, 0, 0};
+      pal[i] = 0xFF000000u | uint32_t(c[0]) << 16 | uint32_t(c[1]) << 8 | c[2];
     }
     frame_->pts = next_pts_++;
     encode(frame_);
@@ -73,18 +68,8 @@ class FfmpegSink final : public VideoWriter::Sink {
   void add(const FrameBgra& frame) override {
     if (format_ == VideoFormat::Gif || frame.width != enc_width_ || frame.height != enc_height_)
       return Sink::add(frame);
-    if (!sws_bgra_) {
-      sws_bgra_ = sws_getContext(enc_width_, enc_height_, AV_PIX_FMT_BGRA, enc_width_, enc_height_,
-                                 AV_PIX_FMT_YUV420P, kScaleFlags, nullptr, nullptr, nullptr);
-      if (!sws_bgra_) throw Error(where_, "cannot set up the BGRA -> yuv420p conversion");
-      set_bt709(sws_bgra_);
-    }
-    check(av_frame_make_writable(frame_), "cannot get a frame buffer");
-    const uint8_t* planes[1] = {frame.pixels};
-    const int strides[1] = {frame.stride};
-    sws_scale(sws_bgra_, planes, strides, 0, frame.height, frame_->data, frame_->linesize);
-    frame_->pts = next_pts_++;
-    encode(frame_);
+    if (!sws_bgra_) sws_bgra_ = packed_to_yuv420p(AV_PIX_FMT_BGRA, "BGRA");
+    encode_packed(sws_bgra_, frame.pixels, frame.stride);
   }
 
   void finish() override {
@@ -205,17 +190,30 @@ class FfmpegSink final : public VideoWriter::Sink {
     check(av_frame_get_buffer(frame_, 0), "cannot allocate a frame");
 
     if (!gif) {
-      sws_ = sws_getContext(enc_width_, enc_height_, AV_PIX_FMT_RGBA, enc_width_, enc_height_,
-                            AV_PIX_FMT_YUV420P, kScaleFlags, nullptr, nullptr, nullptr);
-      if (!sws_) throw Error(where_, "cannot set up the RGBA -> yuv420p conversion");
-      set_bt709(sws_);
+      sws_ = packed_to_yuv420p(AV_PIX_FMT_RGBA, "RGBA");
     }
   }
 
-  // BT.709 matrix into limited range, matching the stream's colour tags.
-  static void set_bt709(SwsContext* sws) {
+  // A converter from a packed 32-bit layout at the encoded size to yuv420p: BT.709 matrix into
+  // limited range, matching the stream's colour tags.
+  SwsContext* packed_to_yuv420p(AVPixelFormat format, const char* name) const {
+    SwsContext* sws = sws_getContext(enc_width_, enc_height_, format, enc_width_, enc_height_,
+                                     AV_PIX_FMT_YUV420P, kScaleFlags, nullptr, nullptr, nullptr);
+    if (!sws)
+      throw Error(where_, std::string("cannot set up the ") + name + " -> yuv420p conversion");
     const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
     sws_setColorspaceDetails(sws, bt709, 1, bt709, 0, 0, 1 << 16, 1 << 16);
+    return sws;
+  }
+
+  // Converts one packed frame of the encoded size into frame_ and encodes it.
+  void encode_packed(SwsContext* sws, const uint8_t* pixels, int stride) {
+    check(av_frame_make_writable(frame_), "cannot get a frame buffer");
+    const uint8_t* planes[1] = {pixels};
+    const int strides[1] = {stride};
+    sws_scale(sws, planes, strides, 0, enc_height_, frame_->data, frame_->linesize);
+    frame_->pts = next_pts_++;
+    encode(frame_);
   }
 
   // The frame padded to even sizes by repeating its last column and row.

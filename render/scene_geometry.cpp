@@ -149,50 +149,23 @@ std::vector<uint8_t> display_labels(const RenderScene& scene) {
   else if (grid.has_camera_mask())
     mask = &grid.mask_camera;
   if (scene.mask_mode == MaskMode::Show) mask = nullptr;
-  const bool errors_only = scene.truth && scene.diff_mode == DiffMode::ErrorsOnly;
-
-  // Table-driven (a branchy per-voxel loop was ~1 ms a frame): the label of each (forecast,
-  // truth) pair of values, then what a label becomes outside the mask.
   constexpr int kValues = 32;  // classes 0..16 and free (17); larger values count as themselves
-  auto clamp_value = [](uint8_t v) { return std::min<int>(v, kValues - 1); };
-  std::array<uint8_t, kValues * kValues> pair_label{};
-  for (int f = 0; f < kValues; ++f)
-    for (int t = 0; t < kValues; ++t) {
-      uint8_t label = kLabelEmpty;
-      const bool fo = f != kFree, to = t != kFree;
-      if (!scene.truth)
-        label = fo ? uint8_t(f) : kLabelEmpty;
-      else if (fo && to)
-        label = f == t ? (errors_only ? kLabelEmpty : uint8_t(f)) : kPixelWrongClass;
-      else if (fo)
-        label = kPixelFalsePositive;
-      else if (to)
-        label = kPixelFalseNegative;
-      pair_label[size_t(f * kValues + t)] = label;
-    }
-  std::array<uint8_t, 256> outside_mask{};
-  for (int l = 0; l < 256; ++l)
-    outside_mask[size_t(l)] = l == kLabelEmpty || scene.mask_mode == MaskMode::Hide
-                                  ? kLabelEmpty
-                                  : uint8_t(l | kLabelDimmed);
-
   std::vector<uint8_t> labels(n);
+  // Through raw pointers: a byte store through labels[v] may alias the vector's own pointer.
+  uint8_t* out = labels.data();
   const uint8_t* f = grid.semantics.data();
-  const uint8_t* t = scene.truth ? scene.truth->semantics.data() : nullptr;
   const uint8_t* m = mask ? mask->data() : nullptr;
-  if (!t) {
-    // A single grid (every video panel but the diff): the tables reduce to selects, which
-    // vectorise where the tables' gathers do not. Outside the mask a label is ORed with
-    // kLabelDimmed, or with 255 (= kLabelEmpty) to hide it; kLabelEmpty stays itself either way.
+
+  if (!scene.truth) {
+    // A single grid (every video panel but the diff): selects, written as masks rather than
+    // ternaries so that the loops vectorise (GCC keeps branches there). Outside the mask a label
+    // is ORed with kLabelDimmed, or with 255 (= kLabelEmpty) to hide it; kLabelEmpty stays itself.
     static_assert(kLabelEmpty == 255);
     const uint8_t outside_bits = scene.mask_mode == MaskMode::Hide ? kLabelEmpty : kLabelDimmed;
-    // Written as masks, not ternaries, so that the loops vectorise (GCC keeps branches there).
     auto label_of = [](uint8_t value) {
       value = std::min<uint8_t>(value, kValues - 1);
       return uint8_t(value | uint8_t(-uint8_t(value == kFree)));  // free -> kLabelEmpty
     };
-    // Through a raw pointer: a byte store through labels[v] may alias the vector's own pointer.
-    uint8_t* out = labels.data();
     if (!m)
       for (size_t v = 0; v < n; ++v) out[v] = label_of(f[v]);
     else
@@ -200,10 +173,33 @@ std::vector<uint8_t> display_labels(const RenderScene& scene) {
         out[v] = uint8_t(label_of(f[v]) | (outside_bits & uint8_t(-uint8_t(m[v] == 0))));
     return labels;
   }
+
+  // A diff, table-driven (a branchy per-voxel loop was ~1 ms a frame): the label of each
+  // (forecast, truth) pair of values, then what a label becomes outside the mask.
+  const bool errors_only = scene.diff_mode == DiffMode::ErrorsOnly;
+  auto clamp_value = [](uint8_t v) { return std::min<int>(v, kValues - 1); };
+  std::array<uint8_t, kValues * kValues> pair_label{};
+  for (int fv = 0; fv < kValues; ++fv)
+    for (int tv = 0; tv < kValues; ++tv) {
+      uint8_t label = kLabelEmpty;
+      const bool fo = fv != kFree, to = tv != kFree;
+      if (fo && to)
+        label = fv == tv ? (errors_only ? kLabelEmpty : uint8_t(fv)) : kPixelWrongClass;
+      else if (fo)
+        label = kPixelFalsePositive;
+      else if (to)
+        label = kPixelFalseNegative;
+      pair_label[size_t(fv * kValues + tv)] = label;
+    }
+  std::array<uint8_t, 256> outside_mask{};
+  for (int l = 0; l < 256; ++l)
+    outside_mask[size_t(l)] = l == kLabelEmpty || scene.mask_mode == MaskMode::Hide
+                                  ? kLabelEmpty
+                                  : uint8_t(l | kLabelDimmed);
+  const uint8_t* t = scene.truth->semantics.data();
   for (size_t v = 0; v < n; ++v) {
-    const uint8_t label =
-        pair_label[size_t(clamp_value(f[v]) * kValues + (t ? clamp_value(t[v]) : kFree))];
-    labels[v] = m && !m[v] ? outside_mask[label] : label;
+    const uint8_t label = pair_label[size_t(clamp_value(f[v]) * kValues + clamp_value(t[v]))];
+    out[v] = m && !m[v] ? outside_mask[label] : label;
   }
   return labels;
 }

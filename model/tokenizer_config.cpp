@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scenes/atomic_file.h"
+#include "scenes/classes.h"
 #include "scenes/error.h"
 
 #ifndef OCC_MODEL_DIR
@@ -58,6 +59,8 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"w_ce_sem", field(&TokenizerConfig::w_ce_sem)},
       {"w_lovasz_sem", field(&TokenizerConfig::w_lovasz_sem)},
       {"w_embed", field(&TokenizerConfig::w_embed)},
+      {"sem_class_weights", field(&TokenizerConfig::sem_class_weights)},
+      {"geo_class_weights", field(&TokenizerConfig::geo_class_weights)},
   };
   return table;
 }
@@ -121,6 +124,33 @@ void TokenizerConfig::validate(const std::string& where) const {
           "commitment and revive_threshold must be >= 0");
   for (float w : {w_ce_geo, w_lovasz_geo, w_ce_sem, w_lovasz_sem, w_embed})
     require(w >= 0, where, "loss weights must be >= 0");
+  for (const auto* weights : {&sem_class_weights, &geo_class_weights}) {
+    const char* key = weights == &sem_class_weights ? "sem_class_weights" : "geo_class_weights";
+    require(weights->empty() || weights->size() == size_t(kNumSemanticClasses), where,
+            std::string(key) + " needs " + std::to_string(kNumSemanticClasses) + " entries (one per semantic class), got " +
+                std::to_string(weights->size()));
+    for (float w : *weights) require(w >= 0, where, std::string(key) + " entries must be >= 0");
+  }
+}
+
+void TokenizerConfig::take_loss_weights(const TokenizerConfig& other) {
+  w_ce_geo = other.w_ce_geo;
+  w_lovasz_geo = other.w_lovasz_geo;
+  w_ce_sem = other.w_ce_sem;
+  w_lovasz_sem = other.w_lovasz_sem;
+  w_embed = other.w_embed;
+  sem_class_weights = other.sem_class_weights;
+  geo_class_weights = other.geo_class_weights;
+}
+
+std::string TokenizerConfig::architecture_difference(const TokenizerConfig& other) const {
+  TokenizerConfig a = *this;
+  a.take_loss_weights(other);
+  a.name = other.name;
+  const json mine = json::parse(a.to_json()), theirs = json::parse(other.to_json());
+  for (const auto& [key, f] : fields())
+    if (mine[key] != theirs[key]) return key;
+  return {};
 }
 
 std::string TokenizerConfig::to_json() const {

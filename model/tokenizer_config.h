@@ -44,6 +44,16 @@ struct TokenizerConfig {
 
   // Loss weights (the paper's): 10 CE(geo) + 5 Lovasz(geo) + 10 CE(sem) + 5 Lovasz(sem) + 5 emb.
   float w_ce_geo = 10, w_lovasz_geo = 5, w_ce_sem = 10, w_lovasz_sem = 5, w_embed = 5;
+  // Per-class weights, indexed by the 17 semantic labels (empty = all 1). sem_class_weights weight
+  // the semantic CE (a weighted mean); geo_class_weights weight the geometry CE of voxels that are
+  // occupied in the ground truth by their class (free voxels keep weight 1), so that the decoder
+  // is pushed to restore the small objects that fall between codes.
+  std::vector<float> sem_class_weights, geo_class_weights;
+
+  // Copies the loss keys (w_* and the class weights) of `other`; the architecture stays.
+  void take_loss_weights(const TokenizerConfig& other);
+  // Empty when the two configs build the same network, else the first architecture key that differs.
+  std::string architecture_difference(const TokenizerConfig& other) const;
 
   int tokens_x() const { return grid_x / downsample; }
   int tokens_y() const { return grid_y / downsample; }

@@ -453,14 +453,24 @@ LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const Forwa
   // Two-class softmax and cross-entropy through the logit margin: the same functions, without
   // softmax kernels over 640 k rows of two (they cost ~125 ms of a step).
   auto margin = out.geo_logits.select(1, 1) - out.geo_logits.select(1, 0);  // (V)
-  t.ce_geo = F::binary_cross_entropy_with_logits(margin, occupied.to(torch::kFloat));
+  if (c.geo_class_weights.empty()) {
+    t.ce_geo = F::binary_cross_entropy_with_logits(margin, occupied.to(torch::kFloat));
+  } else {
+    std::vector<float> table(c.geo_class_weights);
+    table.push_back(1.f);  // free
+    auto voxel_weight = torch::tensor(table).index_select(0, labels);  // (V)
+    t.ce_geo = F::binary_cross_entropy_with_logits(
+        margin, occupied.to(torch::kFloat), F::BinaryCrossEntropyWithLogitsFuncOptions().weight(voxel_weight));
+  }
   t.lovasz_geo = lovasz_binary(torch::sigmoid(margin), geo_target);
   auto idx = occupied.nonzero().squeeze(1);  // (N) ground-truth occupied voxels only
   if (idx.size(0) > 0) {
     auto feats = gather_voxel_features(out.voxel_features, idx);                                     // (N, Cv)
     auto logits = net->class_head->forward(feats).to(torch::kFloat);                                 // (N, 17)
     auto target = labels.index_select(0, idx);
-    t.ce_sem = F::cross_entropy(logits, target);
+    t.ce_sem = c.sem_class_weights.empty()
+                   ? F::cross_entropy(logits, target)
+                   : F::cross_entropy(logits, target, F::CrossEntropyFuncOptions().weight(torch::tensor(c.sem_class_weights)));
     t.lovasz_sem = lovasz_softmax(torch::softmax(logits, 1), target);
   } else {
     t.ce_sem = out.geo_logits.sum() * 0;

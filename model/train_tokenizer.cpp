@@ -260,9 +260,20 @@ TrainResult train_tokenizer(const TrainTokenizerOptions& o, const FrameSource& t
     ckpt = read_safetensors(checkpoint_path(o.out));
     net = load_tokenizer_weights(ckpt, checkpoint_path(o.out).string());
     start = std::stoi(ckpt.metadata.at("step"));
+    if (!o.config.empty()) {
+      // A later leg may change what is optimised (loss weights), never the network.
+      const TokenizerConfig wanted = load_tokenizer_config(o.config);
+      const std::string key = net->config.architecture_difference(wanted);
+      if (!key.empty())
+        throw Error(o.config, "\"" + key + "\" differs from the checkpoint's config in " + checkpoint_path(o.out).string() +
+                                  "; a resumed run can change only the loss weights (w_*, sem_class_weights, "
+                                  "geo_class_weights)");
+      net->config.take_loss_weights(wanted);
+      message("loss weights from " + o.config);
+    }
   } else {
     torch::manual_seed(o.seed);
-    net = TokenizerNet(load_tokenizer_config(o.config));
+    net = TokenizerNet(load_tokenizer_config(o.config.empty() ? "default" : o.config));
   }
   const TokenizerConfig& config = net->config;
   net->train();

@@ -25,7 +25,10 @@ FrameSource dataset_frames(const std::filesystem::path& root, const std::string&
 FrameSource memory_frames(std::vector<OccupancyGrid> grids, std::string name);
 
 struct TrainTokenizerOptions {
-  std::string config = "default";  // shipped name or JSON path; a resumed run keeps its own
+  // Shipped name or JSON path; empty: "default" for a new run. A resumed run keeps the
+  // checkpoint's config; one given with --resume replaces only its loss weights and must describe
+  // the same network.
+  std::string config;
   std::filesystem::path out;       // run folder (checkpoints, exported weights, log)
   int steps = 2000;
   int batch = 2;

@@ -89,7 +89,7 @@ void run_train_tokenizer(TrainTokenizerArgs& args) {
                   v.step, 100 * v.miou, 100 * v.iou, 100 * v.usage, v.frames);
     say(line);
   };
-  say("training tokenizer (config " + args.options.config + ") on " + train.name + " (" +
+  say("training tokenizer (config " + (args.options.config.empty() ? std::string(args.options.resume ? "of the checkpoint" : "default") : args.options.config) + ") on " + train.name + " (" +
       std::to_string(train.count) + " frames), " + std::to_string(args.options.steps) + " steps of batch " +
       std::to_string(args.options.batch) + " -> " + out.string());
   const model::TrainResult r = model::train_tokenizer(args.options, train, val, cb);
@@ -114,8 +114,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("dataset", args->dataset, "Dataset root (holds occ_infos.json and gts/)")->required();
   cmd->add_option("--out,-o", o.out, "Run folder: checkpoint.safetensors (+ .optim), tokenizer.safetensors (fp16), train.log")
       ->required();
-  cmd->add_option("--config,-c", o.config, "Shipped config name (default, paper, paper-qa) or a JSON file")
-      ->capture_default_str();
+  cmd->add_option("--config,-c", o.config,
+                  "Shipped config name (default, paper, paper-qa) or a JSON file [default: default]; with --resume, "
+                  "only its loss weights are taken and the network must match the checkpoint's");
   cmd->add_option("--steps", o.steps, "Optimizer steps in total (a resumed run continues to this)")->capture_default_str();
   cmd->add_option("--batch,-b", o.batch, "Frames per step")->capture_default_str();
   cmd->add_option("--lr", o.lr, "Peak AdamW learning rate (the paper's is 1e-4)")->capture_default_str();

@@ -146,10 +146,31 @@ TEST(TokenizerConfig, BadConfigsAreRejectedClearly) {
   EXPECT_NE(message(R"({"swin_heads": 3})").find("not divisible by swin_heads"), std::string::npos);
   EXPECT_NE(message(R"({"codebook_size": "many"})").find("wrong type"), std::string::npos);
   EXPECT_NE(message(R"({"codebook_size": 0})").find("codebook_size must be positive"), std::string::npos);
+  EXPECT_NE(message(R"({"sem_class_weights": [1, 2]})").find("sem_class_weights needs 17 entries"), std::string::npos);
+  EXPECT_NE(message(R"({"geo_class_weights": [1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,-1]})").find("geo_class_weights entries must be >= 0"),
+            std::string::npos);
   EXPECT_NE(message("[1]").find("JSON object"), std::string::npos);
   EXPECT_NE(message("{").find("not valid JSON"), std::string::npos);
   EXPECT_NE(message("{}").find("accepted"), std::string::npos);
   EXPECT_THROW(load_tokenizer_config("no-such-config"), occ::Error);
+}
+
+TEST(TokenizerConfig, LossWeightsAreNotPartOfTheArchitecture) {
+  const TokenizerConfig def = load_tokenizer_config("default");
+  EXPECT_TRUE(def.sem_class_weights.empty());
+  EXPECT_TRUE(def.geo_class_weights.empty());
+  const TokenizerConfig balanced = load_tokenizer_config("default-balanced");
+  ASSERT_EQ(balanced.sem_class_weights.size(), 17u);
+  ASSERT_EQ(balanced.geo_class_weights.size(), 17u);
+  EXPECT_EQ(def.architecture_difference(balanced), "");
+  EXPECT_EQ(TokenizerConfig::from_json(balanced.to_json(), "round trip").to_json(), balanced.to_json());
+  TokenizerConfig other = def;
+  other.decoder_channels[1] = 80;
+  EXPECT_EQ(def.architecture_difference(other), "decoder_channels");
+  TokenizerConfig taken = def;
+  taken.take_loss_weights(balanced);
+  EXPECT_EQ(taken.sem_class_weights, balanced.sem_class_weights);
+  EXPECT_EQ(taken.name, "default");
 }
 
 TEST(TokenIo, FrameAndCacheRoundTrip) {

@@ -20,6 +20,7 @@ namespace fs = std::filesystem;
 using namespace occ;
 using namespace occ::model;
 using namespace occ::model::testing;
+namespace F = torch::nn::functional;
 
 namespace {
 
@@ -174,6 +175,47 @@ TEST(Tokenizer, ClassHeadIsNotSupervisedOnFreeVoxels) {
   EXPECT_GT(g.index({free.logical_not()}).min().item<float>(), 0.f);
 }
 
+TEST(Tokenizer, ClassWeightsWeightBothCrossEntropies) {
+  torch::manual_seed(2);
+  TokenizerConfig c = tiny_config();
+  TokenizerNet net(c);
+  const auto grids = crops(1);
+  VoxelBatch b = batch_of(grids, c);
+  ForwardOut out = forward_net(net, b);
+  torch::NoGradGuard no_grad;
+
+  // The references, written out: per-voxel BCE / CE terms, weighted by the label's weight.
+  auto labels = b.labels.reshape(-1).to(torch::kLong);  // (V)
+  auto occupied = labels != int64_t(kFree);
+  auto margin = out.geo_logits.select(1, 1) - out.geo_logits.select(1, 0);
+  auto bce = F::binary_cross_entropy_with_logits(margin, occupied.to(torch::kFloat),
+                                                 F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone));
+  auto idx = occupied.nonzero().squeeze(1);
+  auto target = labels.index_select(0, idx);
+  auto logits = net->class_head->forward(gather_voxel_features(out.voxel_features, idx));
+  auto ce = F::cross_entropy(logits, target, F::CrossEntropyFuncOptions().reduction(torch::kNone));  // (N)
+
+  std::vector<float> w(kNumSemanticClasses);
+  for (int k = 0; k < kNumSemanticClasses; ++k) w[size_t(k)] = 0.5f + 0.25f * float(k % 5);
+  std::vector<float> w_free(w);
+  w_free.push_back(1.f);
+  auto per_voxel = torch::tensor(w_free).index_select(0, labels);
+  auto per_target = torch::tensor(w).index_select(0, target);
+
+  const LossTerms plain = tokenizer_loss(net, b, out);
+  net->config.sem_class_weights = w;
+  net->config.geo_class_weights = w;
+  const LossTerms weighted = tokenizer_loss(net, b, out);
+  EXPECT_NEAR(plain.ce_geo.item<double>(), bce.mean().item<double>(), 1e-6);
+  // Geometry: a mean over all voxels, free ones at weight 1; semantics: a weighted mean.
+  EXPECT_NEAR(weighted.ce_geo.item<double>(), (bce * per_voxel).mean().item<double>(), 1e-6);
+  EXPECT_NEAR(weighted.ce_sem.item<double>(), ((ce * per_target).sum() / per_target.sum()).item<double>(), 1e-5);
+  EXPECT_GT(std::abs(weighted.ce_sem.item<double>() - plain.ce_sem.item<double>()), 1e-4);
+  // The Lovasz terms and the embedding loss do not change.
+  EXPECT_EQ(weighted.lovasz_sem.item<double>(), plain.lovasz_sem.item<double>());
+  EXPECT_EQ(weighted.embed.item<double>(), plain.embed.item<double>());
+}
+
 TEST(Lovasz, HandComputedBinaryCase) {
   // p(occupied) = 0.8, 0.4, 0.3 for labels 1, 0, 1. Class 1: errors 0.7 (fg), 0.4, 0.2 (fg),
   // Jaccard gradient 1/2, 1/6, 1/3 -> 0.48333; class 0: same order, gradient 1/2, 1/2, 0 -> 0.55.
@@ -254,6 +296,28 @@ TEST(Tokenizer, ResumeEqualsUninterrupted) {
   // Dead codes were revived along the way, so revival is part of what resumes exactly.
   EXPECT_EQ(full.metadata.at("revived"), split.metadata.at("revived"));
   EXPECT_GT(std::stoi(full.metadata.at("revived")), 0);
+  // A later leg may change the loss weights; they are kept in the checkpoint's config.
+  TokenizerConfig reweighted = tiny_config();
+  reweighted.sem_class_weights.assign(kNumSemanticClasses, 2.f);
+  write_text_atomic(dir / "reweighted.json", reweighted.to_json());
+  o.config = (dir / "reweighted.json").string();
+  o.steps = 7;
+  EXPECT_EQ(train_tokenizer(o, train, {}).steps_done, 7);
+  const SafeTensors leg = read_safetensors(checkpoint_path(dir / "split"));
+  EXPECT_EQ(TokenizerConfig::from_json(leg.metadata.at("config"), "ckpt").sem_class_weights, reweighted.sem_class_weights);
+  // ... but not the network: that is an error naming the key, and the checkpoint stays.
+  TokenizerConfig wider = tiny_config();
+  wider.codebook_size = 128;
+  write_text_atomic(dir / "wider.json", wider.to_json());
+  o.config = (dir / "wider.json").string();
+  o.steps = 8;
+  try {
+    train_tokenizer(o, train, {});
+    ADD_FAILURE() << "a resume with another codebook size was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("\"codebook_size\" differs"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read_safetensors(checkpoint_path(dir / "split")).metadata.at("step"), "7");
   // Resuming without a checkpoint is an error naming the file.
   o.out = dir / "none";
   EXPECT_THROW(train_tokenizer(o, train, {}), Error);

@@ -1,5 +1,6 @@
 #include "model/tokenizer.h"
 
+#include <cmath>
 #include <cstring>
 
 #include "model/internal/tokenizer_net.h"
@@ -36,6 +37,10 @@ SceneTokenizer SceneTokenizer::load(const std::filesystem::path& weights) {
 }
 
 const TokenizerConfig& SceneTokenizer::config() const { return impl_->net->config; }
+void SceneTokenizer::set_occupied_margin(float margin) {
+  if (!std::isfinite(margin)) throw Error(impl_->where, "the occupied margin must be a finite number");
+  impl_->net->config.occupied_margin = margin;
+}
 const std::map<std::string, std::string>& SceneTokenizer::metadata() const { return impl_->metadata; }
 int64_t SceneTokenizer::parameter_count() const { return impl_->net->parameter_count(); }
 
@@ -93,6 +98,28 @@ OccupancyGrid SceneTokenizer::reconstruct(const OccupancyGrid& grid) const {
   OccupancyGrid out = decode(encode(grid));
   out.spec = grid.spec;
   return out;
+}
+
+std::vector<OccupancyGrid> SceneTokenizer::reconstruct_at_margins(const OccupancyGrid& grid,
+                                                                  const std::vector<float>& margins) const {
+  torch::NoGradGuard no_grad;
+  TokenizerNet& net = impl_->net;
+  VoxelBatch batch = make_voxel_batch({&grid}, config());
+  auto feats = net->decoder(net->quantizer(net->encoder(batch)).z_q);  // (1, Z, Cv, X, Y)
+  std::vector<OccupancyGrid> out;
+  for (const torch::Tensor& labels : predict_labels_at(net, feats, voxel_logits(net, feats), margins)) {
+    OccupancyGrid g = OccupancyGrid::empty(grid.spec);
+    auto flat = labels.contiguous();
+    std::memcpy(g.semantics.data(), flat.data_ptr<uint8_t>(), g.semantics.size());
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+void SceneTokenizer::save(const std::filesystem::path& path, const std::map<std::string, std::string>& extra) const {
+  std::map<std::string, std::string> meta = impl_->metadata;
+  for (const auto& [k, v] : extra) meta[k] = v;  // format, version and config are rewritten
+  write_safetensors(path, tokenizer_weights(impl_->net, DType::F16, meta));
 }
 
 std::vector<float> SceneTokenizer::codebook() const {

@@ -1,6 +1,7 @@
 #include "model/tokenizer_config.h"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <map>
 
@@ -61,6 +62,7 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"w_embed", field(&TokenizerConfig::w_embed)},
       {"sem_class_weights", field(&TokenizerConfig::sem_class_weights)},
       {"geo_class_weights", field(&TokenizerConfig::geo_class_weights)},
+      {"occupied_margin", field(&TokenizerConfig::occupied_margin)},
   };
   return table;
 }
@@ -131,9 +133,10 @@ void TokenizerConfig::validate(const std::string& where) const {
                 std::to_string(weights->size()));
     for (float w : *weights) require(w >= 0, where, std::string(key) + " entries must be >= 0");
   }
+  require(std::isfinite(occupied_margin), where, "occupied_margin must be a finite number");
 }
 
-void TokenizerConfig::take_loss_weights(const TokenizerConfig& other) {
+void TokenizerConfig::take_tunable_keys(const TokenizerConfig& other) {
   w_ce_geo = other.w_ce_geo;
   w_lovasz_geo = other.w_lovasz_geo;
   w_ce_sem = other.w_ce_sem;
@@ -141,11 +144,12 @@ void TokenizerConfig::take_loss_weights(const TokenizerConfig& other) {
   w_embed = other.w_embed;
   sem_class_weights = other.sem_class_weights;
   geo_class_weights = other.geo_class_weights;
+  occupied_margin = other.occupied_margin;
 }
 
 std::string TokenizerConfig::architecture_difference(const TokenizerConfig& other) const {
   TokenizerConfig a = *this;
-  a.take_loss_weights(other);
+  a.take_tunable_keys(other);
   a.name = other.name;
   const json mine = json::parse(a.to_json()), theirs = json::parse(other.to_json());
   for (const auto& [key, f] : fields())

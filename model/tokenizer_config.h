@@ -50,8 +50,14 @@ struct TokenizerConfig {
   // is pushed to restore the small objects that fall between codes.
   std::vector<float> sem_class_weights, geo_class_weights;
 
-  // Copies the loss keys (w_* and the class weights) of `other`; the architecture stays.
-  void take_loss_weights(const TokenizerConfig& other);
+  // Decision threshold of the voxel head: a voxel is occupied when logit(occupied) - logit(free)
+  // exceeds this. 0 is the argmax; it is tuned after training on held-out scenes, since the loss
+  // does not fix the trade between missed and invented voxels.
+  float occupied_margin = 0;
+
+  // Copies the keys that do not change the network (w_*, the class weights, occupied_margin) of
+  // `other`; the architecture stays.
+  void take_tunable_keys(const TokenizerConfig& other);
   // Empty when the two configs build the same network, else the first architecture key that differs.
   std::string architecture_difference(const TokenizerConfig& other) const;
 

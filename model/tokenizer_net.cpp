@@ -482,19 +482,35 @@ LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const Forwa
   return t;
 }
 
-torch::Tensor predict_labels(TokenizerNet& net, const torch::Tensor& voxel_features, const torch::Tensor& geo_logits) {
+std::vector<torch::Tensor> predict_labels_at(TokenizerNet& net, const torch::Tensor& voxel_features,
+                                             const torch::Tensor& geo_logits, const std::vector<float>& margins) {
   const int64_t B = voxel_features.size(0), Z = voxel_features.size(1), X = voxel_features.size(3),
                 Y = voxel_features.size(4);
-  // argmax over (free, occupied) with ties to free, as argmax picks the first maximum.
-  auto occupied = geo_logits.select(1, 1) > geo_logits.select(1, 0);  // (V)
-  auto labels = torch::full({B * X * Y * Z}, int64_t(kFree), torch::kUInt8);
-  auto idx = occupied.nonzero().squeeze(1);
+  if (margins.empty()) return {};
+  // Occupied when the logit margin exceeds the threshold (0: argmax, ties to free). The class
+  // head runs once, on the voxels occupied at the lowest threshold.
+  auto margin = geo_logits.select(1, 1) - geo_logits.select(1, 0);  // (V)
+  auto idx = (margin > *std::min_element(margins.begin(), margins.end())).nonzero().squeeze(1);  // (N)
+  torch::Tensor cls, idx_margin;
   if (idx.size(0) > 0) {
     auto feats = gather_voxel_features(voxel_features, idx);  // (N, Cv)
-    auto cls = net->class_head->forward(feats).argmax(1).to(torch::kUInt8);
-    labels.index_put_({idx}, cls);
+    cls = net->class_head->forward(feats).argmax(1).to(torch::kUInt8);
+    idx_margin = margin.index_select(0, idx);
   }
-  return labels.view({B, X, Y, Z});
+  std::vector<torch::Tensor> out;
+  for (float m : margins) {
+    auto labels = torch::full({B * X * Y * Z}, int64_t(kFree), torch::kUInt8);
+    if (idx.size(0) > 0) {
+      auto keep = idx_margin > m;
+      labels.index_put_({idx.index({keep})}, cls.index({keep}));
+    }
+    out.push_back(labels.view({B, X, Y, Z}));
+  }
+  return out;
+}
+
+torch::Tensor predict_labels(TokenizerNet& net, const torch::Tensor& voxel_features, const torch::Tensor& geo_logits) {
+  return predict_labels_at(net, voxel_features, geo_logits, {net->config.occupied_margin}).front();
 }
 
 torch::Tensor decode_tokens(TokenizerNet& net, const torch::Tensor& indices) {

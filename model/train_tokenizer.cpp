@@ -267,9 +267,9 @@ TrainResult train_tokenizer(const TrainTokenizerOptions& o, const FrameSource& t
       if (!key.empty())
         throw Error(o.config, "\"" + key + "\" differs from the checkpoint's config in " + checkpoint_path(o.out).string() +
                                   "; a resumed run can change only the loss weights (w_*, sem_class_weights, "
-                                  "geo_class_weights)");
-      net->config.take_loss_weights(wanted);
-      message("loss weights from " + o.config);
+                                  "geo_class_weights) and occupied_margin");
+      net->config.take_tunable_keys(wanted);
+      message("loss weights and occupied_margin from " + o.config);
     }
   } else {
     torch::manual_seed(o.seed);

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <unistd.h>
@@ -24,6 +25,7 @@ namespace fs = std::filesystem;
 struct ReconstructArgs {
   std::string input, out, weights, split = "val";
   bool quiet = false;
+  std::optional<float> occupied_margin;
 };
 
 // The reconstruction keeps the input's masks so Occ3D-convention scoring can use them.
@@ -41,7 +43,8 @@ void print_scores(const OccupancyMetrics& m, const char* what) {
 
 void run_reconstruct(const ReconstructArgs& args) {
   const fs::path weights = args.weights.empty() ? model::default_tokenizer_weights() : fs::path(args.weights);
-  const model::SceneTokenizer tok = model::SceneTokenizer::load(weights);
+  model::SceneTokenizer tok = model::SceneTokenizer::load(weights);
+  if (args.occupied_margin) tok.set_occupied_margin(*args.occupied_margin);
   const fs::path in = args.input;
   if (!fs::is_directory(in)) {
     if (in.extension() == ".npy") {  // a token grid from occ tokenize
@@ -109,6 +112,9 @@ void add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--weights,-w", args->weights,
                   "Tokenizer weights (default: the shipped " + model::default_tokenizer_weights().string() + ")");
   cmd->add_option("--split", args->split, "Dataset: the split to reconstruct")->capture_default_str();
+  cmd->add_option("--occupied-margin", args->occupied_margin,
+                  "Voxel-head threshold on logit(occupied) - logit(free), instead of the weights' own (config "
+                  "occupied_margin; 0 = argmax); to tune it on held-out scenes");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress line");
   cmd->callback([args] { run_reconstruct(*args); });
 }

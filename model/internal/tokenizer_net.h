@@ -165,6 +165,9 @@ LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const Forwa
 // Labels (B, X, Y, Z) uint8: free where the voxel head says free, else the class head's argmax
 // (the class head runs only on those voxels).
 torch::Tensor predict_labels(TokenizerNet& net, const torch::Tensor& voxel_features, const torch::Tensor& geo_logits);
+// The same at several voxel-head thresholds from one pass of the class head.
+std::vector<torch::Tensor> predict_labels_at(TokenizerNet& net, const torch::Tensor& voxel_features,
+                                             const torch::Tensor& geo_logits, const std::vector<float>& margins);
 torch::Tensor decode_tokens(TokenizerNet& net, const torch::Tensor& indices);  // (B, h, w) -> labels
 
 // Module state <-> safetensors: every parameter and buffer by its dotted name.

@@ -73,6 +73,35 @@ TEST_F(App, ModelCommandsRunThroughThePluginWithTheirErrors) {
   // Usage errors keep CLI11's status (non-zero) and message.
   EXPECT_NE(run(kOcc.string() + " train", &out), 0);
   EXPECT_NE(out.find("A subcommand is required"), std::string::npos) << out;
+  // occ train margin: a sweep on a small held-out set writes weights that carry the best threshold.
+  ASSERT_EQ(run(kOcc.string() + " generate -o " + (dir / "calib").string() +
+                    " -n 1 --frames 2 --seed 3 --val-ratio 1 --no-lidar-mask --no-camera-mask",
+                &out),
+            0)
+      << out;
+  ASSERT_EQ(run(kOcc.string() + " train margin " + (dir / "calib").string() + " -q --from -1 --to 1 --step 1 -o " +
+                    (dir / "tuned.safetensors").string(),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("best by miou: margin "), std::string::npos) << out;
+  ASSERT_EQ(run(kOcc.string() + " reconstruct " + sample.string() + " -w " + (dir / "tuned.safetensors").string() +
+                    " -o " + (dir / "r2.npz").string(),
+                &out),
+            0)
+      << out;
+  ASSERT_EQ(run(kOcc.string() + " reconstruct " + sample.string() + " --occupied-margin 10000 -o " +
+                    (dir / "none.npz").string(),
+                &out),
+            0)
+      << out;
+  EXPECT_EQ(occ::read_labels_npz(dir / "none.npz").occupied_count(), 0u);
+  EXPECT_NE(run(kOcc.string() + " train margin " + (dir / "calib").string() + " --step 0 -o " +
+                    (dir / "x.safetensors").string(),
+                &out),
+            0);
+  EXPECT_NE(out.find("--step > 0"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "x.safetensors"));
   // A missing plugin is a clear error naming it.
   EXPECT_EQ(run("OCC_MODEL_COMMANDS=" + (dir / "none.so").string() + " " + kOcc.string() + " tokenize x -o y", &out), 1);
   EXPECT_NE(out.find((dir / "none.so").string() + ": cannot load the model commands"), std::string::npos) << out;

@@ -168,7 +168,7 @@ TEST(TokenizerConfig, LossWeightsAreNotPartOfTheArchitecture) {
   other.decoder_channels[1] = 80;
   EXPECT_EQ(def.architecture_difference(other), "decoder_channels");
   TokenizerConfig taken = def;
-  taken.take_loss_weights(balanced);
+  taken.take_tunable_keys(balanced);
   EXPECT_EQ(taken.sem_class_weights, balanced.sem_class_weights);
   EXPECT_EQ(taken.name, "default");
 }

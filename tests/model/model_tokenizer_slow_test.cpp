@@ -1,5 +1,6 @@
 // The tokenizer as users run it (public API only): overfitting one frame, and the shipped
 // default weights on the real Occ3D frame.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -9,6 +10,7 @@
 #include "analysis/occupancy_metrics.h"
 #include "model/tokenizer.h"
 #include "model/train_tokenizer.h"
+#include "scenes/error.h"
 #include "scenes/occ3d_io.h"
 #include "tiny_config.h"
 
@@ -86,4 +88,36 @@ TEST(TokenizerSlow, ShippedWeightsReconstructTheRealFrame) {
   // Deterministic: the same frame gives the same tokens and the same reconstruction.
   EXPECT_EQ(tok.encode(gt).codes, tokens.codes);
   EXPECT_EQ(tok.reconstruct(gt).semantics, recon.semantics);
+}
+
+// The threshold sweep behind `occ train margin` gives what reconstruct() gives at each threshold,
+// and weights saved with a tuned threshold carry it.
+TEST(TokenizerSlow, ThresholdSweepMatchesReconstructAndSavedWeightsKeepIt) {
+  SceneTokenizer tok = SceneTokenizer::load(default_tokenizer_weights());
+  const OccupancyGrid gt = read_labels_npz(real_sample());
+  const std::vector<float> margins = {0.5f, -1.f, 0.f, 1e4f};
+  const std::vector<OccupancyGrid> swept = tok.reconstruct_at_margins(gt, margins);
+  ASSERT_EQ(swept.size(), margins.size());
+  const float shipped = tok.config().occupied_margin;
+  for (size_t i = 0; i < margins.size(); ++i) {
+    tok.set_occupied_margin(margins[i]);
+    EXPECT_EQ(swept[i].semantics, tok.reconstruct(gt).semantics) << "margin " << margins[i];
+  }
+  // A higher threshold keeps a subset of the voxels: fewer occupied, none at all past every logit.
+  EXPECT_GT(swept[1].occupied_count(), swept[2].occupied_count());
+  EXPECT_GT(swept[2].occupied_count(), swept[0].occupied_count());
+  EXPECT_EQ(swept[3].occupied_count(), 0u);
+  EXPECT_THROW(tok.set_occupied_margin(std::nanf("")), Error);
+
+  const fs::path dir = fs::temp_directory_path() / ("occ_margin_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  tok.set_occupied_margin(-1.f);
+  tok.save(dir / "tuned.safetensors", {{"note", "tuned"}});
+  const SceneTokenizer back = SceneTokenizer::load(dir / "tuned.safetensors");
+  EXPECT_EQ(back.config().occupied_margin, -1.f);
+  EXPECT_EQ(back.metadata().at("note"), "tuned");
+  EXPECT_EQ(back.metadata().at("step"), tok.metadata().at("step"));
+  EXPECT_EQ(back.reconstruct(gt).semantics, swept[1].semantics);
+  EXPECT_EQ(shipped, 0.f);  // the shipped weights' own threshold, as docs/MODEL.md says
+  fs::remove_all(dir);
 }

@@ -17,7 +17,7 @@ void add_plot_command(CLI::App& app);
 void add_video_command(CLI::App& app);
 // The model commands, built into the occ-model-commands plugin (app/model_commands/).
 void add_train_command(CLI::App& app);
-void add_train_margin_command(CLI::App& train);  // occ train margin, a subcommand of `train`
+void add_train_thresholds_command(CLI::App& train);  // occ train thresholds, a subcommand of `train`
 void add_tokenize_command(CLI::App& app);
 void add_reconstruct_command(CLI::App& app);
 

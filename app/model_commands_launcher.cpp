@@ -61,7 +61,7 @@ void add_model_commands(CLI::App& app, int& status) {
   };
   // The descriptions match the plugin's own subcommands (`occ <name> --help` shows the options).
   static const Entry entries[] = {
-      {"train", "Train a model stage (tokenizer; margin: tune its voxel-head threshold)"},
+      {"train", "Train a model stage (tokenizer; thresholds: tune its decision rule)"},
       {"tokenize",
        "Encode occupancy into scene tokens: FRAME (labels.npz) -> .npy, or DATASET -> token cache "
        "folder"},

@@ -37,9 +37,12 @@ SceneTokenizer SceneTokenizer::load(const std::filesystem::path& weights) {
 }
 
 const TokenizerConfig& SceneTokenizer::config() const { return impl_->net->config; }
-void SceneTokenizer::set_occupied_margin(float margin) {
-  if (!std::isfinite(margin)) throw Error(impl_->where, "the occupied margin must be a finite number");
-  impl_->net->config.occupied_margin = margin;
+void SceneTokenizer::set_decision_rule(const DecisionRule& rule) {
+  TokenizerConfig c = impl_->net->config;
+  c.occupied_margin = rule.occupied_margin;
+  c.class_prior_correction = rule.class_prior_correction;
+  c.validate(impl_->where + " (decision rule)");
+  impl_->net->config = c;
 }
 const std::map<std::string, std::string>& SceneTokenizer::metadata() const { return impl_->metadata; }
 int64_t SceneTokenizer::parameter_count() const { return impl_->net->parameter_count(); }
@@ -100,14 +103,14 @@ OccupancyGrid SceneTokenizer::reconstruct(const OccupancyGrid& grid) const {
   return out;
 }
 
-std::vector<OccupancyGrid> SceneTokenizer::reconstruct_at_margins(const OccupancyGrid& grid,
-                                                                  const std::vector<float>& margins) const {
+std::vector<OccupancyGrid> SceneTokenizer::reconstruct_under(const OccupancyGrid& grid,
+                                                             const std::vector<DecisionRule>& rules) const {
   torch::NoGradGuard no_grad;
   TokenizerNet& net = impl_->net;
   VoxelBatch batch = make_voxel_batch({&grid}, config());
   auto feats = net->decoder(net->quantizer(net->encoder(batch)).z_q);  // (1, Z, Cv, X, Y)
   std::vector<OccupancyGrid> out;
-  for (const torch::Tensor& labels : predict_labels_at(net, feats, voxel_logits(net, feats), margins)) {
+  for (const torch::Tensor& labels : predict_labels_at(net, feats, voxel_logits(net, feats), rules)) {
     OccupancyGrid g = OccupancyGrid::empty(grid.spec);
     auto flat = labels.contiguous();
     std::memcpy(g.semantics.data(), flat.data_ptr<uint8_t>(), g.semantics.size());

@@ -36,8 +36,9 @@ class SceneTokenizer {
   const std::map<std::string, std::string>& metadata() const;  // the file's __metadata__
   int64_t parameter_count() const;
   int codebook_size() const { return config().codebook_size; }
-  // Overrides the file's voxel-head threshold (config occupied_margin), e.g. to tune it.
-  void set_occupied_margin(float margin);
+  // Overrides the file's decision rule (config occupied_margin, class_prior_correction), e.g. to
+  // tune it; non-finite values are errors.
+  void set_decision_rule(const DecisionRule& rule);
 
   std::vector<TokenGrid> encode(const std::vector<const OccupancyGrid*>& grids) const;
   TokenGrid encode(const OccupancyGrid& grid) const;
@@ -47,10 +48,10 @@ class SceneTokenizer {
   // decode(encode(grid)); the result has the input's spec and no masks.
   OccupancyGrid reconstruct(const OccupancyGrid& grid) const;
 
-  // reconstruct() at each of several voxel-head thresholds (see set_occupied_margin), from one
-  // encode + decode: what tuning the threshold needs.
-  std::vector<OccupancyGrid> reconstruct_at_margins(const OccupancyGrid& grid, const std::vector<float>& margins) const;
-  // Writes the weights (fp16) with the current config, e.g. after set_occupied_margin, and the
+  // reconstruct() under each of several decision rules from one encode + decode: what tuning
+  // them needs.
+  std::vector<OccupancyGrid> reconstruct_under(const OccupancyGrid& grid, const std::vector<DecisionRule>& rules) const;
+  // Writes the weights (fp16) with the current config, e.g. after set_decision_rule, and the
   // file's metadata plus `extra`; atomically.
   void save(const std::filesystem::path& path, const std::map<std::string, std::string>& extra = {}) const;
 

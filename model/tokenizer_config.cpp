@@ -63,6 +63,7 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"sem_class_weights", field(&TokenizerConfig::sem_class_weights)},
       {"geo_class_weights", field(&TokenizerConfig::geo_class_weights)},
       {"occupied_margin", field(&TokenizerConfig::occupied_margin)},
+      {"class_prior_correction", field(&TokenizerConfig::class_prior_correction)},
   };
   return table;
 }
@@ -134,6 +135,10 @@ void TokenizerConfig::validate(const std::string& where) const {
     for (float w : *weights) require(w >= 0, where, std::string(key) + " entries must be >= 0");
   }
   require(std::isfinite(occupied_margin), where, "occupied_margin must be a finite number");
+  require(std::isfinite(class_prior_correction), where, "class_prior_correction must be a finite number");
+  if (class_prior_correction != 0)
+    for (float w : sem_class_weights)
+      require(w > 0, where, "class_prior_correction needs sem_class_weights > 0 (it takes their logarithm)");
 }
 
 void TokenizerConfig::take_tunable_keys(const TokenizerConfig& other) {
@@ -145,6 +150,7 @@ void TokenizerConfig::take_tunable_keys(const TokenizerConfig& other) {
   sem_class_weights = other.sem_class_weights;
   geo_class_weights = other.geo_class_weights;
   occupied_margin = other.occupied_margin;
+  class_prior_correction = other.class_prior_correction;
 }
 
 std::string TokenizerConfig::architecture_difference(const TokenizerConfig& other) const {

@@ -8,6 +8,12 @@
 
 namespace occ::model {
 
+// How the heads' logits become labels at inference (both tuned after training on held-out scenes).
+struct DecisionRule {
+  float occupied_margin = 0;         // occupied when logit(occupied) - logit(free) exceeds this
+  float class_prior_correction = 0;  // see TokenizerConfig::class_prior_correction
+};
+
 struct TokenizerConfig {
   std::string name = "default";
 
@@ -54,9 +60,15 @@ struct TokenizerConfig {
   // exceeds this. 0 is the argmax; it is tuned after training on held-out scenes, since the loss
   // does not fix the trade between missed and invented voxels.
   float occupied_margin = 0;
+  // Class scores at inference are logit_c - class_prior_correction * ln(sem_class_weights[c]):
+  // weighted CE trains the class head towards p(c) * w_c, so 1 undoes that prior shift (logit
+  // adjustment), 0 keeps it; in between is tuned like the margin. No effect without weights.
+  float class_prior_correction = 0;
 
-  // Copies the keys that do not change the network (w_*, the class weights, occupied_margin) of
-  // `other`; the architecture stays.
+  DecisionRule decision_rule() const { return {occupied_margin, class_prior_correction}; }
+
+  // Copies the keys that do not change the network (w_*, the class weights, the decision rule)
+  // of `other`; the architecture stays.
   void take_tunable_keys(const TokenizerConfig& other);
   // Empty when the two configs build the same network, else the first architecture key that differs.
   std::string architecture_difference(const TokenizerConfig& other) const;

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <mutex>
 #include <numeric>
 #include <thread>
@@ -483,26 +484,37 @@ LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const Forwa
 }
 
 std::vector<torch::Tensor> predict_labels_at(TokenizerNet& net, const torch::Tensor& voxel_features,
-                                             const torch::Tensor& geo_logits, const std::vector<float>& margins) {
+                                             const torch::Tensor& geo_logits, const std::vector<DecisionRule>& rules) {
   const int64_t B = voxel_features.size(0), Z = voxel_features.size(1), X = voxel_features.size(3),
                 Y = voxel_features.size(4);
-  if (margins.empty()) return {};
-  // Occupied when the logit margin exceeds the threshold (0: argmax, ties to free). The class
-  // head runs once, on the voxels occupied at the lowest threshold.
+  if (rules.empty()) return {};
+  const TokenizerConfig& c = net->config;
+  // Occupied when the logit margin exceeds the rule's threshold (0: argmax, ties to free). The
+  // class head runs once, on the voxels occupied under the lowest threshold; each correction of
+  // the class prior is one argmax over those.
+  float lowest = rules.front().occupied_margin;
+  for (const DecisionRule& r : rules) lowest = std::min(lowest, r.occupied_margin);
   auto margin = geo_logits.select(1, 1) - geo_logits.select(1, 0);  // (V)
-  auto idx = (margin > *std::min_element(margins.begin(), margins.end())).nonzero().squeeze(1);  // (N)
-  torch::Tensor cls, idx_margin;
+  auto idx = (margin > lowest).nonzero().squeeze(1);                // (N)
+  torch::Tensor class_logits, idx_margin, log_prior;
   if (idx.size(0) > 0) {
-    auto feats = gather_voxel_features(voxel_features, idx);  // (N, Cv)
-    cls = net->class_head->forward(feats).argmax(1).to(torch::kUInt8);
+    class_logits = net->class_head->forward(gather_voxel_features(voxel_features, idx)).to(torch::kFloat);  // (N, 17)
     idx_margin = margin.index_select(0, idx);
+    if (!c.sem_class_weights.empty()) log_prior = torch::tensor(c.sem_class_weights).log();  // (17)
   }
+  std::map<float, torch::Tensor> classes_by_correction;  // (N) uint8 each
   std::vector<torch::Tensor> out;
-  for (float m : margins) {
+  for (const DecisionRule& r : rules) {
     auto labels = torch::full({B * X * Y * Z}, int64_t(kFree), torch::kUInt8);
     if (idx.size(0) > 0) {
-      auto keep = idx_margin > m;
-      labels.index_put_({idx.index({keep})}, cls.index({keep}));
+      const float tau = log_prior.defined() ? r.class_prior_correction : 0.f;
+      auto it = classes_by_correction.find(tau);
+      if (it == classes_by_correction.end()) {
+        auto scores = tau == 0.f ? class_logits : class_logits - tau * log_prior;
+        it = classes_by_correction.emplace(tau, scores.argmax(1).to(torch::kUInt8)).first;
+      }
+      auto keep = idx_margin > r.occupied_margin;
+      labels.index_put_({idx.index({keep})}, it->second.index({keep}));
     }
     out.push_back(labels.view({B, X, Y, Z}));
   }
@@ -510,7 +522,7 @@ std::vector<torch::Tensor> predict_labels_at(TokenizerNet& net, const torch::Ten
 }
 
 torch::Tensor predict_labels(TokenizerNet& net, const torch::Tensor& voxel_features, const torch::Tensor& geo_logits) {
-  return predict_labels_at(net, voxel_features, geo_logits, {net->config.occupied_margin}).front();
+  return predict_labels_at(net, voxel_features, geo_logits, {net->config.decision_rule()}).front();
 }
 
 torch::Tensor decode_tokens(TokenizerNet& net, const torch::Tensor& indices) {

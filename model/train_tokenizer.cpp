@@ -267,9 +267,9 @@ TrainResult train_tokenizer(const TrainTokenizerOptions& o, const FrameSource& t
       if (!key.empty())
         throw Error(o.config, "\"" + key + "\" differs from the checkpoint's config in " + checkpoint_path(o.out).string() +
                                   "; a resumed run can change only the loss weights (w_*, sem_class_weights, "
-                                  "geo_class_weights) and occupied_margin");
+                                  "geo_class_weights) and the decision rule (occupied_margin, class_prior_correction)");
       net->config.take_tunable_keys(wanted);
-      message("loss weights and occupied_margin from " + o.config);
+      message("loss weights and decision rule from " + o.config);
     }
   } else {
     torch::manual_seed(o.seed);

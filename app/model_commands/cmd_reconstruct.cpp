@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 struct ReconstructArgs {
   std::string input, out, weights, split = "val";
   bool quiet = false;
-  std::optional<float> occupied_margin;
+  std::optional<float> occupied_margin, class_prior_correction;
 };
 
 // The reconstruction keeps the input's masks so Occ3D-convention scoring can use them.
@@ -44,7 +44,12 @@ void print_scores(const OccupancyMetrics& m, const char* what) {
 void run_reconstruct(const ReconstructArgs& args) {
   const fs::path weights = args.weights.empty() ? model::default_tokenizer_weights() : fs::path(args.weights);
   model::SceneTokenizer tok = model::SceneTokenizer::load(weights);
-  if (args.occupied_margin) tok.set_occupied_margin(*args.occupied_margin);
+  if (args.occupied_margin || args.class_prior_correction) {
+    model::DecisionRule rule = tok.config().decision_rule();
+    if (args.occupied_margin) rule.occupied_margin = *args.occupied_margin;
+    if (args.class_prior_correction) rule.class_prior_correction = *args.class_prior_correction;
+    tok.set_decision_rule(rule);
+  }
   const fs::path in = args.input;
   if (!fs::is_directory(in)) {
     if (in.extension() == ".npy") {  // a token grid from occ tokenize
@@ -114,7 +119,10 @@ void add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--split", args->split, "Dataset: the split to reconstruct")->capture_default_str();
   cmd->add_option("--occupied-margin", args->occupied_margin,
                   "Voxel-head threshold on logit(occupied) - logit(free), instead of the weights' own (config "
-                  "occupied_margin; 0 = argmax); to tune it on held-out scenes");
+                  "occupied_margin; 0 = argmax); occ train thresholds tunes it");
+  cmd->add_option("--class-prior-correction", args->class_prior_correction,
+                  "Class scores logit - this x ln(class weight), instead of the weights' own (config "
+                  "class_prior_correction); occ train thresholds tunes it");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress line");
   cmd->callback([args] { run_reconstruct(*args); });
 }

@@ -104,7 +104,7 @@ void run_train_tokenizer(TrainTokenizerArgs& args) {
 }  // namespace
 
 void add_train_command(CLI::App& app) {
-  CLI::App* train = app.add_subcommand("train", "Train a model stage (tokenizer; margin: tune its voxel-head threshold)");
+  CLI::App* train = app.add_subcommand("train", "Train a model stage (tokenizer; thresholds: tune its decision rule)");
   train->require_subcommand(1);
 
   auto args = std::make_shared<TrainTokenizerArgs>();
@@ -137,7 +137,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--threads", o.threads, "Intra-op threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr (train.log still gets it)");
   cmd->callback([args] { run_train_tokenizer(*args); });
-  add_train_margin_command(*train);
+  add_train_thresholds_command(*train);
 }
 
 }  // namespace occ::app

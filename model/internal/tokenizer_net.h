@@ -162,12 +162,12 @@ torch::Tensor gather_voxel_features(const torch::Tensor& voxel_features, const t
 ForwardOut forward_net(TokenizerNet& net, const VoxelBatch& batch);
 // The class head is evaluated on (and so supervised by) ground-truth occupied voxels only.
 LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const ForwardOut& out);
-// Labels (B, X, Y, Z) uint8: free where the voxel head says free, else the class head's argmax
-// (the class head runs only on those voxels).
+// Labels (B, X, Y, Z) uint8 under the config's decision rule: free where the voxel head says
+// free, else the class head's (prior-corrected) argmax; the class head runs only on those voxels.
 torch::Tensor predict_labels(TokenizerNet& net, const torch::Tensor& voxel_features, const torch::Tensor& geo_logits);
-// The same at several voxel-head thresholds from one pass of the class head.
+// The same under several decision rules, from one pass of the class head.
 std::vector<torch::Tensor> predict_labels_at(TokenizerNet& net, const torch::Tensor& voxel_features,
-                                             const torch::Tensor& geo_logits, const std::vector<float>& margins);
+                                             const torch::Tensor& geo_logits, const std::vector<DecisionRule>& rules);
 torch::Tensor decode_tokens(TokenizerNet& net, const torch::Tensor& indices);  // (B, h, w) -> labels
 
 // Module state <-> safetensors: every parameter and buffer by its dotted name.

@@ -73,13 +73,13 @@ TEST_F(App, ModelCommandsRunThroughThePluginWithTheirErrors) {
   // Usage errors keep CLI11's status (non-zero) and message.
   EXPECT_NE(run(kOcc.string() + " train", &out), 0);
   EXPECT_NE(out.find("A subcommand is required"), std::string::npos) << out;
-  // occ train margin: a sweep on a small held-out set writes weights that carry the best threshold.
+  // occ train thresholds: a sweep on a small held-out set writes weights that carry the best rule.
   ASSERT_EQ(run(kOcc.string() + " generate -o " + (dir / "calib").string() +
                     " -n 1 --frames 2 --seed 3 --val-ratio 1 --no-lidar-mask --no-camera-mask",
                 &out),
             0)
       << out;
-  ASSERT_EQ(run(kOcc.string() + " train margin " + (dir / "calib").string() + " -q --from -1 --to 1 --step 1 -o " +
+  ASSERT_EQ(run(kOcc.string() + " train thresholds " + (dir / "calib").string() + " -q --from -1 --to 1 --step 1 -o " +
                     (dir / "tuned.safetensors").string(),
                 &out),
             0)
@@ -96,7 +96,7 @@ TEST_F(App, ModelCommandsRunThroughThePluginWithTheirErrors) {
             0)
       << out;
   EXPECT_EQ(occ::read_labels_npz(dir / "none.npz").occupied_count(), 0u);
-  EXPECT_NE(run(kOcc.string() + " train margin " + (dir / "calib").string() + " --step 0 -o " +
+  EXPECT_NE(run(kOcc.string() + " train thresholds " + (dir / "calib").string() + " --step 0 -o " +
                     (dir / "x.safetensors").string(),
                 &out),
             0);

@@ -26,6 +26,7 @@ namespace {
 constexpr int kOverfitSteps = 300;
 constexpr double kShippedIouFloor = 0.20;   // measured 0.223 at step 30500 (docs/MODEL.md)
 constexpr double kShippedMiouFloor = 0.40;  // measured 0.476, OccWorld convention
+constexpr float kShippedMargin = 0.f, kShippedCorrection = 0.f;  // its decision rule
 
 StepScores recon_scores(const OccupancyGrid& pred, const OccupancyGrid& gt) {
   OccupancyMetrics m = OccupancyMetrics::reconstruction(MetricConvention::OccWorld);
@@ -90,34 +91,35 @@ TEST(TokenizerSlow, ShippedWeightsReconstructTheRealFrame) {
   EXPECT_EQ(tok.reconstruct(gt).semantics, recon.semantics);
 }
 
-// The threshold sweep behind `occ train margin` gives what reconstruct() gives at each threshold,
-// and weights saved with a tuned threshold carry it.
-TEST(TokenizerSlow, ThresholdSweepMatchesReconstructAndSavedWeightsKeepIt) {
+// The sweep behind `occ train thresholds` gives what reconstruct() gives under each rule, and
+// weights saved with a tuned rule carry it.
+TEST(TokenizerSlow, DecisionRuleSweepMatchesReconstructAndSavedWeightsKeepIt) {
   SceneTokenizer tok = SceneTokenizer::load(default_tokenizer_weights());
   const OccupancyGrid gt = read_labels_npz(real_sample());
-  const std::vector<float> margins = {0.5f, -1.f, 0.f, 1e4f};
-  const std::vector<OccupancyGrid> swept = tok.reconstruct_at_margins(gt, margins);
-  ASSERT_EQ(swept.size(), margins.size());
-  const float shipped = tok.config().occupied_margin;
-  for (size_t i = 0; i < margins.size(); ++i) {
-    tok.set_occupied_margin(margins[i]);
-    EXPECT_EQ(swept[i].semantics, tok.reconstruct(gt).semantics) << "margin " << margins[i];
+  const std::vector<DecisionRule> rules = {{0.5f, 0.f}, {-1.f, 0.f}, {0.f, 0.f}, {1e4f, 0.f}};
+  const std::vector<OccupancyGrid> swept = tok.reconstruct_under(gt, rules);
+  ASSERT_EQ(swept.size(), rules.size());
+  const DecisionRule shipped = tok.config().decision_rule();
+  for (size_t i = 0; i < rules.size(); ++i) {
+    tok.set_decision_rule(rules[i]);
+    EXPECT_EQ(swept[i].semantics, tok.reconstruct(gt).semantics) << "margin " << rules[i].occupied_margin;
   }
   // A higher threshold keeps a subset of the voxels: fewer occupied, none at all past every logit.
   EXPECT_GT(swept[1].occupied_count(), swept[2].occupied_count());
   EXPECT_GT(swept[2].occupied_count(), swept[0].occupied_count());
   EXPECT_EQ(swept[3].occupied_count(), 0u);
-  EXPECT_THROW(tok.set_occupied_margin(std::nanf("")), Error);
+  EXPECT_THROW(tok.set_decision_rule({std::nanf(""), 0.f}), Error);
 
-  const fs::path dir = fs::temp_directory_path() / ("occ_margin_" + std::to_string(::getpid()));
+  const fs::path dir = fs::temp_directory_path() / ("occ_rule_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  tok.set_occupied_margin(-1.f);
+  tok.set_decision_rule({-1.f, 0.f});
   tok.save(dir / "tuned.safetensors", {{"note", "tuned"}});
   const SceneTokenizer back = SceneTokenizer::load(dir / "tuned.safetensors");
   EXPECT_EQ(back.config().occupied_margin, -1.f);
   EXPECT_EQ(back.metadata().at("note"), "tuned");
   EXPECT_EQ(back.metadata().at("step"), tok.metadata().at("step"));
   EXPECT_EQ(back.reconstruct(gt).semantics, swept[1].semantics);
-  EXPECT_EQ(shipped, 0.f);  // the shipped weights' own threshold, as docs/MODEL.md says
+  EXPECT_EQ(shipped.occupied_margin, kShippedMargin);  // the shipped rule, as docs/MODEL.md says
+  EXPECT_EQ(shipped.class_prior_correction, kShippedCorrection);
   fs::remove_all(dir);
 }

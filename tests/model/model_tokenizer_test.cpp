@@ -216,6 +216,37 @@ TEST(Tokenizer, ClassWeightsWeightBothCrossEntropies) {
   EXPECT_EQ(weighted.embed.item<double>(), plain.embed.item<double>());
 }
 
+TEST(Tokenizer, DecisionRulesThresholdTheVoxelHeadAndCorrectTheClassPrior) {
+  torch::manual_seed(3);
+  TokenizerConfig c = tiny_config();
+  c.sem_class_weights.resize(kNumSemanticClasses);
+  for (int k = 0; k < kNumSemanticClasses; ++k) c.sem_class_weights[size_t(k)] = 1.f + float(k % 4) * 2.f;
+  TokenizerNet net(c);
+  const auto grids = crops(1);
+  VoxelBatch b = batch_of(grids, c);
+  torch::NoGradGuard no_grad;
+  ForwardOut out = forward_net(net, b);
+  auto margin = out.geo_logits.select(1, 1) - out.geo_logits.select(1, 0);  // (V)
+  auto all = torch::arange(margin.size(0));
+  auto logits = net->class_head->forward(gather_voxel_features(out.voxel_features, all)).to(torch::kFloat);  // (V, 17)
+  auto log_w = torch::tensor(c.sem_class_weights).log();
+  auto expect = [&](float m, float tau) {  // the rule written out over every voxel
+    auto cls = (logits - tau * log_w).argmax(1).to(torch::kUInt8);
+    return torch::where(margin > m, cls, torch::full_like(cls, int64_t(kFree)));
+  };
+  const std::vector<DecisionRule> rules = {{0.f, 0.f}, {0.f, 1.f}, {-0.5f, 0.5f}, {0.3f, 1.f}};
+  const auto got = predict_labels_at(net, out.voxel_features, out.geo_logits, rules);
+  ASSERT_EQ(got.size(), rules.size());
+  for (size_t i = 0; i < rules.size(); ++i)
+    EXPECT_TRUE(got[i].reshape(-1).equal(expect(rules[i].occupied_margin, rules[i].class_prior_correction))) << i;
+  // The correction changes some labels (else this test would not see it), and predict_labels
+  // follows the config's rule.
+  EXPECT_FALSE(got[0].equal(got[1]));
+  net->config.class_prior_correction = 0.5f;
+  net->config.occupied_margin = -0.5f;
+  EXPECT_TRUE(predict_labels(net, out.voxel_features, out.geo_logits).equal(got[2]));
+}
+
 TEST(Lovasz, HandComputedBinaryCase) {
   // p(occupied) = 0.8, 0.4, 0.3 for labels 1, 0, 1. Class 1: errors 0.7 (fg), 0.4, 0.2 (fg),
   // Jaccard gradient 1/2, 1/6, 1/3 -> 0.48333; class 0: same order, gradient 1/2, 1/2, 0 -> 0.55.

@@ -116,6 +116,18 @@ BENCHMARK_CAPTURE(BM_TrainStep, paper, std::string("paper"))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, paper_qa, std::string("paper-qa"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_Decode, paper_qa, std::string("paper-qa"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_TrainStep, paper_qa, std::string("paper-qa"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
 // The thread-pool settings `occ` uses (model/thread_environment.h; re-executes once). For the
 // libraries' defaults: OMP_WAIT_POLICY=ACTIVE OPENBLAS_THREAD_TIMEOUT=28 bench_model.

@@ -24,9 +24,9 @@ namespace {
 // Bounds set from measurement (docs/MODEL.md): the tiny config reaches 95 mIoU on its frame in
 // about N steps; the shipped weights score this on the real frame.
 constexpr int kOverfitSteps = 300;
-constexpr double kShippedIouFloor = 0.20;   // measured 0.223 at step 30500 (docs/MODEL.md)
-constexpr double kShippedMiouFloor = 0.40;  // measured 0.476, OccWorld convention
-constexpr float kShippedMargin = 0.f, kShippedCorrection = 0.f;  // its decision rule
+constexpr double kShippedIouFloor = 0.20;   // measured 0.221 at step 42000 (docs/MODEL.md)
+constexpr double kShippedMiouFloor = 0.40;  // measured 0.488, OccWorld convention
+constexpr float kShippedMargin = 0.25f, kShippedCorrection = 0.25f;  // its decision rule, tuned on gen-calib
 
 StepScores recon_scores(const OccupancyGrid& pred, const OccupancyGrid& gt) {
   OccupancyMetrics m = OccupancyMetrics::reconstruction(MetricConvention::OccWorld);

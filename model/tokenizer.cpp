@@ -1,12 +1,27 @@
 #include "model/tokenizer.h"
 
-#include <cmath>
 #include <cstring>
 
 #include "model/internal/tokenizer_net.h"
 #include "scenes/error.h"
 
 namespace occ::model {
+namespace {
+
+// Labels (B, X, Y, Z) uint8 -> B grids of `spec`.
+std::vector<OccupancyGrid> grids_of(const torch::Tensor& labels_in, const GridSpec& spec) {
+  const torch::Tensor labels = labels_in.contiguous();
+  const size_t n = spec.count();
+  std::vector<OccupancyGrid> out;
+  for (int64_t b = 0; b < labels.size(0); ++b) {
+    OccupancyGrid g = OccupancyGrid::empty(spec);
+    std::memcpy(g.semantics.data(), labels.data_ptr<uint8_t>() + size_t(b) * n, n);
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+}  // namespace
 
 struct SceneTokenizer::Impl {
   TokenizerNet net{nullptr};
@@ -84,15 +99,7 @@ std::vector<OccupancyGrid> SceneTokenizer::decode(const std::vector<const TokenG
     }
   }
   torch::NoGradGuard no_grad;
-  auto labels = decode_tokens(impl_->net, idx).contiguous();  // (B, X, Y, Z) uint8
-  std::vector<OccupancyGrid> out;
-  const size_t n = impl_->spec.count();
-  for (size_t b = 0; b < tokens.size(); ++b) {
-    OccupancyGrid g = OccupancyGrid::empty(impl_->spec);
-    std::memcpy(g.semantics.data(), labels.data_ptr<uint8_t>() + b * n, n);
-    out.push_back(std::move(g));
-  }
-  return out;
+  return grids_of(decode_tokens(impl_->net, idx), impl_->spec);
 }
 
 OccupancyGrid SceneTokenizer::decode(const TokenGrid& tokens) const { return std::move(decode({&tokens}).front()); }
@@ -106,16 +113,10 @@ OccupancyGrid SceneTokenizer::reconstruct(const OccupancyGrid& grid) const {
 std::vector<OccupancyGrid> SceneTokenizer::reconstruct_under(const OccupancyGrid& grid,
                                                              const std::vector<DecisionRule>& rules) const {
   torch::NoGradGuard no_grad;
-  TokenizerNet& net = impl_->net;
-  VoxelBatch batch = make_voxel_batch({&grid}, config());
-  auto feats = net->decoder(net->quantizer(net->encoder(batch)).z_q);  // (1, Z, Cv, X, Y)
+  const ForwardOut f = forward_net(impl_->net, make_voxel_batch({&grid}, config()));
   std::vector<OccupancyGrid> out;
-  for (const torch::Tensor& labels : predict_labels_at(net, feats, voxel_logits(net, feats), rules)) {
-    OccupancyGrid g = OccupancyGrid::empty(grid.spec);
-    auto flat = labels.contiguous();
-    std::memcpy(g.semantics.data(), flat.data_ptr<uint8_t>(), g.semantics.size());
-    out.push_back(std::move(g));
-  }
+  for (const torch::Tensor& labels : predict_labels_at(impl_->net, f.voxel_features, f.geo_logits, rules))
+    out.push_back(std::move(grids_of(labels, grid.spec).front()));
   return out;
 }
 

@@ -127,8 +127,8 @@ void TokenizerConfig::validate(const std::string& where) const {
           "commitment and revive_threshold must be >= 0");
   for (float w : {w_ce_geo, w_lovasz_geo, w_ce_sem, w_lovasz_sem, w_embed})
     require(w >= 0, where, "loss weights must be >= 0");
-  for (const auto* weights : {&sem_class_weights, &geo_class_weights}) {
-    const char* key = weights == &sem_class_weights ? "sem_class_weights" : "geo_class_weights";
+  for (const auto& [key, weights] : {std::pair{"sem_class_weights", &sem_class_weights},
+                                     std::pair{"geo_class_weights", &geo_class_weights}}) {
     require(weights->empty() || weights->size() == size_t(kNumSemanticClasses), where,
             std::string(key) + " needs " + std::to_string(kNumSemanticClasses) + " entries (one per semantic class), got " +
                 std::to_string(weights->size()));

@@ -89,7 +89,10 @@ void run_train_tokenizer(TrainTokenizerArgs& args) {
                   v.step, 100 * v.miou, 100 * v.iou, 100 * v.usage, v.frames);
     say(line);
   };
-  say("training tokenizer (config " + (args.options.config.empty() ? std::string(args.options.resume ? "of the checkpoint" : "default") : args.options.config) + ") on " + train.name + " (" +
+  const std::string config = !args.options.config.empty() ? args.options.config
+                             : args.options.resume          ? "of the checkpoint"
+                                                            : "default";
+  say("training tokenizer (config " + config + ") on " + train.name + " (" +
       std::to_string(train.count) + " frames), " + std::to_string(args.options.steps) + " steps of batch " +
       std::to_string(args.options.batch) + " -> " + out.string());
   const model::TrainResult r = model::train_tokenizer(args.options, train, val, cb);

@@ -1,15 +1,18 @@
-# occ_model: the scene tokenizer (and later the world model) in libtorch. Torch stays inside this
+# occ_model: the scene tokenizer and the generative world model in libtorch. Torch stays inside this
 # folder: public headers expose plain C++ types only; model/internal/ headers are private.
 find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
 
 add_library(occ_model STATIC
   radix_order.cpp
   safetensors.cpp
+  sampler.cpp
   token_io.cpp
+  token_sequence.cpp
   tokenizer.cpp
   tokenizer_config.cpp
   tokenizer_net.cpp
   train_tokenizer.cpp
+  world_model_config.cpp
 )
 target_include_directories(occ_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(occ_model PRIVATE OCC_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

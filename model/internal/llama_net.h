@@ -62,11 +62,16 @@ torch::Tensor naive_attention(const torch::Tensor& q, const torch::Tensor& k,
                               const torch::Tensor& v, const MaskInputs& mask);
 
 // RoPE in the half-split ("rotate_half") form of Hugging Face LLaMA weights:
-// x' = x * cos + rotate_half(x) * sin, frequencies theta^(-2i / hd), rescaled by the config's
-// rope_scaling. x (B, H, T, hd), positions (B, T) int64.
+// x' = x * cos + rotate_half(x) * sin, rotate_half(x) = (-x2, x1) of the two halves, angles
+// position * theta^(-2i / hd) with the inverse frequencies rescaled by the config's rope_scaling.
 torch::Tensor rope_inverse_frequencies(const WorldModelConfig& config);  // (hd / 2) float32
-torch::Tensor apply_rope(const torch::Tensor& x, const torch::Tensor& positions,
-                         const torch::Tensor& inv_freq);
+struct RopeTables {
+  torch::Tensor cos, sin;  // (B, 1, T, hd) in the activations' dtype
+};
+// Angles in float32 (as Hugging Face computes them), cast to `dtype`.
+RopeTables rope_tables(const torch::Tensor& positions, const torch::Tensor& inv_freq,
+                       torch::ScalarType dtype);
+torch::Tensor apply_rope(const torch::Tensor& x, const RopeTables& rope);  // x (B, H, T, hd)
 
 // K and V of every token fed so far, per layer, in buffers that grow by doubling (appending one
 // token does not copy the cache), plus the tokens' blocks and query flags for the mask.
@@ -88,7 +93,7 @@ struct KVCache {
 // RMSNorm, computed in float32 whatever the input dtype (FACTS.md 8), returned in the input's
 // dtype.
 struct RMSNormImpl : torch::nn::Module {
-  RMSNormImpl(int64_t dim, double eps);
+  RMSNormImpl(int64_t dim, double eps, const torch::TensorOptions& options = {});
   torch::Tensor forward(const torch::Tensor& x);
   torch::Tensor weight;  // (d)
   double eps;
@@ -107,9 +112,9 @@ TORCH_MODULE(LoraAdapter);
 // A bias-free linear layer, weight (out, in) as Hugging Face stores it, that can carry a LoRA
 // adapter (registered as submodule "lora", so its parameters are "<name>.lora.a" / ".lora.b").
 struct LlamaLinearImpl : torch::nn::Module {
-  LlamaLinearImpl(int64_t in, int64_t out);
+  LlamaLinearImpl(int64_t in, int64_t out, const torch::TensorOptions& options = {});
   torch::Tensor forward(const torch::Tensor& x);
-  void add_lora(int rank, float alpha);  // A ~ kaiming-uniform like the LoRA paper, B = 0
+  void add_lora(int rank, float alpha);  // A ~ U(+-1/sqrt(in)) like nn.Linear, B = 0; float32
   void merge_lora();                     // W += scale B A, then drops the adapter
   void drop_lora();                      // drops the adapter unmerged
   torch::Tensor weight;
@@ -117,12 +122,18 @@ struct LlamaLinearImpl : torch::nn::Module {
 };
 TORCH_MODULE(LlamaLinear);
 
+// What every layer of one forward pass shares.
+struct LayerInputs {
+  RopeTables rope;
+  MaskInputs mask;           // rows: the T new tokens; keys: the cached ones and the new ones
+  KVCache* cache = nullptr;  // null: no cache (training, one-shot forward)
+  int64_t chunk = 256;       // query rows per attention chunk
+};
+
 struct LlamaAttentionImpl : torch::nn::Module {
-  explicit LlamaAttentionImpl(const WorldModelConfig& config);
-  // x (B, T, d) -> (B, T, d). With a cache, the keys are the cached ones plus the new ones.
-  torch::Tensor forward(const torch::Tensor& x, const AttentionLayout& layout,
-                        const torch::Tensor& inv_freq, KVCache* cache, size_t layer_index,
-                        bool spatial, int64_t chunk);
+  LlamaAttentionImpl(const WorldModelConfig& config, const torch::TensorOptions& options);
+  // x (B, T, d) -> (B, T, d); with a cache, appends this layer's keys and values to it.
+  torch::Tensor forward(const torch::Tensor& x, const LayerInputs& in, size_t layer_index);
   int64_t heads, kv_heads, head_dim;
   LlamaLinear q_proj{nullptr}, k_proj{nullptr}, v_proj{nullptr}, o_proj{nullptr};
 };
@@ -130,37 +141,48 @@ TORCH_MODULE(LlamaAttention);
 
 // SwiGLU: down(silu(gate(x)) * up(x)).
 struct LlamaMlpImpl : torch::nn::Module {
-  explicit LlamaMlpImpl(const WorldModelConfig& config);
+  LlamaMlpImpl(const WorldModelConfig& config, const torch::TensorOptions& options);
   torch::Tensor forward(const torch::Tensor& x);
   LlamaLinear gate_proj{nullptr}, up_proj{nullptr}, down_proj{nullptr};
 };
 TORCH_MODULE(LlamaMlp);
 
 struct LlamaDecoderLayerImpl : torch::nn::Module {
-  explicit LlamaDecoderLayerImpl(const WorldModelConfig& config);
-  torch::Tensor forward(const torch::Tensor& x, const AttentionLayout& layout,
-                        const torch::Tensor& inv_freq, KVCache* cache, size_t layer_index,
-                        bool spatial, int64_t chunk);
+  LlamaDecoderLayerImpl(const WorldModelConfig& config, const torch::TensorOptions& options);
+  torch::Tensor forward(const torch::Tensor& x, const LayerInputs& in, size_t layer_index);
   RMSNorm input_layernorm{nullptr}, post_attention_layernorm{nullptr};
   LlamaAttention self_attn{nullptr};
   LlamaMlp mlp{nullptr};
 };
 TORCH_MODULE(LlamaDecoderLayer);
 
+// The token embedding, weight (V, d); our own so that it is created in the checkpoint's dtype
+// (nn::Embedding allocates a float32 table first).
+struct LlamaEmbeddingImpl : torch::nn::Module {
+  LlamaEmbeddingImpl(int64_t vocab, int64_t dim, const torch::TensorOptions& options);
+  torch::Tensor forward(const torch::Tensor& ids);  // (B, T) int64 -> (B, T, d)
+  torch::Tensor weight;
+};
+TORCH_MODULE(LlamaEmbedding);
+
 // "model": embed_tokens, layers, norm.
 struct LlamaBodyImpl : torch::nn::Module {
-  explicit LlamaBodyImpl(const WorldModelConfig& config);
-  torch::nn::Embedding embed_tokens{nullptr};
+  LlamaBodyImpl(const WorldModelConfig& config, const torch::TensorOptions& options);
+  LlamaEmbedding embed_tokens{nullptr};
   torch::nn::ModuleList layers{nullptr};
   RMSNorm norm{nullptr};
 };
 TORCH_MODULE(LlamaBody);
 
 struct LlamaNetImpl : torch::nn::Module {
-  explicit LlamaNetImpl(const WorldModelConfig& config);
+  // Parameters are created with `options` (dtype, device) and, when `initialise_weights`,
+  // drawn by initialise(seed); a loader that overwrites every tensor passes false and never
+  // touches the memory twice.
+  explicit LlamaNetImpl(const WorldModelConfig& config, const torch::TensorOptions& options = {},
+                        bool initialise_weights = true, uint64_t seed = 0);
   // ids (B, T) int64 -> hidden states after the final norm (B, T, d). `cache` (optional) holds
-  // the tokens before these and receives them. Spatial attention and the chunk size come from
-  // the config.
+  // the tokens before these and receives them (inference only: the cache is written in place,
+  // outside autograd). Spatial attention and the chunk size come from the config.
   torch::Tensor forward_hidden(const torch::Tensor& ids, const AttentionLayout& layout,
                                KVCache* cache = nullptr);
   // hidden (..., d) -> logits (..., V) float32 (for the loss, pick the rows first: V is large).
@@ -181,7 +203,7 @@ struct LlamaNetImpl : torch::nn::Module {
   WorldModelConfig config;
   LlamaBody model{nullptr};
   LlamaLinear lm_head{nullptr};  // shares model.embed_tokens.weight when config.tie_embeddings
-  torch::Tensor inv_freq;        // (hd / 2) buffer-like, not a parameter or saved state
+  torch::Tensor inv_freq;        // (hd / 2) float32, derived from the config: not saved state
 };
 TORCH_MODULE(LlamaNet);
 
@@ -194,8 +216,9 @@ SafeTensors world_model_weights(LlamaNet& net, DType float_dtype,
 // Checks format and version, builds the network from the stored config and loads it strictly;
 // errors name `where` and the tensor.
 LlamaNet load_world_model_weights(const SafeTensors& st, const std::string& where);
-// The network and its options behind a WorldModel, e.g. to run validation generation on the
-// network being trained (it shares the parameters: no copy).
+// The network behind a WorldModel, e.g. to run validation generation on the network being
+// trained: wrap shares the parameters (no copy) and requires `options` to name the network's
+// own device and dtype. Generation switches nothing back: call net->train() after if needed.
 struct WorldModelAccess {
   static WorldModel wrap(LlamaNet net, const ModelOptions& options);
   static LlamaNet net(const WorldModel& model);

@@ -148,14 +148,22 @@ void info_dataset(const fs::path& root, int sample_frames) {
   // Ego motion and commands.
   std::vector<double> speeds;
   std::array<size_t, 3> commands{};
+  std::map<EgoSpeedSource, size_t> speed_sources;
   for (const auto& s : ds.scenes)
     for (const auto& f : s.frames) {
       speeds.push_back(f.ego_speed);
       ++commands[size_t(f.command)];
+      ++speed_sources[f.ego_speed_source];
     }
   Stats sp = stats_of(speeds);
   std::printf("  ego speed  mean %.1f m/s (%.0f km/h), median %.1f, p95 %.1f, max %.1f m/s\n",
               sp.mean, sp.mean * 3.6, sp.p50, sp.p95, sp.max);
+  // Real infos often lack the CAN bus: say where the speeds came from (docs/DATA.md).
+  std::string sources;
+  for (const auto& [source, count] : speed_sources)
+    sources += (sources.empty() ? "" : ", ") + std::string(speed_source_name(source)) + " " +
+               std::to_string(count);
+  std::printf("  speed from %s frames\n", sources.c_str());
   std::printf("  commands  ");
   for (auto c : {DrivingCommand::GoStraight, DrivingCommand::TurnLeft, DrivingCommand::TurnRight})
     std::printf(" %s %.1f %%%s", std::string(command_name(c)).c_str(),
@@ -164,14 +172,17 @@ void info_dataset(const fs::path& root, int sample_frames) {
   // Agents by class and status.
   constexpr int kStatuses = 8;
   std::array<std::array<size_t, kStatuses>, kNumAgentCategories> table{};
-  size_t boxes = 0;
+  size_t boxes = 0, no_velocity = 0;
   for (const auto& s : ds.scenes)
     for (const auto& f : s.frames)
       for (const auto& a : f.agents) {
         ++table[size_t(a.category)][size_t(a.status)];
         ++boxes;
+        no_velocity += !a.velocity_known;
       }
-  std::printf("\n  agents: %zu boxes, %.1f per frame\n", boxes, double(boxes) / double(frames));
+  std::printf(
+      "\n  agents: %zu boxes, %.1f per frame, %zu without a velocity (unknown in the info)\n",
+      boxes, double(boxes) / double(frames), no_velocity);
   if (boxes) {
     std::array<bool, kStatuses> used{};
     for (const auto& row : table)

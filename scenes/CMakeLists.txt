@@ -6,6 +6,7 @@ add_library(occ_scenes STATIC
   classes.cpp
   dataset_json.cpp
   grid.cpp
+  info_derive.cpp
   info_json_fields.cpp
   npy.cpp
   npz.cpp

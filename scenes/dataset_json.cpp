@@ -11,6 +11,7 @@
 
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
+#include "scenes/info_derive.h"
 #include "scenes/info_json_fields.h"
 #include "scenes/occ3d_io.h"
 #include "scenes/vad_infos.h"
@@ -93,16 +94,21 @@ AgentBox read_agent(const json& a, const Context& ctx) {
   box.center_ego = Eigen::Vector3d(c[0], c[1], c[2]);
   box.size = Eigen::Vector3d(s[0], s[1], s[2]);
   box.yaw_ego = finite_number(require(a, "yaw", ctx), ctx, "yaw");
-  auto v = a.contains("velocity") ? numbers(a["velocity"], 2, ctx, "velocity")
-                                  : std::vector<double>{0, 0};
-  box.velocity_ego = Eigen::Vector2d(v[0], v[1]);
+  // null = unknown velocity (write_agent); a missing field is 0 as in earlier files.
+  if (a.contains("velocity") && a["velocity"].is_null()) {
+    box.velocity_known = false;
+  } else {
+    auto v = a.contains("velocity") ? numbers(a["velocity"], 2, ctx, "velocity")
+                                    : std::vector<double>{0, 0};
+    box.velocity_ego = Eigen::Vector2d(v[0], v[1]);
+  }
   if (a.contains("future")) box.future = read_trajectory(a["future"], ctx.at(".future"));
   return box;
 }
 
 json write_agent(const AgentBox& b, const std::string& where) {
   if (!b.center_ego.allFinite() || !b.size.allFinite() || !std::isfinite(b.yaw_ego) ||
-      !b.velocity_ego.allFinite())
+      (b.velocity_known && !b.velocity_ego.allFinite()))
     throw Error(where, "agent " + std::to_string(b.track_id) + " has a NaN value");
   json a = {
       {"track_id", b.track_id},
@@ -111,7 +117,8 @@ json write_agent(const AgentBox& b, const std::string& where) {
       {"center", {round_m(b.center_ego.x()), round_m(b.center_ego.y()), round_m(b.center_ego.z())}},
       {"size", {round_m(b.size.x()), round_m(b.size.y()), round_m(b.size.z())}},
       {"yaw", round_to(wrap_angle(b.yaw_ego), 1e5)},
-      {"velocity", {round_m(b.velocity_ego.x()), round_m(b.velocity_ego.y())}}};
+      {"velocity", b.velocity_known ? json{round_m(b.velocity_ego.x()), round_m(b.velocity_ego.y())}
+                                    : json(nullptr)}};
   if (!b.future.points.empty()) a["future"] = write_trajectory(b.future, where);
   return a;
 }
@@ -132,6 +139,16 @@ Frame read_native_frame(const json& f, const Context& ctx) {
       pose_from(numbers(require(pose, "translation", pctx), 3, pctx, "ego_to_global translation"),
                 numbers(require(pose, "rotation", pctx), 4, pctx, "ego_to_global rotation"), pctx);
   frame.ego_speed = f.contains("ego_speed") ? finite_number(f["ego_speed"], ctx, "ego_speed") : 0;
+  // Written only when not "recorded"; a frame with neither field gets its speed from the poses.
+  frame.ego_speed_source =
+      f.contains("ego_speed") ? EgoSpeedSource::Recorded : EgoSpeedSource::Unknown;
+  if (f.contains("ego_speed_source")) {
+    std::string src =
+        f["ego_speed_source"].is_string() ? f["ego_speed_source"].get<std::string>() : "";
+    auto parsed = parse_speed_source(src);
+    if (!parsed) ctx.fail("unknown ego_speed_source '" + f["ego_speed_source"].dump() + "'");
+    frame.ego_speed_source = *parsed;
+  }
   if (f.contains("command")) {
     std::string c = f["command"].is_string() ? f["command"].get<std::string>() : "";
     auto cmd = parse_command(c);
@@ -205,6 +222,7 @@ Dataset read_dataset(const fs::path& root) {
       const json& frames = require(scenes[s], "frames", sctx);
       if (!frames.is_array()) sctx.fail("'frames' must be a list");
       VadSceneState vad;
+      std::vector<bool> derive_speed;  // frames whose info states no ego speed
       for (size_t i = 0; i < frames.size(); ++i) {
         const json& f = frames[i];
         Context fctx = sctx.at(".frames[" + std::to_string(i) + "]");
@@ -213,12 +231,15 @@ Dataset read_dataset(const fs::path& root) {
           fctx = sctx.at(".frames[" + std::to_string(i) + "] (token " +
                          f["token"].get<std::string>() + ")");
         Frame frame;
-        if (f.contains("ego_to_global"))
+        if (f.contains("ego_to_global")) {
           frame = read_native_frame(f, fctx);
-        else if (f.contains("ego2global_translation"))
+          derive_speed.push_back(!f.contains("ego_speed") && !f.contains("ego_speed_source"));
+        } else if (f.contains("ego2global_translation")) {
           frame = read_vad_frame(f, box_format, vad, fctx);
-        else
+          derive_speed.push_back(frame.ego_speed_source == EgoSpeedSource::Unknown);
+        } else {
           fctx.fail("frame has neither 'ego_to_global' nor the VAD field 'ego2global_translation'");
+        }
         check_name(frame.token, fctx, "token");
         if (!tokens.insert(frame.token).second) fctx.fail("duplicate sample token");
         if (!scene.frames.empty() && !(frame.timestamp > scene.frames.back().timestamp))
@@ -226,6 +247,7 @@ Dataset read_dataset(const fs::path& root) {
                     " s after " + std::to_string(scene.frames.back().timestamp) + " s)");
         scene.frames.push_back(std::move(frame));
       }
+      derive_ego_speeds(scene, derive_speed);
       ds.scenes.push_back(std::move(scene));
     }
 
@@ -291,8 +313,10 @@ void write_dataset_info(const Dataset& dataset, const fs::path& root) {
                       {"rotation",
                        {round_to(q.w(), 1e12), round_to(q.x(), 1e12), round_to(q.y(), 1e12),
                         round_to(q.z(), 1e12)}}}},
-                    {"ego_speed", round_m(f.ego_speed)},
-                    {"command", std::string(command_name(f.command))}};
+                    {"ego_speed", round_m(f.ego_speed)}};
+      if (f.ego_speed_source != EgoSpeedSource::Recorded)
+        frame["ego_speed_source"] = std::string(speed_source_name(f.ego_speed_source));
+      frame["command"] = std::string(command_name(f.command));
       if (!f.ego_future.points.empty()) frame["ego_future"] = write_trajectory(f.ego_future, where);
       frame["agents"] = std::move(agents);
       scenes_text += (i ? ",\n    " : "\n    ") + frame.dump();

@@ -25,30 +25,43 @@ double finite_number(const json& v, const Context& ctx, const char* what) {
   return d;
 }
 
-std::vector<double> numbers(const json& v, size_t n, const Context& ctx, const char* what) {
+namespace {
+
+// Like numbers(), but entry i may be null (-> NaN) when i % period >= nullable_from.
+std::vector<double> numbers_with_nulls(const json& v, size_t n, const Context& ctx,
+                                       const char* what, size_t period, size_t nullable_from) {
   if (!v.is_array()) ctx.fail(std::string(what) + " must be a list of numbers");
   if (n != 0 && v.size() != n)
     ctx.fail(std::string(what) + " has " + std::to_string(v.size()) + " values, expected " +
              std::to_string(n));
   std::vector<double> out;
   out.reserve(v.size());
-  for (size_t i = 0; i < v.size(); ++i) out.push_back(finite_number(v[i], ctx, what));
+  for (size_t i = 0; i < v.size(); ++i)
+    out.push_back(v[i].is_null() && i % period >= nullable_from ? std::nan("")
+                                                                : finite_number(v[i], ctx, what));
   return out;
 }
 
+}  // namespace
+
+std::vector<double> numbers(const json& v, size_t n, const Context& ctx, const char* what) {
+  return numbers_with_nulls(v, n, ctx, what, 1, SIZE_MAX);
+}
+
 std::vector<std::vector<double>> matrix(const json& v, size_t rows, size_t cols, const Context& ctx,
-                                        const char* what) {
+                                        const char* what, size_t nullable_from) {
   if (!v.is_array()) ctx.fail(std::string(what) + " must be a list");
   std::vector<std::vector<double>> out;
   if (!v.empty() && !v[0].is_array()) {
-    std::vector<double> flat = numbers(v, 0, ctx, what);
+    std::vector<double> flat = numbers_with_nulls(v, 0, ctx, what, cols, nullable_from);
     if (flat.size() % cols)
       ctx.fail(std::string(what) + " has " + std::to_string(flat.size()) +
                " values, not a multiple of " + std::to_string(cols));
     for (size_t r = 0; r < flat.size() / cols; ++r)
       out.emplace_back(flat.begin() + long(r * cols), flat.begin() + long((r + 1) * cols));
   } else {
-    for (const auto& row : v) out.push_back(numbers(row, cols, ctx, what));
+    for (const auto& row : v)
+      out.push_back(numbers_with_nulls(row, cols, ctx, what, cols, nullable_from));
   }
   if (rows != 0 && out.size() != rows)
     ctx.fail(std::string(what) + " has " + std::to_string(out.size()) + " rows, expected " +

@@ -3,6 +3,7 @@
 // (dataset_json.cpp: ours; vad_infos.cpp: VAD/OccWorld).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -32,8 +33,10 @@ double finite_number(const json& v, const Context& ctx, const char* what);
 // Exactly n finite numbers (any count when n == 0).
 std::vector<double> numbers(const json& v, size_t n, const Context& ctx, const char* what);
 // A (rows, cols) matrix given as nested lists [[...], ...] or flat [...]; rows = 0 means any.
+// Columns from `nullable_from` on may hold null (a NaN that went through Python's json, e.g. an
+// unknown box velocity): those read as NaN, for the caller to interpret; other nulls are errors.
 std::vector<std::vector<double>> matrix(const json& v, size_t rows, size_t cols, const Context& ctx,
-                                        const char* what);
+                                        const char* what, size_t nullable_from = SIZE_MAX);
 // n booleans (or 0/1 numbers).
 std::vector<bool> flags(const json& v, size_t n, const Context& ctx, const char* what);
 // Translation (x, y, z) and quaternion (w, x, y, z; normalised, must be near unit length).

@@ -21,6 +21,9 @@ constexpr std::array<int, kNumAgentCategories> kCategoryClass = {
 constexpr std::array<std::string_view, 8> kStatusNames = {
     "", "moving", "stopped", "parked", "standing", "not standing", "with rider", "without rider"};
 
+constexpr std::array<std::string_view, 5> kSpeedSourceNames = {"recorded", "can_bus", "poses",
+                                                               "ego_future", "unknown"};
+
 }  // namespace
 
 std::string_view coord_frame_name(CoordFrame f) {
@@ -73,6 +76,14 @@ std::optional<AgentStatus> parse_status(std::string_view name) {
   if (name == "with_rider") return AgentStatus::WithRider;
   if (name == "without_rider") return AgentStatus::WithoutRider;
   if (name == "none") return AgentStatus::None;
+  return std::nullopt;
+}
+
+std::string_view speed_source_name(EgoSpeedSource s) { return kSpeedSourceNames[size_t(s)]; }
+
+std::optional<EgoSpeedSource> parse_speed_source(std::string_view name) {
+  for (size_t i = 0; i < kSpeedSourceNames.size(); ++i)
+    if (kSpeedSourceNames[i] == name) return EgoSpeedSource(i);
   return std::nullopt;
 }
 

@@ -76,8 +76,22 @@ struct AgentBox {
   Eigen::Vector3d size = Eigen::Vector3d::Ones();        // length (x), width (y), height (z), metres
   double yaw_ego = 0;                                    // radians about z, ego frame
   Eigen::Vector2d velocity_ego = Eigen::Vector2d::Zero();  // m/s, ego frame
+  // False when the source has no velocity for the box (real nuScenes: a few boxes per thousand,
+  // NaN in the annotation); velocity_ego is then zero, so motion models treat the box as static.
+  bool velocity_known = true;
   Trajectory future;  // cumulative future centre positions, ego frame of this sample
 };
+
+// Where Frame::ego_speed comes from (docs/DATA.md, "The VAD / OccWorld dialect").
+enum class EgoSpeedSource {
+  Recorded,   // stated by the info file or the generator
+  CanBus,     // the nuScenes CAN bus velocity of a VAD/OccWorld info
+  Poses,      // ego_to_global of the neighbouring frames over their time difference
+  EgoFuture,  // the first waypoint of the ego future over 0.5 s (a scene of one frame)
+  Unknown     // nothing to derive it from; ego_speed is 0
+};
+std::string_view speed_source_name(EgoSpeedSource s);  // "recorded", "can_bus", "poses", ...
+std::optional<EgoSpeedSource> parse_speed_source(std::string_view name);
 
 struct Frame {
   std::string token;                                            // sample token (folder name in gts/)
@@ -87,6 +101,7 @@ struct Frame {
   Trajectory ego_future;  // the ego's next kFutureSteps positions, ego frame of this sample
   DrivingCommand command = DrivingCommand::GoStraight;
   double ego_speed = 0;  // m/s
+  EgoSpeedSource ego_speed_source = EgoSpeedSource::Recorded;
 };
 
 struct Scene {

@@ -1,6 +1,7 @@
 // The VAD / OccWorld info dialect -> our ego frame (vad_infos.h).
 #include "scenes/vad_infos.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace occ::info_json {
@@ -88,14 +89,19 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state,
   }
 
   // Ego speed: explicit, else the CAN bus velocity (pose message: pos 3, orientation 4, accel 3,
-  // rotation rate 3, velocity 3), else the first future step.
+  // rotation rate 3, velocity 3). OccWorld's infos carry an all-zero can_bus where the CAN data is
+  // missing: that is no reading, and like a missing one leaves the speed to the poses
+  // (info_derive.h), which the scene's other frames give.
+  frame.ego_speed_source = EgoSpeedSource::Unknown;
   if (f.contains("ego_speed")) {
     frame.ego_speed = finite_number(f["ego_speed"], ctx, "ego_speed");
+    frame.ego_speed_source = EgoSpeedSource::Recorded;
   } else if (f.contains("can_bus") && f["can_bus"].is_array() && f["can_bus"].size() >= 16) {
     auto can = numbers(f["can_bus"], 0, ctx, "can_bus");
-    frame.ego_speed = Eigen::Vector3d(can[13], can[14], can[15]).norm();
-  } else if (!frame.ego_future.points.empty() && frame.ego_future.valid[0]) {
-    frame.ego_speed = frame.ego_future.points[0].norm() / kStepSeconds;
+    if (std::any_of(can.begin(), can.end(), [](double c) { return c != 0; })) {
+      frame.ego_speed = Eigen::Vector3d(can[13], can[14], can[15]).norm();
+      frame.ego_speed_source = EgoSpeedSource::CanBus;
+    }
   }
 
   // Agents.
@@ -105,14 +111,15 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state,
                       ? boxes_json[0].size()
                       : 7;
     if (cols < 7) ctx.fail("gt_boxes rows have " + std::to_string(cols) + " values, expected >= 7");
-    auto boxes = matrix(boxes_json, 0, cols, ctx, "gt_boxes");
+    // Columns 7, 8 (velocity, when present) may be null: nuScenes has boxes without a velocity.
+    auto boxes = matrix(boxes_json, 0, cols, ctx, "gt_boxes", 7);
     const size_t n = boxes.size();
     const json& names = require(f, "gt_names", ctx);
     if (!names.is_array() || names.size() != n)
       ctx.fail("gt_names has " + std::to_string(names.is_array() ? names.size() : 0) +
                " entries for " + std::to_string(n) + " gt_boxes");
     std::vector<std::vector<double>> velocity, fut, fut_mask;
-    if (f.contains("gt_velocity")) velocity = matrix(f["gt_velocity"], n, 2, ctx, "gt_velocity");
+    if (f.contains("gt_velocity")) velocity = matrix(f["gt_velocity"], n, 2, ctx, "gt_velocity", 0);
     if (f.contains("gt_agent_fut_trajs")) {
       // (N, 12) flat or (N, 6, 2) nested.
       const json& ft = f["gt_agent_fut_trajs"];
@@ -170,7 +177,13 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state,
         v_lidar = Eigen::Vector2d(velocity[i][0], velocity[i][1]);
       else if (cols >= 9)
         v_lidar = Eigen::Vector2d(b[7], b[8]);
-      box.velocity_ego = R2 * v_lidar;
+      // NaN (null in the JSON) is how nuScenes marks a box whose velocity it could not estimate
+      // (mmdet3d treats it as unknown): kept as unknown rather than refusing the dataset.
+      if (v_lidar.allFinite()) {
+        box.velocity_ego = R2 * v_lidar;
+      } else {
+        box.velocity_known = false;
+      }
       if (!fut.empty()) {
         std::vector<Eigen::Vector2d> off;
         for (int t = 0; t < kFutureSteps; ++t)

@@ -96,7 +96,8 @@ def load_pickle(path):
 
 
 def to_json(value):
-    """numpy values -> plain JSON values; NaN/inf become null, which the reader rejects by name."""
+    """numpy values -> plain JSON values; NaN/inf become null, which the reader takes as an unknown
+    box velocity and rejects by field name anywhere else."""
     if isinstance(value, np.ndarray):
         return to_json(value.tolist())
     if isinstance(value, np.generic):
@@ -181,13 +182,21 @@ def convert(splits, box_format):
 
 
 def write_atomic(path, doc):
+    """Writes doc to path through a temporary file in the same folder and a rename, so that a
+    reader never sees half a file; the file gets the mode a plain open() would give (0666 less
+    the umask), not mkstemp's 0600."""
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
+    umask = os.umask(0)
+    os.umask(umask)
     fd, tmp = tempfile.mkstemp(prefix=".occ_infos.", dir=folder)
     try:
+        os.fchmod(fd, 0o666 & ~umask)
         with os.fdopen(fd, "w") as f:
             json.dump(doc, f, allow_nan=False, separators=(",", ":"))
             f.write("\n")
+            f.flush()
+            os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/commands.h"
+#include "run_info.h"
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
@@ -17,24 +18,7 @@
 namespace occ {
 namespace {
 
-// Runs `occ info <args>`; returns stdout. occ::Error propagates as in main().
-std::string run_info(std::vector<std::string> args) {
-  CLI::App app{"occ"};
-  app.require_subcommand(1);
-  app::add_info_command(app);
-  args.insert(args.begin(), "info");
-  std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
-  testing::internal::CaptureStdout();
-  try {
-    app.parse(args);
-  } catch (...) {
-    std::fflush(stdout);
-    testing::internal::GetCapturedStdout();
-    throw;
-  }
-  std::fflush(stdout);
-  return testing::internal::GetCapturedStdout();
-}
+using test::run_info;
 
 TEST(CmdInfo, RealFrameSummary) {
   auto sample = test::real_sample();
@@ -88,7 +72,9 @@ TEST(CmdInfo, DatasetSummary) {
       << out;
   EXPECT_NE(out.find("go straight 75.0 %, turn left 25.0 %, turn right 0.0 %"), std::string::npos)
       << out;
-  EXPECT_NE(out.find("agents: 8 boxes, 1.0 per frame"), std::string::npos) << out;
+  EXPECT_NE(out.find("speed from recorded 8 frames"), std::string::npos) << out;
+  EXPECT_NE(out.find("agents: 8 boxes, 1.0 per frame, 0 without a velocity"), std::string::npos)
+      << out;
   EXPECT_NE(out.find("pedestrian                   8             4             4"),
             std::string::npos)
       << out;

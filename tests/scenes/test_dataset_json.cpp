@@ -51,7 +51,12 @@ Dataset small_dataset() {
       car.category = AgentCategory::ConstructionVehicle;
       car.status = AgentStatus::Parked;
       car.future = Trajectory{};
+      if (s == 1 && i == 1) {  // a box whose velocity the source did not know
+        car.velocity_known = false;
+        car.velocity_ego.setZero();
+      }
       f.agents.push_back(car);
+      if (s == 1) f.ego_speed_source = i == 0 ? EgoSpeedSource::Poses : EgoSpeedSource::CanBus;
       scene.frames.push_back(f);
     }
     ds.scenes.push_back(scene);
@@ -87,6 +92,7 @@ TEST(DatasetJson, RoundTrip) {
       EXPECT_NEAR(a.timestamp, b.timestamp, 1e-9);
       EXPECT_TRUE(a.ego_to_global.isApprox(b.ego_to_global, 1e-12));
       EXPECT_NEAR(a.ego_speed, b.ego_speed, 1e-4);
+      EXPECT_EQ(a.ego_speed_source, b.ego_speed_source);
       EXPECT_EQ(a.command, b.command);
       ASSERT_EQ(b.ego_future.points.size(), 6u);
       EXPECT_EQ(a.ego_future.valid, b.ego_future.valid);
@@ -106,11 +112,17 @@ TEST(DatasetJson, RoundTrip) {
       EXPECT_LT((pa.future.points[5] - pb.future.points[5]).norm(), 1e-4);
       EXPECT_EQ(b.agents[1].category, AgentCategory::ConstructionVehicle);
       EXPECT_EQ(b.agents[1].status, AgentStatus::Parked);
+      EXPECT_EQ(b.agents[1].velocity_known, a.agents[1].velocity_known);
+      EXPECT_TRUE(pb.velocity_known);
       EXPECT_TRUE(b.agents[1].future.points.empty());
     }
   }
-  // Writing what was read gives the same file.
+  // Writing what was read gives the same file; an unknown velocity is written as null and a
+  // speed source other than "recorded" by name.
   std::string first = read_file(dir.path() / kDatasetInfoFile);
+  EXPECT_NE(first.find("\"velocity\":null"), std::string::npos);
+  EXPECT_NE(first.find("\"ego_speed_source\":\"poses\""), std::string::npos);
+  EXPECT_EQ(first.find("\"ego_speed_source\":\"recorded\""), std::string::npos);
   write_dataset_info(back, dir.path());
   EXPECT_EQ(read_file(dir.path() / kDatasetInfoFile), first);
 }
@@ -203,6 +215,14 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
       {"version", [](json& d) { d["version"] = 99; }, "newer than this reader"},
       {"wrong type", [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["status"] = 3; },
        "malformed"},
+      {"null centre",
+       [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["center"][0] = nullptr; },
+       "agents[0]: center is NaN or null"},
+      {"half a velocity",
+       [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["velocity"][1] = nullptr; },
+       "velocity is NaN or null"},
+      {"speed source", [](json& d) { d["scenes"][0]["frames"][0]["ego_speed_source"] = "guess"; },
+       "unknown ego_speed_source"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
@@ -342,6 +362,120 @@ TEST(DatasetJson, VadFieldsAreConvertedToTheEgoFrame) {
   EXPECT_NE(car.track_id, cone.track_id);
 }
 
+// Real nuScenes: boxes without a velocity (NaN -> null through the converter) are kept as
+// "velocity unknown"; NaN in a box centre or a pose is still corruption.
+TEST(DatasetJson, VadUnknownVelocity) {
+  test::TempDir dir;
+  json f = vad_frame("v0", 1e15);
+  f["gt_velocity"][1] = {nullptr, nullptr};
+  json g = vad_frame("v1", 1e15 + 5e5);
+  g.erase("gt_velocity");  // velocity in gt_boxes columns 7, 8 (mmdet3d style)
+  g["gt_boxes"] = {{1.0, 10.0, -1.0, 2.0, 4.5, 1.6, -M_PI, nullptr, nullptr},
+                   {0.0, -5.0, -1.0, 0.5, 0.5, 1.0, -M_PI / 2, 0.0, 2.0},
+                   {3.0, 3.0, -1.0, 0.5, 0.5, 1.0, 0.0, 0.0, 0.0}};
+  json doc = {{"scenes", json::array({one_scene("s", {f, g})})}};
+  Dataset ds = read_dataset(dataset_with(dir, doc));
+  const auto& a = ds.scenes[0].frames[0].agents;
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_TRUE(a[0].velocity_known);
+  EXPECT_NEAR(a[0].velocity_ego.x(), 5.0, 1e-9);
+  EXPECT_FALSE(a[1].velocity_known);
+  EXPECT_EQ(a[1].velocity_ego, Eigen::Vector2d::Zero());
+  const auto& b = ds.scenes[0].frames[1].agents;
+  EXPECT_FALSE(b[0].velocity_known);
+  EXPECT_TRUE(b[1].velocity_known);
+  EXPECT_NEAR(b[1].velocity_ego.x(), 2.0, 1e-9);  // LiDAR y (forward) = ego x
+
+  // Written and read back in our dialect, unknown stays unknown.
+  test::TempDir out;
+  write_frames(out.path(), ds);
+  write_dataset_info(ds, out.path());
+  Dataset back = read_dataset(out.path());
+  EXPECT_FALSE(back.scenes[0].frames[0].agents[1].velocity_known);
+  EXPECT_FALSE(back.scenes[0].frames[1].agents[0].velocity_known);
+  EXPECT_TRUE(back.scenes[0].frames[1].agents[1].velocity_known);
+
+  struct Case {
+    const char* name;
+    std::function<void(json&)> edit;
+    const char* fragment;
+  };
+  const std::vector<Case> cases = {
+      {"null centre", [](json& f) { f["gt_boxes"][0][1] = nullptr; }, "gt_boxes is NaN or null"},
+      {"null yaw", [](json& f) { f["gt_boxes"][2][6] = nullptr; }, "gt_boxes is NaN or null"},
+      {"null rotation", [](json& f) { f["ego2global_rotation"][0] = nullptr; },
+       "ego2global_rotation is NaN or null"},
+      {"null future", [](json& f) { f["gt_agent_fut_trajs"][1][3] = nullptr; },
+       "gt_agent_fut_trajs is NaN or null"},
+      {"string velocity", [](json& f) { f["gt_velocity"][0][0] = "fast"; },
+       "gt_velocity must be a number"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    test::TempDir bad;
+    json e = vad_frame("e0", 1e15);
+    c.edit(e);
+    expect_dataset_error(dataset_with(bad, {{"scenes", json::array({one_scene("s", {e})})}}),
+                         kDatasetInfoFile, c.fragment);
+  }
+}
+
+// OccWorld's infos carry an all-zero can_bus: the speed then comes from the poses.
+TEST(DatasetJson, EgoSpeedFromPoses) {
+  test::TempDir dir;
+  std::vector<json> frames;
+  const double heading = 0.6;
+  for (int i = 0; i < 4; ++i) {
+    json f = vad_frame("p" + std::to_string(i), 1e15 + 5e5 * i);
+    f["can_bus"] = std::vector<double>(18, 0.0);
+    // 5 m/s along the heading for the first three frames, then 1 s of standing still.
+    const double d = 2.5 * std::min(i, 2);
+    f["ego2global_translation"] = {600.0 + d * std::cos(heading), 1600.0 + d * std::sin(heading),
+                                   0.0};
+    if (i == 3) f["timestamp_us"] = 1e15 + 5e5 * 2 + 1e6;
+    frames.push_back(f);
+  }
+  frames[1].erase("can_bus");  // a missing CAN bus is treated alike
+  json can = vad_frame("q0", 2e15);
+  json stated = vad_frame("q1", 2e15 + 5e5);
+  stated["ego_speed"] = 7.5;
+  json native = native_doc()["scenes"][0]["frames"][0];
+  native["token"] = "n0";
+  native.erase("ego_speed");  // our dialect without a speed: from the poses as well
+  json native2 = native_doc()["scenes"][0]["frames"][1];
+  native2["token"] = "n1";
+  native2.erase("ego_speed");
+  json doc = {{"scenes", json::array({one_scene("s", frames), one_scene("t", {can, stated}),
+                                      one_scene("u", {native, native2})})}};
+  Dataset ds = read_dataset(dataset_with(dir, doc));
+  const auto& f = ds.scenes[0].frames;
+  for (const auto& fr : f) EXPECT_EQ(fr.ego_speed_source, EgoSpeedSource::Poses) << fr.token;
+  EXPECT_NEAR(f[0].ego_speed, 5.0, 1e-6);  // one-sided at the start
+  EXPECT_NEAR(f[1].ego_speed, 5.0, 1e-6);  // central difference
+  EXPECT_NEAR(f[2].ego_speed, 2.5 / 1.5, 1e-6);
+  EXPECT_NEAR(f[3].ego_speed, 0.0, 1e-9);
+  EXPECT_EQ(ds.scenes[1].frames[0].ego_speed_source, EgoSpeedSource::CanBus);
+  EXPECT_NEAR(ds.scenes[1].frames[0].ego_speed, 5.0, 1e-12);
+  EXPECT_EQ(ds.scenes[1].frames[1].ego_speed_source, EgoSpeedSource::Recorded);
+  EXPECT_NEAR(ds.scenes[1].frames[1].ego_speed, 7.5, 1e-12);
+  const auto& u = ds.scenes[2].frames;
+  EXPECT_EQ(u[0].ego_speed_source, EgoSpeedSource::Poses);
+  const double moved = (u[1].ego_to_global.translation() - u[0].ego_to_global.translation()).norm();
+  EXPECT_NEAR(u[0].ego_speed, moved / 0.5, 1e-9);
+
+  // The source survives our dialect's write and read, byte for byte.
+  test::TempDir out;
+  write_frames(out.path(), ds);
+  write_dataset_info(ds, out.path());
+  Dataset back = read_dataset(out.path());
+  EXPECT_EQ(back.scenes[0].frames[2].ego_speed_source, EgoSpeedSource::Poses);
+  EXPECT_EQ(back.scenes[1].frames[0].ego_speed_source, EgoSpeedSource::CanBus);
+  EXPECT_EQ(back.scenes[1].frames[1].ego_speed_source, EgoSpeedSource::Recorded);
+  std::string first = read_file(out.path() / kDatasetInfoFile);
+  write_dataset_info(back, out.path());
+  EXPECT_EQ(read_file(out.path() / kDatasetInfoFile), first);
+}
+
 TEST(DatasetJson, VadDefaultsAndErrors) {
   {
     // No lidar2ego: nominal nuScenes calibration; mmdet3d >= 1.0 boxes (lwh, yaw as is).
@@ -359,6 +493,7 @@ TEST(DatasetJson, VadDefaultsAndErrors) {
     EXPECT_NEAR(fr.agents[0].yaw_ego, M_PI / 2, 1e-5);  // -pi (LiDAR) - pi/2 -> wraps to pi/2
     EXPECT_EQ(fr.command, DrivingCommand::TurnRight);   // from the final offset
     EXPECT_NEAR(fr.ego_speed, std::hypot(0.5, 2.0) / 0.5, 1e-5);
+    EXPECT_EQ(fr.ego_speed_source, EgoSpeedSource::EgoFuture);  // one frame: no poses to use
   }
   struct Case {
     const char* name;

@@ -22,21 +22,8 @@ namespace fs = std::filesystem;
   const std::string python = test::python_with_numpy(); \
   if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy not available";
 
-// Runs a python script (written to dir/name) with args; returns the exit status and output.
-struct PyResult {
-  int status;
-  std::string output;
-};
-PyResult run_python(const std::string& python, const fs::path& dir, const std::string& name,
-                    const std::string& script, const std::string& args = "") {
-  fs::path file = dir / name;
-  write_text_atomic(file, script);
-  fs::path out = dir / (name + ".out");
-  std::string cmd = python + " " + file.string() + " " + args + " >" + out.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
-  std::string output = fs::exists(out) ? read_file(out) : "";
-  return {status, output};
-}
+using test::PyResult;
+using test::run_python;
 
 TEST(NumpyInterop, NumpyLoadsWhatWeWrite) {
   REQUIRE_NUMPY();
@@ -210,9 +197,10 @@ def sample(scene, i, token):
         gt_ego_fut_trajs=np.tile(np.array([[0.1, 4.0]], dtype=np.float64), (6, 1)),
         gt_ego_fut_masks=np.ones(6, dtype=np.float32),
         gt_ego_fut_cmd=np.array([0, 0, 1], dtype=np.float32),
-        gt_boxes=np.array([[2.0, 12.0, -1.0, 1.9, 4.6, 1.7, -np.pi], [-3.0, 1.0, -1.2, 0.6, 0.7, 1.8, 0.3]]),
+        gt_boxes=np.array([[2.0, 12.0, -1.0, 1.9, 4.6, 1.7, -np.pi],
+                           [np.nan if scene == 'scene-bad' else -3.0, 1.0, -1.2, 0.6, 0.7, 1.8, 0.3]]),
         gt_names=np.array(['car', 'pedestrian']),
-        gt_velocity=np.array([[0.0, 8.0], [np.nan, np.nan]]) if scene == 'scene-bad' else np.array([[0.0, 8.0], [0.5, 0.0]]),
+        gt_velocity=np.array([[0.0, 8.0], [0.5, 0.0]]),
         gt_agent_fut_trajs=np.zeros((2, 12)), gt_agent_fut_masks=np.ones((2, 6)),
         gt_ins_tokens=np.array(['i0', 'i1']), num_lidar_pts=np.array([30, 4]),
         can_bus=np.concatenate([np.zeros(13), [6.0, 8.0, 0.0], np.zeros(2)]))
@@ -274,7 +262,8 @@ pickle.dump({'infos': [Evil()]}, open(d + '/evil.pkl', 'wb'))
   EXPECT_EQ(f.agents[1].category, AgentCategory::Pedestrian);
   EXPECT_EQ(f.agents[0].track_id, s1->frames[1].agents[0].track_id);
 
-  // NaN in the pickle becomes null and is rejected by name when the dataset is read.
+  // NaN in the pickle becomes null; in a box centre it is rejected by name when the dataset is
+  // read (an unknown velocity is not: test_real_infos.cpp).
   const fs::path bad_root = dir.path() / "bad";
   cmd = python + " " + converter + " --split train=" + (dir.path() / "bad.pkl").string() + " -o " +
         (bad_root / kDatasetInfoFile).string() + " >/dev/null 2>&1";
@@ -282,9 +271,9 @@ pickle.dump({'infos': [Evil()]}, open(d + '/evil.pkl', 'wb'))
   write_labels_npz(bad_root / "gts" / "scene-bad" / "x0" / "labels.npz", OccupancyGrid::empty());
   try {
     read_dataset(bad_root);
-    ADD_FAILURE() << "NaN velocity accepted";
+    ADD_FAILURE() << "NaN box centre accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("gt_velocity is NaN"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("gt_boxes is NaN"), std::string::npos) << e.what();
   }
 
   // The restricted unpickler refuses anything but numpy and plain containers.

@@ -8,6 +8,8 @@
 
 #include <unistd.h>
 
+#include "scenes/atomic_file.h"
+
 namespace occ::test {
 
 // A fresh folder under the system temp dir, removed with everything in it at scope exit.
@@ -37,6 +39,23 @@ inline std::string python_with_numpy() {
   if (!std::filesystem::exists(python)) return "";
   std::string cmd = std::string(python) + " -c 'import numpy' >/dev/null 2>&1";
   return std::system(cmd.c_str()) == 0 ? python : "";
+}
+
+// Runs a python script (written to dir/name) with args; returns the exit status and output.
+struct PyResult {
+  int status;
+  std::string output;
+};
+inline PyResult run_python(const std::string& python, const std::filesystem::path& dir,
+                           const std::string& name, const std::string& script,
+                           const std::string& args = "") {
+  std::filesystem::path file = dir / name;
+  write_text_atomic(file, script);
+  std::filesystem::path out = dir / (name + ".out");
+  std::string cmd = python + " " + file.string() + " " + args + " >" + out.string() + " 2>&1";
+  int status = std::system(cmd.c_str());
+  std::string output = std::filesystem::exists(out) ? read_file(out) : "";
+  return {status, output};
 }
 
 inline std::filesystem::path real_sample() {

@@ -1,0 +1,147 @@
+// Real nuScenes infos open (issue 14): a small OccWorld-style val info pickle, written by the test
+// with what real nuScenes-mini infos hold (boxes without a velocity, an all-zero can_bus, no
+// attributes), converted by scripts/convert_nuscenes_infos.py and opened by read_dataset and
+// `occ info`. Label "python": needs Debian's python3-numpy (skips without it).
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include "run_info.h"
+#include "scenes/atomic_file.h"
+#include "scenes/error.h"
+#include "scenes/occ3d_io.h"
+#include "test_util.h"
+
+namespace occ {
+namespace {
+namespace fs = std::filesystem;
+
+// Two scenes of six 2 Hz keyframes. Scene A drives 5 m/s, scene B 3 m/s; the can_bus is all
+// zeros as in OccWorld's infos. Box velocities are in the LiDAR frame (y forward); NaN marks the
+// three boxes nuScenes has no velocity for.
+const char* kMakePickle = R"PY(
+import sys, math, pickle, numpy as np
+out, with_attrs = sys.argv[1], sys.argv[2] == 'attrs'
+nan = float('nan')
+def quat(yaw):
+    return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+# name, per-frame LiDAR velocity (vx, vy), attribute
+A = [('car', lambda i: (0.0, 8.0), 'vehicle.moving'),
+     ('car', lambda i: (0.02, 0.0), 'vehicle.parked'),
+     ('car', lambda i: (0.0, 0.0) if i < 3 else (0.0, 4.0), 'vehicle.stopped'),
+     ('pedestrian', lambda i: (nan, nan) if i in (1, 4) else (0.9, 0.0), 'pedestrian.moving'),
+     ('pedestrian', lambda i: (0.0, 0.05), 'pedestrian.sitting_lying_down'),
+     ('bicycle', lambda i: (0.0, 3.0), 'cycle.with_rider'),
+     ('motorcycle', lambda i: (0.0, 0.0), 'cycle.without_rider'),
+     ('traffic_cone', lambda i: (0.0, 0.0), ''),
+     ('bus', lambda i: (0.0, 0.1), 'vehicle.stopped')]
+B = [('car', lambda i: (0.3, 6.0), 'vehicle.moving'),
+     ('truck', lambda i: (nan, nan) if i == 2 else (0.0, 0.0), 'vehicle.parked')]
+infos = {}
+for scene, boxes, speed, heading, t0 in [('scene-0103', A, 5.0, 0.6, 1533151603547590),
+                                         ('scene-0916', B, 3.0, -2.0, 1533201470448696)]:
+    samples = []
+    for i in range(6):
+        d = speed * 0.5 * i
+        s = dict(token='%s-%02d' % (scene[-4:], i), scene_name=scene, timestamp=t0 + 500000 * i,
+                 ego2global_translation=np.array([411.3 + d * math.cos(heading), 1180.9 + d * math.sin(heading), 0.0]),
+                 ego2global_rotation=np.array(quat(heading)),
+                 lidar2ego_translation=np.array([0.985793, 0.0, 1.84019]),
+                 lidar2ego_rotation=np.array([0.706749, -0.0153, 0.0173, -0.7070]),
+                 gt_ego_fut_trajs=np.tile([[0.0, speed * 0.5]], (6, 1)), gt_ego_fut_masks=np.ones(6, np.float32),
+                 gt_ego_fut_cmd=np.array([0, 0, 1], np.float32),
+                 gt_boxes=np.array([[2.0 * k - 8, 10.0 - k, -1.0, 1.9, 4.6, 1.7, -math.pi] for k in range(len(boxes))]),
+                 gt_names=np.array([b[0] for b in boxes]),
+                 gt_velocity=np.array([b[1](i) for b in boxes]),
+                 gt_agent_fut_trajs=np.zeros((len(boxes), 12)), gt_agent_fut_masks=np.ones((len(boxes), 6)),
+                 gt_ins_tokens=np.array(['%s-inst%d' % (scene, k) for k in range(len(boxes))]),
+                 num_lidar_pts=np.full(len(boxes), 12), valid_flag=np.ones(len(boxes), bool),
+                 can_bus=np.zeros(18))
+        if with_attrs:
+            s['gt_attrs'] = np.array([b[2] for b in boxes])
+        samples.append(s)
+    infos[scene] = samples
+pickle.dump({'infos': infos, 'metadata': {'version': 'v1.0-mini'}}, open(out, 'wb'), protocol=4)
+)PY";
+
+struct Converted {
+  fs::path root;
+  std::string output;
+};
+
+// Writes the pickle, converts it under umask 027 and writes gts/ for every frame.
+Converted convert_fixture(const std::string& python, const fs::path& dir, bool with_attrs) {
+  const std::string tag = with_attrs ? "attrs" : "plain";
+  test::PyResult made = test::run_python(python, dir, "make_" + tag + ".py", kMakePickle,
+                                         (dir / (tag + ".pkl")).string() + " " + tag);
+  EXPECT_EQ(made.status, 0) << made.output;
+  Converted c{dir / tag, ""};
+  const fs::path log = dir / (tag + ".out");
+  const std::string cmd =
+      "umask 027; " + python + " " + OCC_SOURCE_DIR +
+      "/scripts/convert_nuscenes_infos.py --split val=" + (dir / (tag + ".pkl")).string() + " -o " +
+      (c.root / kDatasetInfoFile).string() + " >" + log.string() + " 2>&1";
+  EXPECT_EQ(std::system(("sh -c '" + cmd + "'").c_str()), 0) << read_file(log);
+  c.output = read_file(log);
+  for (const char* scene : {"scene-0103", "scene-0916"})
+    for (int i = 0; i < 6; ++i) {
+      const std::string token = std::string(scene).substr(6) + "-0" + std::to_string(i);
+      write_labels_npz(c.root / "gts" / scene / token / "labels.npz", OccupancyGrid::empty());
+    }
+  return c;
+}
+
+TEST(RealInfos, NuScenesMiniStyleInfosOpen) {
+  const std::string python = test::python_with_numpy();
+  if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy not available";
+  test::TempDir dir;
+  Converted c = convert_fixture(python, dir.path(), false);
+  EXPECT_NE(c.output.find("2 scenes, 12 frames"), std::string::npos) << c.output;
+
+  // The converter honours the umask (027 -> 0640), not mkstemp's 0600.
+  struct stat st {};
+  ASSERT_EQ(::stat((c.root / kDatasetInfoFile).c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0640u);
+
+  // Opens as a whole: boxes without a velocity are "velocity unknown".
+  Dataset ds = read_dataset(c.root);
+  ASSERT_EQ(ds.scenes.size(), 2u);
+  size_t unknown = 0, boxes = 0;
+  for (const auto& s : ds.scenes)
+    for (const auto& f : s.frames)
+      for (const auto& a : f.agents) {
+        ++boxes;
+        unknown += !a.velocity_known;
+        if (!a.velocity_known) {
+          EXPECT_EQ(a.velocity_ego, Eigen::Vector2d::Zero());
+        }
+      }
+  EXPECT_EQ(boxes, 6u * 9 + 6u * 2);
+  EXPECT_EQ(unknown, 3u);
+  const Scene* a = ds.find_scene("scene-0103");
+  ASSERT_TRUE(a);
+  EXPECT_FALSE(a->frames[1].agents[3].velocity_known);
+  EXPECT_TRUE(a->frames[2].agents[3].velocity_known);
+  EXPECT_NEAR(a->frames[2].agents[3].velocity_ego.norm(), 0.9, 1e-3);
+
+  // The can_bus is all zeros: the speed comes from the poses, and says so.
+  for (const auto& s : ds.scenes)
+    for (const auto& f : s.frames) {
+      EXPECT_EQ(f.ego_speed_source, EgoSpeedSource::Poses) << f.token;
+      EXPECT_NEAR(f.ego_speed, s.name == "scene-0103" ? 5.0 : 3.0, 1e-6) << f.token;
+    }
+
+  // And `occ info` reports both.
+  std::string out = test::run_info({c.root.string(), "--sample", "2"});
+  EXPECT_NE(out.find("scenes     2, 12 frames"), std::string::npos) << out;
+  EXPECT_NE(out.find("mean 4.0 m/s (14 km/h)"), std::string::npos) << out;
+  EXPECT_NE(out.find("speed from poses 12 frames"), std::string::npos) << out;
+  EXPECT_NE(out.find("agents: 66 boxes, 5.5 per frame, 3 without a velocity"), std::string::npos)
+      << out;
+}
+
+}  // namespace
+}  // namespace occ

@@ -12,6 +12,7 @@ add_library(occ_model STATIC
   tokenizer_config.cpp
   tokenizer_net.cpp
   train_tokenizer.cpp
+  training_loop.cpp
   world_model_config.cpp
 )
 target_include_directories(occ_model PUBLIC ${PROJECT_SOURCE_DIR})

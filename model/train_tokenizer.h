@@ -9,6 +9,7 @@
 #include <string>
 
 #include "model/tokenizer_config.h"
+#include "model/training_options.h"
 #include "scenes/grid.h"
 
 namespace occ::model {
@@ -24,27 +25,13 @@ FrameSource dataset_frames(const std::filesystem::path& root, const std::string&
 // Frames held in memory (tests, overfitting).
 FrameSource memory_frames(std::vector<OccupancyGrid> grids, std::string name);
 
-struct TrainTokenizerOptions {
+// The shared loop options (model/training_options.h) plus the tokenizer's own.
+struct TrainTokenizerOptions : TrainLoopOptions {
   // Shipped name or JSON path; empty: "default" for a new run. A resumed run keeps the
   // checkpoint's config; one given with --resume replaces only its loss weights and must describe
   // the same network.
   std::string config;
-  std::filesystem::path out;       // run folder (checkpoints, exported weights, log)
-  int steps = 2000;
-  int batch = 2;
-  double lr = 1e-4;  // the paper's
-  double min_lr_ratio = 0.05;  // cosine decays to lr * this
-  int warmup = 100;
-  double weight_decay = 0.01;
-  double grad_clip = 1.0;  // max global gradient norm (0 = off)
-  uint64_t seed = 0;
-  bool deterministic = false;  // torch deterministic algorithms
-  bool bf16 = false;           // bf16 autocast on CPU (AVX-512 BF16)
-  bool resume = false;         // continue from out/checkpoint.safetensors
-  int checkpoint_every = 100;
-  int val_every = 200;
   int val_frames = 24;  // validation frames (evenly spaced over the val split)
-  int threads = 0;      // intra-op threads; 0 = all cores
 };
 
 struct TrainProgress {
@@ -65,10 +52,10 @@ struct ValidationResult {
 };
 
 struct TrainCallbacks {
-  std::function<void(const TrainProgress&)> on_step;        // every step
+  std::function<void(const TrainProgress&)> on_step;  // every step
   std::function<void(const ValidationResult&)> on_validation;
-  std::function<void(const std::string&)> on_message;       // checkpoints, resume, revivals
-  std::function<bool()> should_stop;                        // checked after each step
+  std::function<void(const std::string&)> on_message;  // checkpoints, resume, revivals
+  std::function<bool()> should_stop;                   // checked after each step
 };
 
 struct TrainResult {

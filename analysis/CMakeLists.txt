@@ -3,6 +3,7 @@ add_library(occ_analysis STATIC
   baseline_runner.cpp
   baselines.cpp
   evaluate.cpp
+  forecast_runner.cpp
   forecast_io.cpp
   occupancy_metrics.cpp
   parallel.cpp

@@ -1,6 +1,5 @@
 // Runs a baseline forecaster over every sample of a split and writes the forecast folder
-// (analysis/forecast_io.h): one forecast.npz per sample, then forecast.json last, so a folder
-// with a manifest is complete.
+// through analysis/forecast_runner.h.
 #pragma once
 
 #include <cstddef>
@@ -9,14 +8,12 @@
 
 #include "analysis/baselines.h"
 #include "analysis/evaluate.h"
+#include "analysis/forecast_runner.h"
 #include "scenes/scene.h"
 
 namespace occ {
 
-struct BaselineRunStats {
-  size_t samples = 0;
-  double seconds = 0;
-};
+using BaselineRunStats = ForecastRunStats;
 
 BaselineRunStats run_baseline(const Dataset& dataset, std::string_view split,
                               const std::filesystem::path& out_dir, const BaselineOptions& options,

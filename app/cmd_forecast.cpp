@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 
 #include "analysis/baseline_runner.h"
 #include "app/commands.h"
+#include "app/model_commands/model_commands.h"
 #include "app/progress.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
@@ -29,11 +31,32 @@ struct ForecastArgs {
   bool quiet = false;
 };
 
+// Methods that run a model: the model-commands plugin (libtorch) forecasts them, with the common
+// options plus whatever the method adds (--tokenizer, --weights, ...), passed on verbatim.
+bool is_model_method(const std::string& m) {
+  return m == "token-shift" || m == "occllama";
+}
 
-void run_forecast(const ForecastArgs& a) {
+void run_model_forecast(const ForecastArgs& a, const std::vector<std::string>& extras) {
+  std::vector<std::string> args{"occ",    "forecast", "--method",  a.method,
+                                "--data", a.data,     "--split",   a.split,
+                                "--out",  a.out,      "--history", std::to_string(a.history)};
+  if (a.quiet) args.push_back("--quiet");
+  args.insert(args.end(), extras.begin(), extras.end());
+  const int status = run_model_command(std::move(args));
+  if (status != 0) throw CLI::RuntimeError(status);  // the plugin has reported the error
+}
+
+void run_forecast(const ForecastArgs& a, const std::vector<std::string>& extras) {
+  if (is_model_method(a.method)) return run_model_forecast(a, extras);
+  if (!extras.empty())
+    throw Error("occ forecast", "option '" + extras.front() + "' is not one of method " + a.method +
+                                    "'s (see occ forecast --help)");
   BaselineOptions o;
   const auto method = parse_baseline_method(a.method);
-  if (!method) throw Error("--method", "unknown method '" + a.method + "' (copy or warp)");
+  if (!method)
+    throw Error("--method",
+                "unknown method '" + a.method + "' (copy, warp, token-shift or occllama)");
   o.method = *method;
   const auto ego = parse_ego_motion(a.ego_motion);
   if (!ego) throw Error("--ego-motion", "unknown value '" + a.ego_motion + "' (gt or cv)");
@@ -65,8 +88,12 @@ void add_forecast_command(CLI::App& app) {
       "  copy  repeat the last observed frame at every future step\n"
       "  warp  move the last observed frame by the ego motion into each future ego frame;\n"
       "        agents' voxels stay fixed in the world or move at their boxes' velocity\n"
-      "Both use a constant-velocity ego planner for the trajectory.");
-  cmd->add_option("--method", args->method, "copy | warp")->required();
+      "  token-shift  encode the last observed frame, move its tokens by the constant-velocity\n"
+      "        ego motion on the token grid, decode each step (--tokenizer W, default: shipped)\n"
+      "copy, warp and token-shift use a constant-velocity ego planner for the trajectory.\n"
+      "Model methods run in the model-commands plugin (docs/MODEL.md), which also takes\n"
+      "  --tokenizer W   token-shift: tokenizer weights [default: the shipped ones]");
+  cmd->add_option("--method", args->method, "copy | warp | token-shift")->required();
   cmd->add_option("--data", args->data, "dataset root (holds occ_infos.json and gts/)")->required();
   cmd->add_option("--split", args->split, "split to forecast")->capture_default_str();
   cmd->add_option("--out,-o", args->out, "forecast folder to write")->required();
@@ -82,7 +109,8 @@ void add_forecast_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads,-j", args->threads, "worker threads")->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "no progress line");
-  cmd->callback([args] { run_forecast(*args); });
+  cmd->allow_extras();  // a model method's own options go to the plugin
+  cmd->callback([cmd, args] { run_forecast(*args, cmd->remaining()); });
 }
 
 }  // namespace occ::app

@@ -20,5 +20,6 @@ void add_train_command(CLI::App& app);
 void add_train_thresholds_command(CLI::App& train);  // occ train thresholds, a subcommand of `train`
 void add_tokenize_command(CLI::App& app);
 void add_reconstruct_command(CLI::App& app);
+void add_model_forecast_command(CLI::App& app);  // occ forecast's model methods
 
 }  // namespace occ::app

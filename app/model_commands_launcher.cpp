@@ -23,7 +23,9 @@ fs::path plugin_path() {
   return (ec ? fs::path(".") : exe.parent_path()) / "occ-model-commands.so";
 }
 
-int run_plugin(std::vector<std::string> args) {
+}  // namespace
+
+int run_model_command(std::vector<std::string> args) {
 #ifdef OCC_WITH_THREAD_ENVIRONMENT
   model::ensure_thread_environment();  // may re-execute occ once, before libtorch is loaded
 #endif
@@ -52,8 +54,6 @@ int run_plugin(std::vector<std::string> args) {
   return main_fn(int(args.size()), argv.data());
 }
 
-}  // namespace
-
 void add_model_commands(CLI::App& app, int& status) {
   struct Entry {
     const char* name;
@@ -77,7 +77,7 @@ void add_model_commands(CLI::App& app, int& status) {
     cmd->callback([cmd, name, &status] {
       std::vector<std::string> args{"occ", name};
       for (const std::string& a : cmd->remaining()) args.push_back(a);
-      status = run_plugin(std::move(args));
+      status = run_model_command(std::move(args));
     });
   }
 }

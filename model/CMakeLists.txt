@@ -8,6 +8,7 @@ add_library(occ_model STATIC
   sampler.cpp
   token_io.cpp
   token_sequence.cpp
+  token_shift.cpp
   tokenizer.cpp
   tokenizer_config.cpp
   tokenizer_net.cpp

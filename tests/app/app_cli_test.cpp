@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "scenes/atomic_file.h"
 #include "scenes/occ3d_io.h"
 
 namespace {
@@ -105,6 +106,34 @@ TEST_F(App, ModelCommandsRunThroughThePluginWithTheirErrors) {
   // A missing plugin is a clear error naming it.
   EXPECT_EQ(run("OCC_MODEL_COMMANDS=" + (dir / "none.so").string() + " " + kOcc.string() + " tokenize x -o y", &out), 1);
   EXPECT_NE(out.find((dir / "none.so").string() + ": cannot load the model commands"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+TEST_F(App, ForecastHandsModelMethodsToThePlugin) {
+  const fs::path dir = fs::temp_directory_path() / ("occ_app_fc_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string data = (dir / "d").string();
+  std::string out;
+  ASSERT_EQ(run(kOcc.string() + " generate -o " + data + " -n 1 --frames 12 --seed 4 --val-ratio 1", &out), 0) << out;
+  ASSERT_EQ(run(kOcc.string() + " forecast --method token-shift -q --data " + data + " -o " + (dir / "ts").string(), &out), 0)
+      << out;
+  EXPECT_NE(out.find("wrote 2 forecasts"), std::string::npos) << out;  // 12 frames: samples 4 and 5
+  const std::string manifest = occ::read_file(dir / "ts" / "forecast.json");
+  EXPECT_NE(manifest.find("\"token-shift\""), std::string::npos) << manifest;
+  // occ eval reads it like any forecast folder.
+  ASSERT_EQ(run(kOcc.string() + " eval --data " + data + " -f " + (dir / "ts").string() + " -o " + (dir / "ev").string(),
+                &out),
+            0)
+      << out;
+  // A model method's own option is rejected by a baseline, and a bad tokenizer file is named.
+  EXPECT_NE(run(kOcc.string() + " forecast --method copy --tokenizer x --data " + data + " -o " + (dir / "c").string(), &out),
+            0);
+  EXPECT_NE(out.find("'--tokenizer' is not one of method copy's"), std::string::npos) << out;
+  EXPECT_EQ(run(kOcc.string() + " forecast --method token-shift --tokenizer " + (dir / "none.safetensors").string() +
+                    " --data " + data + " -o " + (dir / "t2").string(),
+                &out),
+            1);
+  EXPECT_NE(out.find((dir / "none.safetensors").string()), std::string::npos) << out;
   fs::remove_all(dir);
 }
 

@@ -11,3 +11,5 @@ occ_add_test(thread_environment_test SOURCES thread_environment_test.cpp)
 target_compile_definitions(thread_environment_test PRIVATE
   THREAD_ENV_PROBE="$<TARGET_FILE:thread_env_probe>")
 add_dependencies(thread_environment_test thread_env_probe)
+# The token-shift baseline's grid motion (no torch in the test itself).
+occ_add_test(model_token_shift_test SOURCES token_shift_test.cpp LIBS occ_model occ_malloc)

@@ -1,5 +1,5 @@
 # The renderer: one scene description (render_scene.h), cameras, and two backends behind
-# renderer.h: Embree ray tracing (render/embree/) and OSMesa GL rasterising (render/gl/, whose
+# renderer.h: Embree ray tracing (render/embree/) and GL rasterising on EGL or OSMesa (render/gl/, whose
 # CMakeLists adds its sources to this target). Embree and GL types stay inside their folders.
 find_package(embree 3 REQUIRED)
 find_package(assimp REQUIRED)

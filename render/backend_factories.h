@@ -9,6 +9,6 @@
 namespace occ {
 
 std::unique_ptr<Renderer> create_embree_renderer();  // render/embree/embree_renderer.cpp
-std::unique_ptr<Renderer> create_gl_renderer();      // render/gl/ (OCC_WITH_GL)
+std::unique_ptr<Renderer> create_gl_renderer(GlContextKind context);  // render/gl/ (OCC_WITH_GL)
 
 }  // namespace occ

@@ -18,6 +18,25 @@ std::optional<Backend> parse_backend(std::string_view name) {
   return std::nullopt;
 }
 
+std::string_view gl_context_name(GlContextKind kind) {
+  switch (kind) {
+    case GlContextKind::Egl:
+      return "egl";
+    case GlContextKind::OSMesa:
+      return "osmesa";
+    case GlContextKind::Auto:
+      break;
+  }
+  return "auto";
+}
+
+std::optional<GlContextKind> parse_gl_context(std::string_view name) {
+  if (name == "auto") return GlContextKind::Auto;
+  if (name == "egl") return GlContextKind::Egl;
+  if (name == "osmesa") return GlContextKind::OSMesa;
+  return std::nullopt;
+}
+
 RenderOutput Renderer::render(const RenderScene& scene, const Camera& camera) {
   const auto start = std::chrono::steady_clock::now();
   camera.validate();
@@ -45,7 +64,7 @@ bool backend_available(Backend backend) {
   return false;
 }
 
-std::unique_ptr<Renderer> create_renderer(Backend backend) {
+std::unique_ptr<Renderer> create_renderer(Backend backend, const RendererOptions& options) {
   switch (backend) {
     case Backend::Embree:
 #ifdef OCC_WITH_EMBREE
@@ -55,7 +74,7 @@ std::unique_ptr<Renderer> create_renderer(Backend backend) {
 #endif
     case Backend::GL:
 #ifdef OCC_WITH_GL
-      return create_gl_renderer();
+      return create_gl_renderer(options.gl_context);
 #else
       break;
 #endif

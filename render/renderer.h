@@ -18,6 +18,17 @@ enum class Backend { Embree, GL };
 std::string_view backend_name(Backend b);  // "embree", "gl"
 std::optional<Backend> parse_backend(std::string_view name);
 
+// Which OpenGL context the GL backend draws with (`--gl`): EGL (Mesa's surfaceless platform, or a
+// GPU through EGL's device platform), OSMesa (llvmpipe; gone from Mesa 25), or Auto: EGL when it
+// initialises, else OSMesa. The Embree backend ignores it.
+enum class GlContextKind { Auto, Egl, OSMesa };
+std::string_view gl_context_name(GlContextKind kind);  // "auto", "egl", "osmesa"
+std::optional<GlContextKind> parse_gl_context(std::string_view name);
+
+struct RendererOptions {
+  GlContextKind gl_context = GlContextKind::Auto;
+};
+
 // Values of RenderOutput::class_id besides the voxel classes 0..16.
 constexpr uint8_t kPixelWrongClass = 18;     // diff: occupied in both, classes differ
 constexpr uint8_t kPixelFalsePositive = 19;  // diff: forecast occupied, truth free
@@ -60,8 +71,9 @@ class Renderer {
   virtual std::string description() const = 0;
 };
 
-// Throws occ::Error("renderer", ...) when the backend is not built in or fails to start.
-std::unique_ptr<Renderer> create_renderer(Backend backend);
+// Throws occ::Error("renderer", ...) when the backend is not built in or fails to start. The GL
+// backend's description() names the context it got (for Auto: which one, and why).
+std::unique_ptr<Renderer> create_renderer(Backend backend, const RendererOptions& options = {});
 bool backend_available(Backend backend);
 
 }  // namespace occ

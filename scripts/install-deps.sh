@@ -10,6 +10,8 @@ packages=(
   libtorch-dev libopenblas0-pthread libjemalloc-dev libsentencepiece-dev
   # renderer
   libembree-dev libosmesa6-dev libimgui-dev libassimp-dev libeigen3-dev libstb-dev libpng-dev
+  # GL without OSMesa (gone from Mesa 25): EGL surfaceless / device contexts (libEGL, libOpenGL)
+  libegl-dev libgl-dev
   # exports
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libcairo2-dev fonts-dejavu-core ffmpeg
   # IO, CLI, serving

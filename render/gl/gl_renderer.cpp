@@ -1,4 +1,4 @@
-// The OSMesa/GL 4.5 backend of Renderer. Per frame:
+// The GL 4.5 backend of Renderer, on an EGL or OSMesa context (gl_context.h). Per frame:
 //   1. shadow pass: depth of the casters from the sun into a 1024^2 map (when shadows are on;
 //      2048^2 cost ~20 ms more per 1080p frame and the 1-tap PCF edges look as good at 1024);
 //   2. id pass (only when the caller asked for class ids or depth), single-sampled at pixel
@@ -130,7 +130,7 @@ struct DrawRanges {
   uint32_t voxels = 0;   // [0, voxels): closed voxel mesh (back faces culled)
   uint32_t casters = 0;  // [voxels, casters): ego and trajectories
   uint32_t ground_first = 0, ground_count = 0;
-  std::vector<FaceGroup> voxel_groups;  // [0, voxels) by face direction and pattern
+  std::vector<FaceGroup> voxel_groups;          // [0, voxels) by face direction and pattern
   uint32_t shadow_first = 0, shadow_count = 0;  // the casters the shadow pass rasterises
 };
 
@@ -218,8 +218,8 @@ struct LitUniforms {
 
 class GlRenderer final : public Renderer {
  public:
-  GlRenderer()
-      : context_(create_osmesa_context()),
+  explicit GlRenderer(GlContextKind context)
+      : context_(create_gl_context(context)),
         gl_(*context_),
         mesh_(gl_),
         shadow_map_(gl_, kShadowMapSize) {
@@ -236,7 +236,7 @@ class GlRenderer final : public Renderer {
     // The sky triangle comes from gl_VertexID; core GL still needs a bound vertex array.
     empty_vertex_array_ = make_vertex_array(gl_);
     gl_.check("creating the GL renderer");
-    const char* threads = std::getenv("LP_NUM_THREADS");  // set by create_osmesa_context()
+    const char* threads = std::getenv("LP_NUM_THREADS");  // set by create_gl_context()
     description_ = "gl: " + context_->description() +
                    ", LP_NUM_THREADS=" + (threads ? threads : "default") + ", shaders " +
                    shader_source_location();
@@ -291,9 +291,8 @@ class GlRenderer final : public Renderer {
       // point: 5 texels of margin.
       shadow_texels = visible_shadow_texels(*sun, view_projection, kShadowMapSize, 5);
     }
-    const DrawRanges ranges =
-        cull_to_passes(mesh_data, view_projection, ground_first, ground_count, sun, rig.sun_dir,
-                       shadow_texels);
+    const DrawRanges ranges = cull_to_passes(mesh_data, view_projection, ground_first, ground_count,
+                                             sun, rig.sun_dir, shadow_texels);
 
     context_->make_current();
     mesh_.upload(mesh_data);
@@ -681,9 +680,9 @@ class GlRenderer final : public Renderer {
 }  // namespace
 }  // namespace gl
 
-std::unique_ptr<Renderer> create_gl_renderer() {
+std::unique_ptr<Renderer> create_gl_renderer(GlContextKind context) {
   try {
-    return std::make_unique<gl::GlRenderer>();
+    return std::make_unique<gl::GlRenderer>(context);
   } catch (const Error& e) {
     throw Error("renderer", std::string("the gl backend failed to start: ") + e.what());
   }

@@ -2,26 +2,17 @@
 // framebuffer (all drawing goes to framebuffer objects).
 #include <GL/osmesa.h>
 
-#include <cstdlib>
 #include <string>
-#include <thread>
 
+#include "render/gl/context_description.h"
 #include "render/gl/gl_context.h"
+#include "render/gl/llvmpipe_threads.h"
 #include "scenes/error.h"
 
 namespace occ::gl {
 namespace {
 
 constexpr const char* kWhere = "OSMesa";
-
-// llvmpipe's rasteriser threads: one per core measured best on the 2-core machine (0 and 4 were
-// slower). An explicit LP_NUM_THREADS from the user wins.
-void configure_llvmpipe_threads() {
-  if (std::getenv("LP_NUM_THREADS") != nullptr) return;
-  unsigned cores = std::thread::hardware_concurrency();
-  if (cores == 0) cores = 1;
-  setenv("LP_NUM_THREADS", std::to_string(cores).c_str(), /*overwrite=*/0);
-}
 
 class OsmesaContext final : public GlContext {
  public:
@@ -45,13 +36,7 @@ class OsmesaContext final : public GlContext {
       throw Error(kWhere,
                   "cannot create a GL 4.5 core context (is libosmesa6 with llvmpipe installed?)");
     make_current();
-    using GetString = const unsigned char* (*)(unsigned);
-    auto get_string = reinterpret_cast<GetString>(proc_address("glGetString"));
-    if (get_string == nullptr) throw Error(kWhere, "glGetString is missing");
-    const auto* renderer = get_string(0x1F01 /*GL_RENDERER*/);
-    const auto* version = get_string(0x1F02 /*GL_VERSION*/);
-    description_ = std::string("OSMesa: ") + (renderer ? (const char*)renderer : "?") + ", " +
-                   (version ? (const char*)version : "?");
+    description_ = describe_current_context(*this, "OSMesa", kWhere);
   }
   ~OsmesaContext() override {
     if (context_ != nullptr) OSMesaDestroyContext(context_);
@@ -67,6 +52,7 @@ class OsmesaContext final : public GlContext {
     return reinterpret_cast<void*>(OSMesaGetProcAddress(name));
   }
   std::string description() const override { return description_; }
+  GlContextKind kind() const override { return GlContextKind::OSMesa; }
 
  private:
   OSMesaContext context_ = nullptr;

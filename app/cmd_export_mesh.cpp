@@ -14,6 +14,8 @@
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
 #include "scenes/voxel_mesh.h"
+#include "views/frame_ref.h"
+#include "views/path_overlay.h"
 
 namespace occ::app {
 namespace {
@@ -30,56 +32,6 @@ struct ExportMeshArgs {
   bool no_ego = false;
   bool per_face = false;
 };
-
-// The frame to export, and the dataset frame it belongs to when one is known.
-struct ResolvedFrame {
-  fs::path labels;
-  std::optional<Dataset> dataset;
-  const Frame* frame = nullptr;
-};
-
-// FRAME is a labels.npz, a folder holding one, or (with --data) "SCENE/TOKEN" or "SCENE/INDEX".
-// A labels.npz inside a dataset (ROOT/gts/SCENE/TOKEN/labels.npz) finds its dataset by itself.
-ResolvedFrame resolve_frame(const std::string& frame_arg, const std::string& data_arg) {
-  ResolvedFrame r;
-  fs::path arg(frame_arg);
-  std::error_code ec;
-  if (fs::is_directory(arg, ec)) arg /= "labels.npz";
-  if (fs::is_regular_file(arg, ec)) {
-    r.labels = arg;
-    fs::path token_dir = fs::absolute(arg).parent_path();
-    fs::path root = data_arg.empty() ? token_dir.parent_path().parent_path().parent_path() : fs::path(data_arg);
-    if (fs::is_regular_file(root / kDatasetInfoFile, ec)) {
-      r.dataset = read_dataset(root);
-      const Scene* scene = r.dataset->find_scene(token_dir.parent_path().filename().string());
-      if (scene)
-        for (const Frame& f : scene->frames)
-          if (f.token == token_dir.filename().string()) r.frame = &f;
-    }
-    return r;
-  }
-  if (data_arg.empty())
-    throw Error(frame_arg, "no such file or folder (give a labels.npz, or SCENE/TOKEN with --data DIR)");
-  size_t slash = frame_arg.find('/');
-  if (slash == std::string::npos)
-    throw Error(frame_arg, "expected SCENE/TOKEN or SCENE/INDEX with --data");
-  std::string scene_name = frame_arg.substr(0, slash), key = frame_arg.substr(slash + 1);
-  r.dataset = read_dataset(data_arg);
-  const Scene* scene = r.dataset->find_scene(scene_name);
-  if (!scene) throw Error(data_arg, "no scene named '" + scene_name + "'");
-  for (const Frame& f : scene->frames)
-    if (f.token == key) r.frame = &f;
-  if (!r.frame && !key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
-    size_t index = std::stoul(key);
-    if (index >= scene->frames.size())
-      throw Error(data_arg, "scene '" + scene_name + "' has " + std::to_string(scene->frames.size()) +
-                                " frames, index " + key + " is out of range");
-    r.frame = &scene->frames[index];
-  }
-  if (!r.frame) throw Error(data_arg, "scene '" + scene_name + "' has no frame '" + key + "'");
-  r.labels = frame_labels_path(data_arg, *scene, *r.frame);
-  return r;
-}
 
 // Height of the ground (top of the flat classes) around metric (x, y), or nullopt where the
 // columns nearby hold no ground voxel. Looks at a 5 x 5 column patch: the ego's own column is
@@ -118,8 +70,10 @@ void run_export_mesh(const ExportMeshArgs& a) {
   options.ego_vehicle = !a.no_ego;
 
   // Step 1: the frame and its surface mesh (exact voxel boundary, closed at the bottom).
-  ResolvedFrame frame = resolve_frame(a.frame, a.data);
-  OccupancyGrid grid = read_labels_npz(frame.labels);
+  // FRAME: DATASET:SCENE:FRAME or a labels.npz; with --data also SCENE/FRAME (views/frame_ref.h).
+  const views::LoadedFrame loaded = views::load_frame(views::parse_frame_ref(a.frame, a.data));
+  const Frame* frame = loaded.frame();
+  const OccupancyGrid& grid = loaded.grid;
   VoxelMeshOptions mesh_options;
   mesh_options.greedy = !a.per_face;
   mesh_options.bottom_faces = true;
@@ -130,13 +84,14 @@ void run_export_mesh(const ExportMeshArgs& a) {
 
   // Step 2: the ego's future from the dataset, starting at the ego, riding on the ground.
   std::vector<MeshPolyline> trajectories;
-  if (a.trajectory != "none" && frame.frame) {
-    MeshPolyline ego_future{"ego_future", {}, {230, 25, 75}};
+  if (a.trajectory != "none" && frame) {
+    // The true path's colour of every view (views/path_overlay.h); invalid waypoints skipped.
+    MeshPolyline ego_future{"ego_future", {}, views::kTruthPathColor};
     float z = ego_ground;
     ego_future.points.emplace_back(0.0f, 0.0f, z + a.trajectory_height);
-    const Trajectory& tr = frame.frame->ego_future;
+    const Trajectory& tr = frame->ego_future;
     for (size_t t = 0; t < tr.points.size(); ++t) {
-      if (t < tr.valid.size() && !tr.valid[t]) break;
+      if (t < tr.valid.size() && !tr.valid[t]) continue;
       float x = float(tr.points[t].x()), y = float(tr.points[t].y());
       z = ground_height(grid, x, y).value_or(z);
       ego_future.points.emplace_back(x, y, z + a.trajectory_height);
@@ -152,7 +107,7 @@ void run_export_mesh(const ExportMeshArgs& a) {
   std::printf("wrote %s (%s): %zu vertices, %zu triangles, %zu line segments, %d materials%s in %.0f ms\n",
               files.c_str(), std::string(mesh_format_name(format)).c_str(), r.vertices, r.triangles,
               r.line_segments, r.materials,
-              trajectories.empty() ? (frame.frame ? "" : " (no dataset: no trajectory)") : ", ego trajectory",
+              trajectories.empty() ? (frame ? "" : " (no dataset: no trajectory)") : ", ego trajectory",
               ms);
 }
 
@@ -167,8 +122,9 @@ void add_export_mesh_command(CLI::App& app) {
       "vehicle and, for dataset frames, the ego's future trajectory. glTF is Y-up (the root node "
       "rotates the ego frame), PLY and OBJ keep z up.");
   cmd->add_option("frame", args->frame,
-                  "A labels.npz, a folder holding one, or SCENE/TOKEN or SCENE/INDEX with --data. "
-                  "A labels.npz inside a dataset (ROOT/gts/SCENE/TOKEN/) finds its trajectory by itself.")
+                  "DATASET:SCENE:FRAME (FRAME an index or a token), a labels.npz or a folder holding one, or "
+                  "SCENE/FRAME with --data. A labels.npz inside a dataset (ROOT/gts/SCENE/TOKEN/) finds its "
+                  "trajectory by itself. See docs/RENDERING.md, \"Frame references\".")
       ->required();
   cmd->add_option("-o,--output", args->output,
                   "Output file; the extension picks the format: .glb, .gltf (+ .bin), .ply, .obj (+ .mtl)")

@@ -25,21 +25,21 @@
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
+#include "views/frame_ref.h"
+#include "views/panel.h"
+#include "views/panel_text.h"
 
 namespace occ::app {
 namespace {
 namespace fs = std::filesystem;
 
-// The same trajectory colours as `occ video`, so figures and videos read alike.
-const Rgb kTruthColor{40, 220, 90};
-const Rgb kPredictedColor{255, 196, 0};
-
 struct FigureArgs {
-  std::string data, sample;
+  std::string reference, data, sample;
   std::vector<std::string> forecasts, labels, outputs;
   std::string steps = "1,2,3,4,5,6";
   std::string view = "overview";
   std::string backend = "embree";
+  std::string gl = "auto";
   std::string quality = "high";
   std::string theme = "light";
   std::string diff = "first";
@@ -53,12 +53,6 @@ struct FigureArgs {
   double aspect = 4.0 / 3.0;
   bool no_crop = false, no_trajectories = false, quiet = false;
 };
-
-std::string fixed(double v, int decimals) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
 
 std::vector<int> parse_steps(const std::string& text, int horizon) {
   std::vector<int> steps;
@@ -81,53 +75,6 @@ std::vector<int> parse_steps(const std::string& text, int horizon) {
   return steps;
 }
 
-// SCENE/TOKEN or SCENE/INDEX -> (scene, frame index).
-std::pair<const Scene*, int> resolve_sample(const Dataset& ds, const std::string& sample) {
-  size_t slash = sample.find('/');
-  if (slash == std::string::npos) throw Error("--sample", "expected SCENE/TOKEN or SCENE/INDEX, got '" + sample + "'");
-  std::string name = sample.substr(0, slash), key = sample.substr(slash + 1);
-  const Scene* scene = ds.find_scene(name);
-  if (!scene) throw Error(ds.root, "no scene named '" + name + "'");
-  for (size_t i = 0; i < scene->frames.size(); ++i)
-    if (scene->frames[i].token == key) return {scene, int(i)};
-  if (!key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
-    size_t index = std::stoul(key);
-    if (index < scene->frames.size()) return {scene, int(index)};
-    throw Error(ds.root, "scene '" + name + "' has " + std::to_string(scene->frames.size()) +
-                             " frames; index " + key + " is out of range");
-  }
-  throw Error(ds.root, "scene '" + name + "' has no frame '" + key + "'");
-}
-
-// Waypoints (anchor's ego frame) from step `from` on, moved into the ego frame of frame `shown`;
-// the path starts where the ego is at step `from` (the origin of the shown frame for truth).
-std::optional<TrajectoryOverlay> overlay(const Scene& scene, const std::vector<Eigen::Vector2d>& pts,
-                                         int anchor, int shown, int from, Rgb color, bool dashed) {
-  if (from >= int(pts.size())) return std::nullopt;
-  const Eigen::Isometry3d to_shown =
-      scene.frames[size_t(shown)].ego_to_global.inverse() * scene.frames[size_t(anchor)].ego_to_global;
-  auto move = [&](const Eigen::Vector2d& p) {
-    Eigen::Vector3d q = to_shown * Eigen::Vector3d(p.x(), p.y(), 0);
-    return Eigen::Vector2f(float(q.x()), float(q.y()));
-  };
-  TrajectoryOverlay o;
-  o.start = from == 0 ? move(Eigen::Vector2d::Zero()) : move(pts[size_t(from - 1)]);
-  for (size_t i = size_t(from); i < pts.size(); ++i) o.points.push_back(move(pts[i]));
-  o.color = color;
-  o.style = dashed ? TrajectoryStyle::Dashed : TrajectoryStyle::Solid;
-  o.radius = dashed ? 0.14f : 0.2f;
-  return o;
-}
-
-std::vector<Eigen::Vector2d> valid_points(const Trajectory& t) {
-  std::vector<Eigen::Vector2d> out;
-  for (size_t i = 0; i < t.points.size(); ++i) {
-    if (i < t.valid.size() && !t.valid[i]) break;
-    out.push_back(t.points[i]);
-  }
-  return out;
-}
-
 // One panel to render: the scene (grid, optional truth for diffs, overlays) and its caption.
 struct PanelJob {
   RenderScene scene;
@@ -147,6 +94,8 @@ void run_figure(const FigureArgs& a) {
                                " forecasts");
   auto backend = parse_backend(a.backend);
   if (!backend) throw Error("--backend", "expected embree or gl, got '" + a.backend + "'");
+  const auto gl = parse_gl_context(a.gl);
+  if (!gl) throw Error("--gl", "expected auto, egl or osmesa, got '" + a.gl + "'");
   auto palette = parse_palette(a.palette);
   if (!palette) throw Error("--palette", "expected occworld or nuscenes, got '" + a.palette + "'");
   auto convention = parse_convention(a.convention);
@@ -159,9 +108,19 @@ void run_figure(const FigureArgs& a) {
   if (a.quality != "draft" && a.quality != "high") throw Error("--quality", "expected draft or high");
   if (!(a.aspect >= 0.5 && a.aspect <= 3)) throw Error("--aspect", "expected 0.5 .. 3");
 
-  // Step 1: the sample, its ground truth and the forecasts of it.
-  Dataset ds = read_dataset(a.data);
-  auto [scene, anchor] = resolve_sample(ds, a.sample);
+  // Step 1: the sample (DATASET:SCENE:FRAME, or the older --data D --sample SCENE/FRAME), its
+  // ground truth and the forecasts of it.
+  if (a.reference.empty() == a.sample.empty())
+    throw Error("occ figure", "give the sample once: DATASET:SCENE:FRAME (or --data D --sample SCENE/FRAME)");
+  const views::FrameRef ref = a.reference.empty() ? views::parse_frame_ref(a.sample, a.data)
+                                                  : views::parse_frame_ref(a.reference, a.data);
+  if (a.reference.empty() && a.data.empty()) throw Error("--sample", "needs --data DATASET");
+  if (ref.dataset.empty() || !ref.names_frame())
+    throw Error(ref.text, "occ figure needs a frame of a dataset (DATASET:SCENE:FRAME)");
+  Dataset ds = read_dataset(ref.dataset);
+  const views::ResolvedRef resolved = views::resolve_frame_ref(ref, ds);
+  const Scene* scene = resolved.scene;
+  const int anchor = resolved.frame;
   const Frame& current = scene->frames[size_t(anchor)];
   struct Forecaster {
     std::string label;
@@ -181,7 +140,7 @@ void run_figure(const FigureArgs& a) {
   std::vector<int> steps = parse_steps(a.steps, horizon);
   const int last = anchor + *std::max_element(steps.begin(), steps.end());
   if (last >= int(scene->frames.size()))
-    throw Error(a.sample, "the scene ends " + std::to_string(last - int(scene->frames.size()) + 1) +
+    throw Error(ref.text, "the scene ends " + std::to_string(last - int(scene->frames.size()) + 1) +
                               " frame(s) before the last step asked for; pick an earlier sample");
   std::vector<OccupancyGrid> truth;
   for (int s : steps) {
@@ -203,7 +162,16 @@ void run_figure(const FigureArgs& a) {
   base.quality.ambient_occlusion = a.quality == "high" && *backend == Backend::Embree;
   base.outputs.depth = false;
   base.outputs.class_id = false;
-  const std::vector<Eigen::Vector2d> truth_path = valid_points(current.ego_future);
+  // The figure look of the shared panels: the true path is the rest of the anchor's future (the
+  // span the prediction covers), no paths over diffs, thicker tubes for small panels.
+  views::PanelStyle style;
+  style.paths = !a.no_trajectories;
+  style.paths_on_diff = false;
+  style.truth_source = views::TruthPathSource::Anchor;
+  style.truth = {TrajectoryStyle::Solid, 0.2f};
+  style.truth_reference = {TrajectoryStyle::Dashed, 0.14f};
+  style.predicted = {TrajectoryStyle::Solid, 0.2f};
+  style.convention = *convention;
 
   FigureSpec spec;
   spec.theme = a.theme == "dark" ? FigureTheme::Dark : FigureTheme::Light;
@@ -211,67 +179,41 @@ void run_figure(const FigureArgs& a) {
   spec.width_pt = a.width_in * 72.0;
   spec.font_size = a.font_size;
   std::vector<std::vector<PanelJob>> jobs;
-  auto add_row = [&](std::string label, bool separated) {
+  // One row of panels of `kind`: each column shows future step steps[c] of the sample.
+  auto add_row = [&](std::string label, bool separated, views::PanelKind kind, const Forecaster* fc,
+                     size_t f) {
     spec.rows.push_back(FigureRow{std::move(label), std::vector<FigureCell>(steps.size()), separated});
     jobs.emplace_back(steps.size());
-    return jobs.size() - 1;
-  };
-  auto per_cell_miou = [&](const OccupancyGrid& pred, const OccupancyGrid& gt, const std::string& where) {
-    OccupancyMetrics m(1, *convention);
-    m.add(0, pred, gt, where);
-    return 100.0 * m.scores(0).miou;
-  };
-  size_t gt_row = add_row("Ground truth", false);
-  for (size_t c = 0; c < steps.size(); ++c) {
-    const int s = steps[c];
-    PanelJob& job = jobs[gt_row][c];
-    job.scene = base;
-    job.scene.grid = truth[c];
-    if (!a.no_trajectories)
-      if (auto o = overlay(*scene, truth_path, anchor, anchor + s, s, kTruthColor, false)) job.scene.trajectories.push_back(*o);
-    if (size_t(s - 1) < truth_path.size()) job.caption = "ego " + fixed(truth_path[size_t(s - 1)].norm(), 1) + " m";
-    spec.column_titles.push_back("t = +" + fixed(s * kStepSeconds, 1) + " s");
-  }
-  std::vector<std::vector<double>> mious(forecasters.size(), std::vector<double>(steps.size()));
-  for (size_t f = 0; f < forecasters.size(); ++f) {
-    const Forecaster& fc = forecasters[f];
-    const std::vector<Eigen::Vector2d> predicted = valid_points(fc.forecast.ego_trajectory);
-    size_t row = add_row(fc.label, false);
     for (size_t c = 0; c < steps.size(); ++c) {
       const int s = steps[c];
-      const OccupancyGrid& pred = fc.forecast.steps[size_t(s - 1)];
-      mious[f][c] = per_cell_miou(pred, truth[c], a.forecasts[f]);
-      PanelJob& job = jobs[row][c];
-      job.scene = base;
-      job.scene.grid = pred;
-      if (!a.no_trajectories) {
-        if (auto o = overlay(*scene, truth_path, anchor, anchor + s, s, kTruthColor, true)) job.scene.trajectories.push_back(*o);
-        if (auto o = overlay(*scene, predicted, anchor, anchor + s, s, kPredictedColor, false))
-          job.scene.trajectories.push_back(*o);
+      views::PanelSample sample;
+      sample.scene = scene;
+      sample.shown = anchor + s;
+      sample.truth = &truth[c];
+      sample.anchor = anchor;
+      if (fc) {
+        sample.forecast = &fc->forecast;
+        sample.step = s - 1;
+        sample.where = forecast_sample_path(a.forecasts[f], scene->name, current.token).string();
       }
-      job.caption = "mIoU " + fixed(mious[f][c], 1);
-      if (size_t(s - 1) < predicted.size()) job.caption += " · ego " + fixed(predicted[size_t(s - 1)].norm(), 1) + " m";
+      views::PanelView view = views::make_panel(kind, sample, base, style);
+      const Trajectory& path = fc ? fc->forecast.ego_trajectory : current.ego_future;
+      jobs.back()[c] = PanelJob{std::move(view.scene),
+                                views::figure_caption(kind, view, views::waypoint_distance(path, s - 1))};
     }
-  }
+  };
+  add_row("Ground truth", false, views::PanelKind::Truth, nullptr, 0);
+  for (int s : steps) spec.column_titles.push_back("t = +" + views::fixed(s * kStepSeconds, 1) + " s");
+  for (size_t f = 0; f < forecasters.size(); ++f)
+    add_row(forecasters[f].label, false, views::PanelKind::Forecast, &forecasters[f], f);
   size_t diff_rows = a.diff == "none" ? 0 : a.diff == "first" ? 1 : forecasters.size();
-  for (size_t f = 0; f < diff_rows; ++f) {
-    size_t row = add_row(diff_rows == 1 && forecasters.size() == 1 ? "Diff" : "Diff: " + forecasters[f].label, f == 0);
-    for (size_t c = 0; c < steps.size(); ++c) {
-      const OccupancyGrid& pred = forecasters[f].forecast.steps[size_t(steps[c] - 1)];
-      PanelJob& job = jobs[row][c];
-      job.scene = base;
-      job.scene.grid = pred;
-      job.scene.truth = truth[c];
-      uint64_t errors = 0;
-      for (size_t i = 0; i < pred.semantics.size(); ++i) errors += pred.semantics[i] != truth[c].semantics[i];
-      job.caption = "mIoU " + fixed(mious[f][c], 1) + " · " +
-                    (errors >= 1000 ? fixed(errors / 1000.0, 1) + "k" : std::to_string(errors)) + " wrong";
-    }
-  }
+  for (size_t f = 0; f < diff_rows; ++f)
+    add_row(diff_rows == 1 && forecasters.size() == 1 ? "Diff" : "Diff: " + forecasters[f].label, f == 0,
+            views::PanelKind::Diff, &forecasters[f], f);
 
   // Step 3: render. A small probe pass finds the content's box in the shared camera; the final
   // pass renders just large enough that this box comes out at the panel's pixel width.
-  std::unique_ptr<Renderer> renderer = create_renderer(*backend);
+  std::unique_ptr<Renderer> renderer = create_renderer(*backend, RendererOptions{*gl});
   const GridSpec& spec_grid = truth.front().spec;
   const double panel_pt = figure_panel_width(spec);
   const int panel_px = std::max(16, int(std::lround(panel_pt * a.dpi / 72.0)));
@@ -326,20 +268,17 @@ void run_figure(const FigureArgs& a) {
   spec.title = a.title.empty() ? "Occupancy forecasts of " + scene->name : a.title;
   spec.subtitle = "sample " + current.token.substr(0, 12) + " · " + method_list + " vs ground truth · " +
                   std::string(convention_name(*convention)) + " mIoU (%) per panel";
-  std::vector<ClassHistogram> hists;
-  for (const auto& g : truth) hists.push_back(g.histogram());
+  views::LegendRequest legend;
+  for (const auto& g : truth) legend.histograms.push_back(g.histogram());
   for (const auto& f : forecasters)
-    for (int s : steps) hists.push_back(f.forecast.steps[size_t(s - 1)].histogram());
-  spec.legend = class_legend_items(classes_present(hists), *palette);
-  if (diff_rows > 0) {
-    spec.legend.push_back({Color::from(diff_color(kPixelWrongClass)), "wrong class"});
-    spec.legend.push_back({Color::from(diff_color(kPixelFalsePositive)), "false positive"});
-    spec.legend.push_back({Color::from(diff_color(kPixelFalseNegative)), "false negative"});
-  }
+    for (int s : steps) legend.histograms.push_back(f.forecast.steps[size_t(s - 1)].histogram());
+  legend.palette = *palette;
+  legend.diff = diff_rows > 0;
   if (!a.no_trajectories) {
-    spec.legend.push_back({Color::from(kTruthColor), "ground-truth path", true, false});
-    spec.legend.push_back({Color::from(kPredictedColor), "predicted path", true, false});
+    legend.truth_path_label = "ground-truth path";
+    legend.predicted_path_label = "predicted path";
   }
+  spec.legend = views::panel_legend(legend);
   for (const auto& out : a.outputs) {
     write_figure(out, spec);
     if (!a.quiet) std::printf("wrote %s\n", out.c_str());
@@ -361,8 +300,11 @@ void add_figure_command(CLI::App& app) {
       "steps; one camera for all panels, cropped to content; per-panel captions (mIoU, ego offset), "
       "column times, class legend and title. PNG at --dpi, or vector PDF/SVG with embedded panels. "
       "See docs/RENDERING.md, \"Figures and meshes\".");
-  cmd->add_option("--data", a->data, "dataset root (occ_infos.json, gts/)")->required();
-  cmd->add_option("--sample", a->sample, "SCENE/TOKEN or SCENE/INDEX of the last observed frame")->required();
+  cmd->add_option("sample", a->reference,
+                  "the last observed frame: DATASET:SCENE:FRAME (FRAME an index or a token); see docs/RENDERING.md, "
+                  "\"Frame references\"");
+  cmd->add_option("--data", a->data, "dataset root (older spelling, with --sample)");
+  cmd->add_option("--sample", a->sample, "SCENE/TOKEN or SCENE/INDEX with --data (older spelling of DATASET:SCENE:FRAME)");
   cmd->add_option("--forecast,-f", a->forecasts, "forecast folder (repeat for several forecasters)")->required();
   cmd->add_option("--label", a->labels, "row label per --forecast (default: the manifest's method)");
   cmd->add_option("-o,--output", a->outputs, "output file(s): .png, .pdf or .svg (repeat to write several)")
@@ -372,6 +314,8 @@ void add_figure_command(CLI::App& app) {
   cmd->add_option("--view", a->view, "camera preset shared by all panels: overview, bev, chase, front, orbit")
       ->capture_default_str();
   cmd->add_option("--backend", a->backend, "embree (ray traced, best quality) or gl")->capture_default_str();
+  cmd->add_option("--gl", a->gl, "GL context for --backend gl: auto (EGL if it initialises, else OSMesa), egl or osmesa")
+      ->capture_default_str();
   cmd->add_option("--quality", a->quality, "high (2x2 supersampling; with embree also ambient occlusion) or draft (1 sample per pixel)")
       ->capture_default_str();
   cmd->add_option("--theme", a->theme, "light (white page) or dark")->capture_default_str();

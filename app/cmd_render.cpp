@@ -19,6 +19,8 @@
 #include "render/scene_geometry.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
+#include "views/frame_ref.h"
+#include "views/path_overlay.h"
 
 namespace occ::app {
 namespace {
@@ -27,7 +29,7 @@ namespace fs = std::filesystem;
 struct RenderArgs {
   std::string input, output, diff, backend = "embree", view = "chase", size = "1920x1080";
   std::string palette = "occworld", mask = "show", diff_mode = "all", trajectory = "auto";
-  std::string background = "sky", ego_model, eye, target, up = "0,0,1", plan;
+  std::string background = "sky", ego_model, eye, target, up = "0,0,1", plan, gl = "auto";
   float yaw = 0, pitch = 30, distance = 0, fov = 0;
   float sun_azimuth = 135, sun_elevation = 50, sun = 1.0f, ambient = 0.45f;
   bool no_shadows = false, ao = false, no_ego = false, no_ground = false, no_edges = false;
@@ -38,63 +40,6 @@ struct RenderArgs {
   int tolerance = 2;
   bool update = false;
 };
-
-// A frame named on the command line: its grid and, when it comes from a dataset, the frame
-// record (for the ego's future trajectory).
-struct LoadedFrame {
-  OccupancyGrid grid;
-  std::optional<Frame> frame;
-  std::string name;
-};
-
-// "DATASET_DIR:SCENE:INDEX_OR_TOKEN", a labels.npz, or a folder holding one. A labels.npz
-// inside a dataset (ROOT/gts/SCENE/TOKEN/labels.npz) finds its frame record by itself.
-LoadedFrame load_frame(const std::string& arg) {
-  LoadedFrame out;
-  out.name = arg;
-  std::error_code ec;
-  fs::path path(arg);
-  if (fs::is_directory(path, ec) && fs::is_regular_file(path / "labels.npz", ec))
-    path /= "labels.npz";
-  if (fs::is_regular_file(path, ec)) {
-    out.grid = read_labels_npz(path);
-    const fs::path token_dir = fs::absolute(path).parent_path();
-    const fs::path root = token_dir.parent_path().parent_path().parent_path();
-    if (fs::is_regular_file(root / kDatasetInfoFile, ec)) {
-      const Dataset ds = read_dataset(root);
-      if (const Scene* scene = ds.find_scene(token_dir.parent_path().filename().string()))
-        for (const Frame& f : scene->frames)
-          if (f.token == token_dir.filename().string()) out.frame = f;
-    }
-    return out;
-  }
-  // DATASET:SCENE:FRAME, split from the right so a root path may contain ':'.
-  const size_t c2 = arg.rfind(':');
-  const size_t c1 = c2 == std::string::npos || c2 == 0 ? std::string::npos : arg.rfind(':', c2 - 1);
-  if (c1 == std::string::npos)
-    throw Error(arg,
-                "no such file; expected a labels.npz, a folder holding one, or "
-                "DATASET_DIR:SCENE:FRAME_INDEX");
-  const std::string root = arg.substr(0, c1), scene_name = arg.substr(c1 + 1, c2 - c1 - 1),
-                    key = arg.substr(c2 + 1);
-  const Dataset ds = read_dataset(root);
-  const Scene* scene = ds.find_scene(scene_name);
-  if (!scene) throw Error(root, "dataset has no scene '" + scene_name + "'");
-  const Frame* frame = nullptr;
-  for (const Frame& f : scene->frames)
-    if (f.token == key) frame = &f;
-  if (!frame && !key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
-    const size_t index = std::stoul(key);
-    if (index >= scene->frames.size())
-      throw Error(root, "scene '" + scene_name + "' has " + std::to_string(scene->frames.size()) +
-                            " frames; index " + key + " is out of range");
-    frame = &scene->frames[index];
-  }
-  if (!frame) throw Error(root, "scene '" + scene_name + "' has no frame '" + key + "'");
-  out.grid = read_labels_npz(frame_labels_path(root, *scene, *frame));
-  out.frame = *frame;
-  return out;
-}
 
 Eigen::Vector3f parse_vec3(const std::string& s, const char* what) {
   std::stringstream ss(s);
@@ -121,26 +66,14 @@ std::optional<Rgb> parse_hex_color(const std::string& s) {
   return Rgb{uint8_t(v >> 16), uint8_t(v >> 8), uint8_t(v)};
 }
 
-TrajectoryOverlay ego_future_overlay(const Trajectory& t, Rgb color, TrajectoryStyle style,
-                                     const std::string& label) {
-  TrajectoryOverlay o;
-  for (size_t i = 0; i < t.points.size(); ++i)
-    if (i >= t.valid.size() || t.valid[i])
-      o.points.emplace_back(float(t.points[i].x()), float(t.points[i].y()));
-  o.color = color;
-  o.style = style;
-  o.label = label;
-  return o;
-}
-
 void run_render(const RenderArgs& a) {
   // Step 1: the scene.
   RenderScene scene;
-  LoadedFrame main = load_frame(a.input);
+  views::LoadedFrame main = views::load_frame(views::parse_frame_ref(a.input));
   scene.grid = std::move(main.grid);
-  std::optional<LoadedFrame> truth;
+  std::optional<views::LoadedFrame> truth;
   if (!a.diff.empty()) {
-    truth = load_frame(a.diff);
+    truth = views::load_frame(views::parse_frame_ref(a.diff));
     scene.truth = truth->grid;
     const auto dm = parse_diff_mode(a.diff_mode);
     if (!dm) throw Error("--diff-mode", "expected all or errors, got '" + a.diff_mode + "'");
@@ -154,23 +87,24 @@ void run_render(const RenderArgs& a) {
   scene.mask_mode = *mask;
 
   // Trajectories: the dataset's ego future (ground truth); in diff mode the truth frame's.
-  const std::optional<Frame>& traj_frame = truth && truth->frame ? truth->frame : main.frame;
+  const Frame* traj_frame = truth && truth->frame() ? truth->frame() : main.frame();
   if (a.trajectory != "auto" && a.trajectory != "gt" && a.trajectory != "none")
     throw Error("--trajectory", "expected auto, gt or none, got '" + a.trajectory + "'");
   if (a.trajectory == "gt" && !traj_frame)
     throw Error(a.input,
                 "--trajectory gt needs a dataset frame (DATASET_DIR:SCENE:INDEX or a "
                 "labels.npz inside a dataset)");
-  if (a.trajectory != "none" && traj_frame && !traj_frame->ego_future.points.empty())
-    scene.trajectories.push_back(ego_future_overlay(traj_frame->ego_future, Rgb{230, 25, 75},
-                                                    TrajectoryStyle::Solid, "ground truth"));
+  if (a.trajectory != "none" && traj_frame)
+    if (auto o = views::path_overlay(traj_frame->ego_future, 0, views::PathRole::Truth, {}))
+      scene.trajectories.push_back(*o);
 
   if (!a.plan.empty()) {
     // The forecast's predicted ego path, in the ego frame of its last observed frame (which
     // should be FRAME, so that it shares a frame with the ground-truth future).
     const Forecast f = read_forecast_file(a.plan);
-    scene.trajectories.push_back(ego_future_overlay(f.ego_trajectory, Rgb{255, 176, 0},
-                                                    TrajectoryStyle::Dashed, "forecast"));
+    if (auto o = views::path_overlay(f.ego_trajectory, 0, views::PathRole::Predicted,
+                                     {TrajectoryStyle::Dashed, 0.18f}))
+      scene.trajectories.push_back(*o);
   }
 
   scene.ego.visible = !a.no_ego;
@@ -237,7 +171,9 @@ void run_render(const RenderArgs& a) {
   // Step 3: render.
   const auto backend = parse_backend(a.backend);
   if (!backend) throw Error("--backend", "expected embree or gl, got '" + a.backend + "'");
-  auto renderer = create_renderer(*backend);
+  const auto gl = parse_gl_context(a.gl);
+  if (!gl) throw Error("--gl", "expected auto, egl or osmesa, got '" + a.gl + "'");
+  auto renderer = create_renderer(*backend, RendererOptions{*gl});
   const RenderOutput out = renderer->render(scene, camera);
   std::fprintf(stderr, "occ render: %s %dx%d %s in %.1f ms (%s)\n", a.view.c_str(), w, h,
                scene.truth ? "diff" : "frame", out.milliseconds, renderer->description().c_str());
@@ -283,12 +219,17 @@ void add_render_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "render", "Render one occupancy frame (or a forecast diffed against truth) to a PNG");
   cmd->add_option("frame", args->input,
-                  "labels.npz, a folder holding one, or DATASET_DIR:SCENE:FRAME_INDEX (or token)")
+                  "DATASET:SCENE:FRAME (FRAME an index or a token), or a labels.npz (or a folder "
+                  "holding one); see docs/RENDERING.md, \"Frame references\"")
       ->required();
   cmd->add_option("-o,--output", args->output, "output PNG (written atomically)");
   cmd->add_option("--view", args->view, "camera: bev, chase, front, orbit, overview or custom")
       ->capture_default_str();
-  cmd->add_option("--backend", args->backend, "embree (ray tracing) or gl (OSMesa)")
+  cmd->add_option("--backend", args->backend, "embree (ray tracing) or gl (rasterising)")
+      ->capture_default_str();
+  cmd->add_option("--gl", args->gl,
+                  "GL context for --backend gl: auto (EGL if it initialises, else OSMesa), egl "
+                  "or osmesa")
       ->capture_default_str();
   cmd->add_option("--size", args->size, "image size WIDTHxHEIGHT")->capture_default_str();
   cmd->add_option("--palette", args->palette, "occworld or nuscenes")->capture_default_str();
@@ -299,10 +240,10 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--diff-mode", args->diff_mode, "all (correct voxels too) or errors")
       ->capture_default_str();
   cmd->add_option("--trajectory", args->trajectory,
-                  "ego future from the dataset: auto (when known), gt (required) or none")
+                  "ego future from the dataset (green): auto (when known), gt (required) or none")
       ->capture_default_str();
   cmd->add_option("--plan", args->plan,
-                  "a forecast.npz whose predicted ego trajectory is overlaid (amber, dashed); "
+                  "a forecast.npz whose predicted ego path is overlaid (amber, dashed); "
                   "FRAME should be that forecast's last observed frame");
   cmd->add_option("--yaw", args->yaw, "orbit: azimuth in degrees (0 = from behind)")
       ->capture_default_str();

@@ -15,7 +15,7 @@
 
 #include "analysis/baselines.h"
 #include "analysis/forecast_io.h"
-#include "app/video_pipeline.h"
+#include "views/video.h"
 #include "exports/video_compositor.h"
 #include "render/camera.h"
 #include "render/renderer.h"
@@ -24,7 +24,7 @@
 
 namespace fs = std::filesystem;
 using namespace occ;
-using app::VideoLayout;
+using views::VideoLayout;
 
 namespace {
 
@@ -87,20 +87,20 @@ double process_cpu_ms() {
 void run(benchmark::State& state, Backend backend, const char* name, VideoLayout layout,
          const char* view = "chase") {
   const Fixture& fx = fixture();
-  app::VideoJob job;
+  views::VideoJob job;
   job.data = fx.data;
   job.scene = fx.scene;
   job.forecasts = {fx.forecast};
   job.layout = layout;
-  job.walk = app::VideoWalk::Rolling;
+  job.walk = views::VideoWalk::Rolling;
   job.horizon_steps = 1;  // a forecast for every frame but the first
   job.backend = backend;
   job.view = view;
   job.video.preset = state.range(0) ? "veryfast" : "ultrafast";
   job.output = fx.out / (std::string("bench_") + name + ".mp4");
-  app::VideoResult r;
+  views::VideoResult r;
   const double cpu0 = process_cpu_ms();
-  for (auto _ : state) r = app::make_video(job);
+  for (auto _ : state) r = views::make_video(job);
   state.counters["cpu_ms_per_frame"] = (process_cpu_ms() - cpu0) / r.frames;
   state.counters["frames"] = double(r.frames);
   state.counters["fps"] = r.frames / r.seconds;

@@ -3,6 +3,3 @@ occ_add_test(app_cli_tests SOURCES app_cli_test.cpp LIBS occ_scenes TIMEOUT 120)
 if(TARGET occ)
   add_dependencies(app_cli_tests occ)
 endif()
-# occ video's worker threads.
-occ_add_test(app_serial_worker_tests SOURCES serial_worker_test.cpp)
-target_include_directories(app_serial_worker_tests PRIVATE ${PROJECT_SOURCE_DIR})

@@ -3,8 +3,8 @@ occ_add_test(exports_video_tests
   LIBS occ_exports
   TIMEOUT 120)
 
-# The `occ video` pipeline (app/cmd_video.cpp) on a small generated scene.
+# The `occ video` pipeline (views/video.h) on a small generated scene.
 occ_add_test(video_command_tests
-  SOURCES video_command_test.cpp ${PROJECT_SOURCE_DIR}/app/cmd_video.cpp
-  LIBS occ_render occ_exports occ_analysis occ_scenes CLI11::CLI11
+  SOURCES video_command_test.cpp
+  LIBS occ_views occ_render occ_exports occ_analysis occ_scenes
   TIMEOUT 180)

@@ -8,7 +8,7 @@
 
 #include "analysis/baselines.h"
 #include "analysis/forecast_io.h"
-#include "app/video_pipeline.h"
+#include "views/video.h"
 #include "exports/png.h"
 #include "error_of.h"
 #include "probe.h"
@@ -19,9 +19,9 @@
 
 namespace fs = std::filesystem;
 using namespace occ;
-using occ::app::VideoJob;
-using occ::app::VideoLayout;
-using occ::app::VideoWalk;
+using occ::views::VideoJob;
+using occ::views::VideoLayout;
+using occ::views::VideoWalk;
 using occ::test::have_tool;
 using occ::test::probe_video;
 
@@ -119,7 +119,7 @@ TEST(VideoCommand, SideBySideRollingMp4HasOneFramePerSceneFrame) {
     EXPECT_EQ(done, last_done + 1);
     last_done = done;
   };
-  const app::VideoResult r = app::make_video(job);
+  const views::VideoResult r = views::make_video(job);
   EXPECT_EQ(r.frames, kFrames);
   EXPECT_EQ(last_done, kFrames);
   ASSERT_TRUE(fs::exists(dir / "sbs.mp4"));
@@ -139,7 +139,7 @@ TEST(VideoCommand, AnchorWalkShowsHistoryThenTheSixSteps) {
   job.walk = VideoWalk::Anchor;
   job.anchor = 4;
   job.history_steps = 3;
-  const app::VideoResult r = app::make_video(job);
+  const views::VideoResult r = views::make_video(job);
   EXPECT_EQ(r.frames, 3 + 1 + 6);  // t = -1.5 s .. +3.0 s
   if (!have_tool("ffprobe")) GTEST_SKIP() << "ffprobe not installed";
   auto p = probe_video((dir / "anchor.gif").string());
@@ -153,7 +153,7 @@ TEST(VideoCommand, AnchorWalkStopsAtTheSceneEnd) {
   job.layout = VideoLayout::Single;
   job.walk = VideoWalk::Anchor;
   job.anchor = kFrames - 3;  // only 2 future frames exist in the scene
-  EXPECT_EQ(app::make_video(job).frames, 3 + 1 + 2);
+  EXPECT_EQ(views::make_video(job).frames, 3 + 1 + 2);
 }
 
 TEST(VideoCommand, GridOfForecastersToPngFrames) {
@@ -165,7 +165,7 @@ TEST(VideoCommand, GridOfForecastersToPngFrames) {
   job.width = 480;
   job.height = 200;
   job.horizon_steps = 3;
-  EXPECT_EQ(app::make_video(job).frames, kFrames);
+  EXPECT_EQ(views::make_video(job).frames, kFrames);
   size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir / "frames")) files += e.is_regular_file();
   EXPECT_EQ(files, size_t(kFrames));
@@ -178,23 +178,23 @@ TEST(VideoCommand, BadInputIsAClearErrorAndLeavesNothing) {
   const fs::path dir = out_dir("bad");
   VideoJob job = small_job(dir / "x.mp4");
   job.scene = "scene-nope";
-  std::string err = error_of([&] { app::make_video(job); });
+  std::string err = error_of([&] { views::make_video(job); });
   EXPECT_NE(err.find("scene-nope"), std::string::npos) << err;
   EXPECT_NE(err.find(world().scene), std::string::npos) << "lists the scenes it has: " << err;
 
   job = small_job(dir / "x.mp4");
   job.forecasts = {};
-  err = error_of([&] { app::make_video(job); });
+  err = error_of([&] { views::make_video(job); });
   EXPECT_NE(err.find("--forecast"), std::string::npos) << err;
 
   job = small_job(dir / "x.mp4");
   job.forecasts = {dir / "no_such_forecasts"};
-  err = error_of([&] { app::make_video(job); });
+  err = error_of([&] { views::make_video(job); });
   EXPECT_NE(err.find("no_such_forecasts"), std::string::npos) << err;
 
   job = small_job(dir / "x.mp4");
   job.horizon_steps = 7;
-  err = error_of([&] { app::make_video(job); });
+  err = error_of([&] { views::make_video(job); });
   EXPECT_NE(err.find("--horizon"), std::string::npos) << err;
   EXPECT_TRUE(fs::is_empty(dir));
 }
@@ -211,7 +211,7 @@ TEST(VideoCommand, ATruncatedForecastMidVideoNamesTheFileAndLeavesNoVideo) {
   VideoJob job = small_job(dir / "cut.mp4");
   job.forecasts = {fc};
   job.horizon_steps = 1;
-  const std::string err = error_of([&] { app::make_video(job); });
+  const std::string err = error_of([&] { views::make_video(job); });
   EXPECT_NE(err.find(victim.string()), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir / "cut.mp4"));
   for (const auto& e : fs::directory_iterator(dir))
@@ -228,7 +228,7 @@ TEST(VideoCommand, CancelledRunStopsAndRemovesItsOutput) {
     frames_done = done;
     if (done == 3) cancel = true;  // as SIGINT does in the command
   };
-  const std::string err = error_of([&] { app::make_video(job); });
+  const std::string err = error_of([&] { views::make_video(job); });
   EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
   EXPECT_LT(frames_done, kFrames);
   EXPECT_TRUE(fs::is_empty(dir)) << "no video and no temporary left";

@@ -1,5 +1,7 @@
-// The `occ video` pipeline as a function, so the benchmark (bench/video/) times exactly what the
-// command runs. Implemented in app/cmd_video.cpp.
+// A scene rendered frame by frame into an MP4, a GIF or a PNG folder (`occ video`, the studio's
+// video export, bench/video/): ground truth alone, beside a forecast, with the forecast's diff, or
+// a grid of forecasters. Built from the view layer's pieces: the step planner (which frame and
+// forecast step each video frame shows), the panels (what each shows) and the frame pipeline.
 #pragma once
 
 #include <atomic>
@@ -13,18 +15,15 @@
 #include "exports/video_writer.h"
 #include "render/renderer.h"
 #include "scenes/classes.h"
+#include "views/step_planner.h"  // VideoWalk
 
-namespace occ::app {
+namespace occ::views {
 
 enum class VideoLayout { Single, SideBySide, Triple, Grid };
-// Rolling: one video frame per scene frame; each forecast panel shows the prediction of that
-// frame made `horizon_steps` steps earlier. Anchor: one forecast followed through time: the
-// history before the anchor frame, then its 6 future steps.
-enum class VideoWalk { Rolling, Anchor };
 
 struct VideoJob {
-  std::filesystem::path data;  // dataset root
-  std::string scene;
+  std::filesystem::path data;                    // dataset root
+  std::string scene;                             // its name
   std::vector<std::filesystem::path> forecasts;  // forecast folders, one panel each
   std::vector<std::string> labels;               // panel titles; empty = the manifests' methods
   VideoLayout layout = VideoLayout::SideBySide;
@@ -34,6 +33,7 @@ struct VideoJob {
   int history_steps = 3;  // anchor: observed frames shown before it (3 = t from -1.5 s)
   std::string view = "chase";
   Backend backend = Backend::GL;
+  GlContextKind gl_context = GlContextKind::Auto;  // --gl
   int width = 1920, height = 1080;
   double fps = 2;
   std::filesystem::path output;
@@ -55,10 +55,11 @@ struct VideoResult {
   int width = 0, height = 0;
   double seconds = 0;  // wall time of the whole run, loading included
   std::string encoder;
+  std::string renderer;  // the renderer's description (backend, GL context)
   // Where the time went, summed over frames (milliseconds).
   double load_ms = 0, render_ms = 0, compose_ms = 0, encode_ms = 0;
 };
 
 VideoResult make_video(const VideoJob& job);
 
-}  // namespace occ::app
+}  // namespace occ::views

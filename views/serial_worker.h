@@ -13,7 +13,7 @@
 #include <thread>
 #include <type_traits>
 
-namespace occ::app {
+namespace occ::views {
 
 class SerialWorker {
  public:
@@ -66,4 +66,4 @@ class SerialWorker {
   std::thread thread_;  // last: starts once the rest is built
 };
 
-}  // namespace occ::app
+}  // namespace occ::views

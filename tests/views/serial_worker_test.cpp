@@ -1,4 +1,4 @@
-// app/serial_worker.h: tasks run in order on one thread, results and exceptions come back
+// views/serial_worker.h: tasks run in order on one thread, results and exceptions come back
 // through the futures, and the destructor runs what is still queued before it joins.
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <thread>
 #include <vector>
 
-#include "app/serial_worker.h"
+#include "views/serial_worker.h"
 
-namespace occ::app {
+namespace occ::views {
 namespace {
 
 TEST(SerialWorker, RunsTasksInOrderOnOneOtherThread) {
@@ -63,4 +63,4 @@ TEST(SerialWorker, DestructorRunsWhatIsQueued) {
 }
 
 }  // namespace
-}  // namespace occ::app
+}  // namespace occ::views

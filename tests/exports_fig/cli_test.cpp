@@ -153,6 +153,49 @@ TEST_F(Cli, ExportMeshOfADatasetFrameCarriesTheTrajectory) {
   EXPECT_NE(log.find("out of range"), std::string::npos) << log;
 }
 
+// The one frame reference (DATASET:SCENE[:FRAME]) and the older spellings give the same bytes, and
+// a bad reference is an error naming it (views/frame_ref.h).
+TEST_F(Cli, EveryCommandTakesTheOneFrameReference) {
+  const std::string scene = val_scene();
+  ASSERT_FALSE(scene.empty());
+  const std::string ds = (fixture_ / "ds").string(), copy = (fixture_ / "copy").string();
+  const std::string occ = kOcc.string();
+  std::string log;
+  auto run = [&](const std::string& args) {
+    const int rc = test::run_command(occ + " " + args, &log);
+    EXPECT_EQ(rc, 0) << args << "\n" << log;
+  };
+  auto same = [&](const std::string& a, const std::string& b) {
+    EXPECT_EQ(read_file(dir_ / a), read_file(dir_ / b)) << a << " vs " << b;
+  };
+  const std::string fig = " -f " + copy + " --steps 1 --quality draft --dpi 40 --backend gl -q -o ";
+  run("figure " + ds + ":" + scene + ":4" + fig + (dir_ / "new.png").string());
+  run("figure --data " + ds + " --sample " + scene + "/4" + fig + (dir_ / "old.png").string());
+  same("new.png", "old.png");
+  const std::string vid = " -f " + copy + " --layout single --size 240x160 -q -o ";
+  run("video " + ds + ":" + scene + ":4" + vid + (dir_ / "new.gif").string());
+  run("video --data " + ds + " --scene " + scene + " --walk anchor --anchor 4 --forecast " + copy +
+      " --layout single --size 240x160 -q -o " + (dir_ / "old.gif").string());
+  same("new.gif", "old.gif");
+  run("export-mesh " + ds + ":" + scene + ":1 -o " + (dir_ / "new.glb").string());
+  run("export-mesh " + scene + "/1 --data " + ds + " -o " + (dir_ / "old.glb").string());
+  same("new.glb", "old.glb");
+
+  const std::string bad = ds + ":no-such-scene:1";
+  EXPECT_EQ(test::run_command(occ + " render " + bad + " -o " + (dir_ / "x.png").string(), &log), 1);
+  EXPECT_NE(log.find(bad + ": dataset " + ds + " has no scene 'no-such-scene' (it has "), std::string::npos) << log;
+  EXPECT_EQ(test::run_command(occ + " figure " + ds + ":" + scene + ":99" + fig + (dir_ / "x.png").string(), &log), 1);
+  EXPECT_NE(log.find(ds + ":" + scene + ":99: scene '" + scene + "' has 12 frames; index 99 is out of range"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(test::run_command(occ + " video " + ds + ":" + scene + ":4 --walk rolling" + vid + (dir_ / "x.gif").string(),
+                              &log),
+            1);
+  EXPECT_NE(log.find("a frame in the reference is the anchor of --walk anchor"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+  EXPECT_FALSE(fs::exists(dir_ / "x.gif"));
+}
+
 TEST_F(Cli, PlotFromEvalReports) {
   std::string log;
   ASSERT_EQ(test::run_command(kOcc.string() + " eval --data " + (fixture_ / "ds").string() + " -f " +

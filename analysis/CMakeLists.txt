@@ -9,6 +9,7 @@ add_library(occ_analysis STATIC
   parallel.cpp
   planning_metrics.cpp
   protocol.cpp
+  realism.cpp
   qa_metrics.cpp
   report.cpp
 )

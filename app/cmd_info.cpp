@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "analysis/realism.h"
 #include "app/commands.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
@@ -22,7 +23,20 @@ namespace fs = std::filesystem;
 struct InfoArgs {
   std::string path;
   int sample_frames = 24;
+  bool realism = false;
+  std::string against;  // --realism: real frames to compare with
 };
+
+// --realism: the realism table of PATH's frames, beside AGAINST's when given.
+void run_realism(const InfoArgs& args) {
+  const RealismSummary data = summarise(realism_of_path(args.path, args.sample_frames));
+  if (args.against.empty()) {
+    std::printf("%s", format_realism(data, args.path).c_str());
+    return;
+  }
+  const RealismSummary real = summarise(realism_of_path(args.against, args.sample_frames));
+  std::printf("%s", format_realism(data, args.path, &real, args.against).c_str());
+}
 
 double percent(uint64_t part, uint64_t whole) {
   return whole ? 100.0 * double(part) / double(whole) : 0.0;
@@ -233,6 +247,8 @@ void info_dataset(const fs::path& root, int sample_frames) {
 }
 
 void run_info(const InfoArgs& args) {
+  if (args.realism) return run_realism(args);
+  if (!args.against.empty()) throw Error("--against", "only goes with --realism");
   fs::path p(args.path);
   std::error_code ec;
   if (!fs::exists(p, ec)) throw Error(args.path, "no such file or folder");
@@ -268,6 +284,13 @@ void add_info_command(CLI::App& app) {
                   "dataset only: number of frames (evenly spaced) read for the class histogram")
       ->default_val(24)
       ->check(CLI::PositiveNumber);
+  cmd->add_flag(
+      "--realism", args->realism,
+      "print realism statistics instead (occupied %, BEV pillars occupied, voxels buried in "
+      "solids, layer holding most ground, class shares of occupied), over --sample frames");
+  cmd->add_option(
+      "--against", args->against,
+      "with --realism: real frames to compare with (a labels.npz, its folder or a dataset)");
   cmd->callback([args] { run_info(*args); });
 }
 

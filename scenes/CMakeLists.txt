@@ -18,7 +18,9 @@ add_library(occ_scenes STATIC
   gen/geometry.cpp
   gen/road_network.cpp
   gen/static_world.cpp
+  gen/terrain.cpp
   gen/world_map.cpp
+  gen/lidar_labels.cpp
   gen/traffic.cpp
   gen/voxelize.cpp
   gen/sensors.cpp

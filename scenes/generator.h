@@ -15,6 +15,11 @@
 
 namespace occ {
 
+// How a frame's labels are made. Lidar (the default) is Occ3D's pipeline: accumulated LiDAR hits
+// of the scene's sweeps, voxelised (surfaces only, unseen voxels free). Solid voxelises the
+// modelled world itself (filled objects, ground everywhere), for tests and pictures.
+enum class LabelMode { Lidar, Solid };
+
 struct GeneratorOptions {
   int scenes = 10;
   int frames = 40;  // keyframes per scene at 2 Hz (40 = 20 s, like nuScenes)
@@ -23,7 +28,9 @@ struct GeneratorOptions {
   int threads = 0;         // 0 = all hardware threads
   bool lidar_mask = true;
   bool camera_mask = true;
+  LabelMode labels = LabelMode::Lidar;
   int lidar_beams = 32;
+  int sweep_interleave = 6;  // Lidar labels: each 20 Hz sweep casts every n-th azimuth
   double camera_step_deg = 0.6;  // camera ray spacing, degrees (~0.4 m at 40 m)
   double vehicle_density = 1.0, pedestrian_density = 1.0, parked_density = 1.0;
   std::string scene_prefix = "scene-";

@@ -33,23 +33,54 @@ void BM_Voxelise(benchmark::State& state) {
   const auto& w = shared_world();
   int f = 0;
   for (auto _ : state) {
-    auto g = occ::gen::voxelise_frame(w.map, w.statics.columns, occ::gen::agent_boxes(w, f), occ::gen::ego_pose(w, f));
+    auto g = occ::gen::voxelise_frame(w.map, w.statics.columns, occ::gen::agent_boxes(w, f),
+                                      occ::gen::ego_pose(w, f));
     benchmark::DoNotOptimize(g.semantics.data());
     f = (f + 7) % 40;
   }
 }
 BENCHMARK(BM_Voxelise)->Unit(benchmark::kMillisecond);
 
+// LiDAR labels: the per-scene accumulation of all sweeps (included in BM_SceneSetup) and the
+// per-keyframe voxelisation of the hits.
+void BM_AccumulateHits(benchmark::State& state) {
+  const auto& w = shared_world();
+  std::vector<occ::gen::EgoPose2> poses;
+  for (int f = 0; f < 40; ++f) poses.push_back(occ::gen::ego_pose(w, f));
+  uint64_t rays = 0;
+  for (auto _ : state) {
+    const auto hits = occ::gen::accumulate_hits(w.map, w.traffic, poses);
+    rays = hits.rays;
+    benchmark::DoNotOptimize(hits.statics.data());
+  }
+  state.counters["rays"] = double(rays);
+  state.counters["static_points"] = double(w.hits.statics.size());
+}
+BENCHMARK(BM_AccumulateHits)->Unit(benchmark::kMillisecond);
+
+void BM_VoxeliseHits(benchmark::State& state) {
+  const auto& w = shared_world();
+  int f = 0;
+  for (auto _ : state) {
+    auto g = occ::gen::voxelise_hits(w.hits, occ::gen::agent_boxes(w, f), occ::gen::ego_pose(w, f));
+    benchmark::DoNotOptimize(g.semantics.data());
+    f = (f + 7) % 40;
+  }
+}
+BENCHMARK(BM_VoxeliseHits)->Unit(benchmark::kMillisecond);
+
 void BM_LidarMask(benchmark::State& state) {
   const auto& w = shared_world();
-  auto g = occ::gen::voxelise_frame(w.map, w.statics.columns, occ::gen::agent_boxes(w, 10), occ::gen::ego_pose(w, 10));
+  auto g = occ::gen::voxelise_frame(w.map, w.statics.columns, occ::gen::agent_boxes(w, 10),
+                                    occ::gen::ego_pose(w, 10));
   for (auto _ : state) occ::gen::lidar_mask(g, g.mask_lidar);
 }
 BENCHMARK(BM_LidarMask)->Unit(benchmark::kMillisecond);
 
 void BM_CameraMask(benchmark::State& state) {
   const auto& w = shared_world();
-  auto g = occ::gen::voxelise_frame(w.map, w.statics.columns, occ::gen::agent_boxes(w, 10), occ::gen::ego_pose(w, 10));
+  auto g = occ::gen::voxelise_frame(w.map, w.statics.columns, occ::gen::agent_boxes(w, 10),
+                                    occ::gen::ego_pose(w, 10));
   for (auto _ : state) occ::gen::camera_mask(g, g.mask_camera);
 }
 BENCHMARK(BM_CameraMask)->Unit(benchmark::kMillisecond);
@@ -69,8 +100,8 @@ void BM_GenerateDataset(benchmark::State& state) {
   occ::GeneratorOptions o = options(40);
   o.scenes = 2;
   for (auto _ : state) occ::generate_dataset(o, out);
-  state.counters["frames_per_s"] =
-      benchmark::Counter(double(o.scenes * o.frames) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] = benchmark::Counter(
+      double(o.scenes * o.frames) * double(state.iterations()), benchmark::Counter::kIsRate);
   std::filesystem::remove_all(out);
 }
 BENCHMARK(BM_GenerateDataset)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();

@@ -53,7 +53,8 @@ int resolve_threads(int requested) {
 }
 
 // Every k-th scene goes to "val", spread evenly over the set.
-std::map<std::string, std::vector<std::string>> make_splits(const std::vector<Scene>& scenes, double ratio) {
+std::map<std::string, std::vector<std::string>> make_splits(const std::vector<Scene>& scenes,
+                                                            double ratio) {
   std::map<std::string, std::vector<std::string>> splits;
   splits["train"];
   splits["val"];
@@ -61,7 +62,8 @@ std::map<std::string, std::vector<std::string>> make_splits(const std::vector<Sc
   const int n_val = std::clamp(int(std::lround(n * ratio)), ratio > 0 && n > 1 ? 1 : 0, n);
   std::vector<bool> is_val(size_t(n), false);
   for (int k = 0; k < n_val; ++k) is_val[size_t((2 * k + 1) * n / (2 * n_val))] = true;
-  for (int i = 0; i < n; ++i) splits[is_val[size_t(i)] ? "val" : "train"].push_back(scenes[size_t(i)].name);
+  for (int i = 0; i < n; ++i)
+    splits[is_val[size_t(i)] ? "val" : "train"].push_back(scenes[size_t(i)].name);
   return splits;
 }
 
@@ -70,11 +72,15 @@ std::map<std::string, std::vector<std::string>> make_splits(const std::vector<Sc
 void GeneratorOptions::validate() const {
   const std::string where = "generator options";
   if (scenes < 1) throw Error(where, "--scenes must be at least 1, got " + std::to_string(scenes));
-  if (frames < 1 || frames > 2000) throw Error(where, "--frames must be in 1..2000, got " + std::to_string(frames));
+  if (frames < 1 || frames > 2000)
+    throw Error(where, "--frames must be in 1..2000, got " + std::to_string(frames));
   if (!(val_ratio >= 0 && val_ratio <= 1)) throw Error(where, "--val-ratio must be in [0, 1]");
   if (threads < 0) throw Error(where, "--threads must be >= 0");
   if (lidar_beams < 1 || lidar_beams > 256) throw Error(where, "--lidar-beams must be in 1..256");
-  if (!(camera_step_deg >= 0.05 && camera_step_deg <= 5)) throw Error(where, "--camera-step must be in [0.05, 5] degrees");
+  if (sweep_interleave < 1 || sweep_interleave > 64)
+    throw Error(where, "--sweep-interleave must be in 1..64");
+  if (!(camera_step_deg >= 0.05 && camera_step_deg <= 5))
+    throw Error(where, "--camera-step must be in [0.05, 5] degrees");
   for (double d : {vehicle_density, pedestrian_density, parked_density})
     if (!(d >= 0 && d <= 10)) throw Error(where, "densities must be in [0, 10]");
   if (scene_prefix.empty() || scene_prefix.find_first_of("/\\") != std::string::npos)

@@ -5,8 +5,10 @@
 
 #include <string>
 
+#include "scenes/gen/lidar_labels.h"
 #include "scenes/gen/road_network.h"
 #include "scenes/gen/static_world.h"
+#include "scenes/gen/terrain.h"
 #include "scenes/gen/traffic.h"
 #include "scenes/gen/voxelize.h"
 #include "scenes/gen/world_map.h"
@@ -18,13 +20,15 @@ struct SceneWorld {
   RoadNetwork net;
   StaticWorld statics;
   TrafficResult traffic;
-  WorldMap map;
+  Terrain terrain;
+  WorldMap map;   // in LiDAR mode with the thin columns painted in
+  HitCloud hits;  // LiDAR mode only: the scene's accumulated sweeps
 };
 
 SceneWorld build_scene_world(const GeneratorOptions& options, int scene_index);
 
 // The ego frame's pose at keyframe f (origin 0.5 m behind the ego box centre, as the ST-P3
-// collision footprint assumes).
+// collision footprint assumes), with the ground height under it.
 EgoPose2 ego_pose(const SceneWorld& world, int f);
 // Agent boxes at keyframe f, global frame.
 std::vector<SolidBox> agent_boxes(const SceneWorld& world, int f);

@@ -12,6 +12,7 @@ constexpr uint8_t kManmade = uint8_t(OccClass::Manmade);
 constexpr uint8_t kVegetation = uint8_t(OccClass::Vegetation);
 constexpr uint8_t kTerrain = uint8_t(OccClass::Terrain);
 constexpr uint8_t kOtherFlat = uint8_t(OccClass::OtherFlat);
+constexpr uint8_t kDriveable = uint8_t(OccClass::DriveableSurface);
 constexpr uint8_t kOthers = uint8_t(OccClass::Others);
 
 // Polynomial smooth minimum: equals min(a, b) when they differ by more than k.
@@ -77,7 +78,8 @@ RoadFieldValue RoadField::at(const Vec2& p) const {
     const RoadEdge& e = net_.edges[ei];
     const auto& pts = e.center.points();
     double d = 1e9;
-    for (size_t i = 0; i + 1 < pts.size(); ++i) d = std::min(d, distance_to_segment(p, pts[i], pts[i + 1]));
+    for (size_t i = 0; i + 1 < pts.size(); ++i)
+      d = std::min(d, distance_to_segment(p, pts[i], pts[i + 1]));
     const double v = d - e.half_width();
     if (v < v1) {
       v2 = v1, e2 = e1;
@@ -104,8 +106,8 @@ namespace {
 
 class Layout {
  public:
-  Layout(const RoadNetwork& net, const Region& region, Rng& rng)
-      : net_(net), field_(net), region_(region), rng_(rng) {}
+  Layout(const RoadNetwork& net, const Region& region, Rng& rng, const TownStyle& style)
+      : net_(net), field_(net), region_(region), rng_(rng), st_(style) {}
 
   StaticWorld run() {
     for (size_t ei = 0; ei < net_.edges.size(); ++ei) {
@@ -150,7 +152,9 @@ class Layout {
 
   void add_tree(const Vec2& p, double crown_radius, double crown_bottom, double crown_top) {
     world_.columns.push_back({p, kVegetation, crown_bottom + 0.4});
-    world_.objects.push_back(ellipsoid(kVegetation, p, crown_radius, crown_bottom, crown_top));
+    const double top = crown_bottom + (crown_top - crown_bottom) * st_.crown_stretch;
+    world_.objects.push_back(
+        ellipsoid(kVegetation, p, crown_radius * st_.crown_scale, crown_bottom, top));
   }
 
   // Trees in pits and lamp posts at the kerb side of the sidewalk.
@@ -159,8 +163,8 @@ class Layout {
     const double s0 = e.stop_a + 2, s1 = e.center.length() - e.stop_b - 2;
     for (int side : {+1, -1}) {
       const Polyline kerb = e.center.offset(side * (e.half_width() + 0.55));
-      if (rng_.chance(0.5)) {
-        const double spacing = rng_.uniform(9, 14);
+      if (rng_.chance(st_.street_tree_chance)) {
+        const double spacing = rng_.uniform(st_.tree_spacing_lo, st_.tree_spacing_hi);
         const double bottom = e.parking > 0 ? 2.8 : 4.2;
         for (double s = s0 + rng_.uniform(0, spacing); s < s1; s += spacing) {
           const Vec2 p = kerb.point_at(s);
@@ -169,7 +173,7 @@ class Layout {
           world_.sidewalk_obstacles.push_back(OrientedBox{p, 0, 0.6, 0.6});
         }
       }
-      const double lamp_spacing = rng_.uniform(25, 40);
+      const double lamp_spacing = rng_.uniform(st_.lamp_spacing_lo, st_.lamp_spacing_hi);
       for (double s = s0 + rng_.uniform(0, lamp_spacing); s < s1; s += lamp_spacing) {
         const Vec2 p = kerb.point_at(s) + direction(e.center.heading_at(s)) * 1.5;
         if (!region_.contains(p, 50)) continue;
@@ -183,7 +187,8 @@ class Layout {
         if (!region_.contains(p, 50)) continue;
         const double yaw = outer.heading_at(s);
         const bool bench = rng_.chance(0.5);
-        world_.objects.push_back(box_object(kOthers, p, yaw, bench ? 1.8 : 0.6, 0.6, 0, bench ? 0.8 : 1.0));
+        world_.objects.push_back(
+            box_object(kOthers, p, yaw, bench ? 1.8 : 0.6, 0.6, 0, bench ? 0.8 : 1.0));
         world_.sidewalk_obstacles.push_back(OrientedBox{p, yaw, bench ? 1.1 : 0.5, 0.5});
       }
     }
@@ -225,13 +230,14 @@ class Layout {
       const double yaw = front.heading_at(mid);
       const Vec2 out = left_normal(direction(yaw)) * double(side);
       const double kind = rng_.uniform();
-      if (kind < 0.55) {
+      const double b = st_.building_share, g = b + st_.garden_share, w = g + st_.wall_share;
+      if (kind < b) {
         building(p, out, yaw, lot);
-      } else if (kind < 0.72) {
+      } else if (kind < g) {
         garden(p, out, yaw, lot);
-      } else if (kind < 0.84) {
+      } else if (kind < w) {
         wall_or_fence(p, out, yaw, lot);
-      } else if (kind < 0.95) {
+      } else if (kind < w + st_.plaza_share) {
         plaza(p, out, yaw, lot);
       } else {
         construction_site(p, out, yaw, lot);
@@ -240,10 +246,11 @@ class Layout {
   }
 
   void building(const Vec2& p, const Vec2& out, double yaw, double lot) {
-    const double frontage = lot - rng_.uniform(1.0, 4.0);
-    const double depth = rng_.uniform(9, 24);
-    const double setback = rng_.uniform(0.4, 5.0);
-    const double height = rng_.chance(0.2) ? rng_.uniform(3.0, 4.5) : rng_.uniform(6, 30);
+    const double frontage = lot - rng_.uniform(1.0, std::max(1.2, st_.gap_hi));
+    const double depth = rng_.uniform(st_.depth_lo, st_.depth_hi);
+    const double setback = rng_.uniform(0.4, st_.setback_hi);
+    const double height = rng_.chance(st_.low_rise) ? rng_.uniform(3.0, 4.5)
+                                                    : rng_.uniform(st_.height_lo, st_.height_hi);
     const OrientedBox fp{p + out * (setback + depth / 2), yaw, frontage / 2, depth / 2};
     if (!footprint_free(fp, 0.8)) return;
     StaticObject o = box_object(kManmade, fp.center, yaw, frontage, depth, 0, height);
@@ -252,11 +259,14 @@ class Layout {
     if (setback > 1.6) {
       const Vec2 c = p + out * (setback / 2);
       if (rng_.chance(0.5)) {
-        StaticObject paved = box_object(kOtherFlat, c, yaw, frontage, setback - 0.2, 0, 0);
+        // Paved forecourt or driveway (nuScenes labels driveways and car parks driveable).
+        StaticObject paved = box_object(rng_.chance(0.5) ? kOtherFlat : kDriveable, c, yaw,
+                                        frontage, setback - 0.2, 0, 0);
         paved.ground_patch = true;
         world_.objects.push_back(paved);
       } else {
-        world_.objects.push_back(box_object(kVegetation, c, yaw, frontage * 0.9, 0.8, 0, rng_.uniform(0.6, 1.4)));
+        world_.objects.push_back(
+            box_object(kVegetation, c, yaw, frontage * 0.9, 0.8, 0, rng_.uniform(0.6, 1.4)));
       }
     }
   }
@@ -276,7 +286,8 @@ class Layout {
     const int bushes = rng_.range(0, 3);
     for (int b = 0; b < bushes; ++b) {
       const double r = rng_.uniform(0.6, 1.4);
-      const Vec2 c = p + direction(yaw) * rng_.uniform(-lot / 2, lot / 2) + out * rng_.uniform(r + 0.3, 8);
+      const Vec2 c =
+          p + direction(yaw) * rng_.uniform(-lot / 2, lot / 2) + out * rng_.uniform(r + 0.3, 8);
       const OrientedBox fp{c, 0, r, r};
       if (!footprint_free(fp, 0.2)) continue;
       solids_.push_back(fp);
@@ -285,12 +296,24 @@ class Layout {
   }
 
   void wall_or_fence(const Vec2& p, const Vec2& out, double yaw, double lot) {
-    const bool wall = rng_.chance(0.5);
+    const bool wall = rng_.chance(st_.wall_chance);
     const double setback = rng_.uniform(0.4, 1.5);
     const OrientedBox fp{p + out * (setback + 0.3), yaw, lot / 2 - 0.5, 0.3};
     if (!footprint_free(fp, 0.3)) return;
-    add_solid(box_object(kManmade, fp.center, yaw, lot - 1.0, 0.6, 0,
-                         wall ? rng_.uniform(1.6, 2.8) : rng_.uniform(1.1, 2.0)));
+    if (rng_.chance(st_.hedge_chance)) {
+      // A hedge instead: a thick strip of foliage (LiDAR sees its outside, as in real frames).
+      const double width = rng_.uniform(0.8, 1.6);
+      OrientedBox hedge = fp;
+      hedge.half_width = width / 2;
+      hedge.center = p + out * (setback + width / 2);
+      if (footprint_free(hedge, 0.2))
+        add_solid(box_object(kVegetation, hedge.center, yaw, lot - 1.0, width, 0,
+                             rng_.uniform(1.0, 2.6)));
+    } else {
+      add_solid(box_object(kManmade, fp.center, yaw, lot - 1.0, 0.6, 0,
+                           wall ? rng_.uniform(st_.wall_lo, st_.wall_hi)
+                                : rng_.uniform(st_.fence_lo, st_.fence_hi)));
+    }
     if (rng_.chance(0.6)) {
       const double r = rng_.uniform(2.0, 3.4);
       const Vec2 c = p + out * (setback + 1.5 + r);
@@ -308,7 +331,9 @@ class Layout {
     const OrientedBox fp{p + out * (depth / 2 + 0.2), yaw, lot / 2 - 0.5, depth / 2};
     if (!footprint_free(fp, 0.3)) return;
     solids_.push_back(fp);
-    StaticObject paved = box_object(kOtherFlat, fp.center, yaw, lot - 1.0, depth, 0, 0);
+    // A paved square, or a car park (driveable surface, as nuScenes labels them).
+    StaticObject paved = box_object(rng_.chance(0.5) ? kOtherFlat : kDriveable, fp.center, yaw,
+                                    lot - 1.0, depth, 0, 0);
     paved.ground_patch = true;
     world_.objects.push_back(paved);
     world_.columns.push_back({fp.center, kManmade, rng_.uniform(4, 7)});
@@ -328,26 +353,33 @@ class Layout {
     // Site fence on all four sides, with a gate gap towards the road.
     const Vec2 f = direction(yaw);
     const double fh = rng_.uniform(1.6, 2.2);
-    world_.objects.push_back(box_object(kManmade, fp.center + out * (depth / 2), yaw, frontage, 0.6, 0, fh));
-    world_.objects.push_back(box_object(kManmade, fp.center + f * (frontage / 2), yaw + kPi / 2, depth, 0.6, 0, fh));
-    world_.objects.push_back(box_object(kManmade, fp.center - f * (frontage / 2), yaw + kPi / 2, depth, 0.6, 0, fh));
+    world_.objects.push_back(
+        box_object(kManmade, fp.center + out * (depth / 2), yaw, frontage, 0.6, 0, fh));
+    world_.objects.push_back(
+        box_object(kManmade, fp.center + f * (frontage / 2), yaw + kPi / 2, depth, 0.6, 0, fh));
+    world_.objects.push_back(
+        box_object(kManmade, fp.center - f * (frontage / 2), yaw + kPi / 2, depth, 0.6, 0, fh));
     const double gate = 6;
     const double piece = (frontage - gate) / 2;
     for (int sgn : {-1, 1})
-      world_.objects.push_back(box_object(kManmade, fp.center - out * (depth / 2) + f * (sgn * (gate + piece) / 2), yaw,
-                                          piece, 0.6, 0, fh));
+      world_.objects.push_back(
+          box_object(kManmade, fp.center - out * (depth / 2) + f * (sgn * (gate + piece) / 2), yaw,
+                     piece, 0.6, 0, fh));
     // Material piles (class "others") and the area left for machines.
-    world_.objects.push_back(box_object(kOthers, fp.center + f * (frontage / 2 - 3) + out * (depth / 2 - 3), yaw,
-                                        rng_.uniform(2, 4), rng_.uniform(2, 3), 0, rng_.uniform(0.8, 1.6)));
-    world_.sites.push_back({OrientedBox{fp.center - f * 1.5, yaw, frontage / 2 - 4.0, depth / 2 - 2.0}});
+    world_.objects.push_back(
+        box_object(kOthers, fp.center + f * (frontage / 2 - 3) + out * (depth / 2 - 3), yaw,
+                   rng_.uniform(2, 4), rng_.uniform(2, 3), 0, rng_.uniform(0.8, 1.6)));
+    world_.sites.push_back(
+        {OrientedBox{fp.center - f * 1.5, yaw, frontage / 2 - 4.0, depth / 2 - 2.0}});
   }
 
   // Deep block interiors: lawns with scattered trees and bushes.
   void fill_interiors() {
     const Vec2 size = region_.max - region_.min;
-    const int count = int(size.x() * size.y() / 170.0);
+    const int count = int(size.x() * size.y() / 170.0 * st_.interior_density);
     for (int i = 0; i < count; ++i) {
-      const Vec2 c(rng_.uniform(region_.min.x(), region_.max.x()), rng_.uniform(region_.min.y(), region_.max.y()));
+      const Vec2 c(rng_.uniform(region_.min.x(), region_.max.x()),
+                   rng_.uniform(region_.min.y(), region_.max.y()));
       const bool tree = rng_.chance(0.6);
       const double r = tree ? rng_.uniform(2.0, 4.0) : rng_.uniform(0.7, 1.5);
       const OrientedBox fp{c, 0, tree ? r * 0.5 : r, tree ? r * 0.5 : r};
@@ -372,14 +404,48 @@ class Layout {
   RoadField field_;
   Region region_;
   Rng& rng_;
+  TownStyle st_;
   StaticWorld world_;
   std::vector<OrientedBox> solids_;  // buildings, walls, trees: what must not overlap
 };
 
 }  // namespace
 
-StaticWorld build_static_world(const RoadNetwork& net, const Region& region, Rng& rng) {
-  return Layout(net, region, rng).run();
+TownStyle TownStyle::random(Rng& rng) {
+  TownStyle t;
+  // Lot mix: from dense downtown rows of buildings to leafy suburbs with gardens and fences.
+  const double urban = rng.uniform();
+  t.building_share = 0.45 + 0.35 * urban;
+  t.garden_share = 0.22 - 0.14 * urban + rng.uniform(-0.04, 0.04);
+  t.hedge_chance = rng.uniform(0.1, 0.6);
+  t.wall_share = rng.uniform(0.06, 0.2);
+  t.plaza_share = rng.uniform(0.04, 0.14);
+  t.low_rise = 0.45 - 0.35 * urban;
+  t.height_lo = rng.uniform(5, 9);
+  t.height_hi = t.height_lo + rng.uniform(6, 24);
+  t.depth_lo = rng.uniform(7, 12);
+  t.depth_hi = t.depth_lo + rng.uniform(6, 16);
+  t.setback_hi = rng.uniform(1.0, 7.0);
+  t.gap_hi = rng.uniform(1.2, 8.0);
+  t.wall_chance = rng.uniform(0.2, 0.8);
+  t.wall_lo = rng.uniform(1.2, 2.0);
+  t.wall_hi = t.wall_lo + rng.uniform(0.4, 1.4);
+  t.fence_lo = rng.uniform(0.9, 1.4);
+  t.fence_hi = t.fence_lo + rng.uniform(0.3, 1.0);
+  t.street_tree_chance = rng.uniform(0.2, 0.85);
+  t.tree_spacing_lo = rng.uniform(7, 12);
+  t.tree_spacing_hi = t.tree_spacing_lo + rng.uniform(2, 8);
+  t.crown_scale = rng.uniform(0.75, 1.3);
+  t.crown_stretch = rng.uniform(0.7, 1.5);
+  t.lamp_spacing_lo = rng.uniform(18, 35);
+  t.lamp_spacing_hi = t.lamp_spacing_lo + rng.uniform(5, 20);
+  t.interior_density = rng.uniform(0.5, 1.6);
+  return t;
+}
+
+StaticWorld build_static_world(const RoadNetwork& net, const Region& region, Rng& rng,
+                               const TownStyle& style) {
+  return Layout(net, region, rng, style).run();
 }
 
 }  // namespace occ::gen

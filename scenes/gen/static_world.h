@@ -8,18 +8,18 @@
 #include <vector>
 
 #include "scenes/gen/geometry.h"
-#include "scenes/gen/road_network.h"
 #include "scenes/gen/rng.h"
+#include "scenes/gen/road_network.h"
 
 namespace occ::gen {
 
 struct StaticObject {
   enum class Shape { Box, Ellipsoid };
   Shape shape = Shape::Box;
-  uint8_t occ_class = 15;  // Occ3D class id
-  OrientedBox footprint;   // ellipsoids: centre and horizontal radius = half_length
-  double z0 = 0, z1 = 1;   // height range above the ground
-  bool hollow = false;     // buildings: walls and roof only (Occ3D sees surfaces, not interiors)
+  uint8_t occ_class = 15;     // Occ3D class id
+  OrientedBox footprint;      // ellipsoids: centre and horizontal radius = half_length
+  double z0 = 0, z1 = 1;      // height range above the ground
+  bool hollow = false;        // buildings: walls and roof only (Occ3D sees surfaces, not interiors)
   bool ground_patch = false;  // replaces the ground class (plazas, lawns, site dirt) instead
 };
 
@@ -56,8 +56,8 @@ struct Region {
 // all roads with curb fillets where two roads meet at an angle; and the nearest road. Shared by
 // the layout and the rasteriser so both agree on where the road ends.
 struct RoadFieldValue {
-  double value = 1e9;  // combined field
-  int edge = -1;       // nearest road
+  double value = 1e9;         // combined field
+  int edge = -1;              // nearest road
   double v1 = 1e9, v2 = 1e9;  // per-road distances beyond the half width, nearest two roads
   int e1 = -1, e2 = -1;
 };
@@ -73,10 +73,32 @@ class RoadField {
 
  private:
   const RoadNetwork& net_;
-  std::vector<Vec2> box_min_, box_max_;            // per edge, grown by its reach
-  std::vector<std::vector<int>> straight_pairs_;   // per edge: edges continuing it straight
+  std::vector<Vec2> box_min_, box_max_;           // per edge, grown by its reach
+  std::vector<std::vector<int>> straight_pairs_;  // per edge: edges continuing it straight
 };
 
-StaticWorld build_static_world(const RoadNetwork& net, const Region& region, Rng& rng);
+// How a town looks, drawn once per scene so that towns differ: the mix of lots, building
+// heights, depths, setbacks and gaps (facades), walls and fences, street trees and crown shapes,
+// lamp spacing and the density of block-interior vegetation. The defaults are the original town.
+struct TownStyle {
+  double building_share = 0.55, garden_share = 0.17, wall_share = 0.12,
+         plaza_share = 0.11;             // rest: sites
+  double low_rise = 0.2;                 // share of 3-4.5 m buildings
+  double height_lo = 6, height_hi = 30;  // the others
+  double depth_lo = 9, depth_hi = 24, setback_hi = 5.0, gap_hi = 4.0;
+  double wall_chance = 0.5;   // wall (vs fence) on a wall-or-fence lot
+  double hedge_chance = 0.0;  // a hedge instead of either
+  double wall_lo = 1.6, wall_hi = 2.8, fence_lo = 1.1, fence_hi = 2.0;
+  double street_tree_chance = 0.5, tree_spacing_lo = 9, tree_spacing_hi = 14;
+  double crown_scale = 1.0;    // crown radii
+  double crown_stretch = 1.0;  // crown heights (tall narrow vs flat wide crowns)
+  double lamp_spacing_lo = 25, lamp_spacing_hi = 40;
+  double interior_density = 1.0;  // trees and bushes in block interiors
+
+  static TownStyle random(Rng& rng);
+};
+
+StaticWorld build_static_world(const RoadNetwork& net, const Region& region, Rng& rng,
+                               const TownStyle& style = {});
 
 }  // namespace occ::gen

@@ -14,14 +14,23 @@ OccupancyGrid voxelise_frame(const WorldMap& map, const std::vector<ThinColumn>&
   const double c = std::cos(ego.yaw), s = std::sin(ego.yaw);
   const Vec2 ex(c, s), ey(-s, c);  // ego axes in the world
 
-  // Step 1: static town, one map lookup per voxel column.
+  // Grid layer holding a surface at global height h (layer k of a map column sits k above it).
+  auto layer_of = [&](double h) {
+    return int(std::floor((ego.to_ego_z(h) - spec.origin.z()) / vs));
+  };
+
+  // Step 1: static town, one map lookup per voxel column, shifted by the ground's relief.
   for (int i = 0; i < spec.nx; ++i) {
     const double x = spec.origin.x() + vs * (i + 0.5);
     const Vec2 row = ego.pos + ex * x;
     for (int j = 0; j < spec.ny; ++j) {
       const double y = spec.origin.y() + vs * (j + 0.5);
-      const uint8_t* col = map.column_at(row + ey * y);
-      std::memcpy(&grid.semantics[spec.index(i, j, 0)], col, size_t(nz));
+      const Vec2 p = row + ey * y;
+      const uint8_t* col = map.column_at(p);
+      const int shift = layer_of(map.height_at(p));
+      uint8_t* out = &grid.semantics[spec.index(i, j, 0)];
+      for (int k = std::max(0, -shift); k < kColumnLayers && k + shift < nz; ++k)
+        out[k + shift] = col[k];
     }
   }
 
@@ -35,7 +44,9 @@ OccupancyGrid voxelise_frame(const WorldMap& map, const std::vector<ThinColumn>&
   for (const ThinColumn& tc : columns) {
     int i, j;
     if (!cell_of(ego.to_ego(tc.pos), &i, &j)) continue;
-    for (int k = 0; k <= std::min(nz - 1, last_layer(tc.z1)); ++k) grid.semantics[spec.index(i, j, k)] = tc.occ_class;
+    const int shift = layer_of(map.height_at(tc.pos));
+    for (int k = std::max(0, shift); k <= std::min(nz - 1, shift + last_layer(tc.z1)); ++k)
+      grid.semantics[spec.index(i, j, k)] = tc.occ_class;
   }
 
   // Step 3: agents, every voxel whose centre lies in the box (at least the centre voxel).
@@ -43,8 +54,10 @@ OccupancyGrid voxelise_frame(const WorldMap& map, const std::vector<ThinColumn>&
     const Vec2 ce = ego.to_ego(b.footprint.center);
     const double r = b.footprint.bounding_radius();
     if (std::abs(ce.x()) > 40 + r || std::abs(ce.y()) > 40 + r) continue;
-    const OrientedBox local{ce, b.footprint.yaw - ego.yaw, b.footprint.half_length, b.footprint.half_width};
-    const int k1 = std::min(nz - 1, last_layer(b.height));
+    const OrientedBox local{ce, b.footprint.yaw - ego.yaw, b.footprint.half_length,
+                            b.footprint.half_width};
+    const int shift = layer_of(b.base);
+    const int k0 = std::max(0, shift), k1 = std::min(nz - 1, shift + last_layer(b.height));
     const int i0 = std::max(0, int(std::floor((ce.x() - r - spec.origin.x()) / vs)));
     const int i1 = std::min(spec.nx - 1, int(std::floor((ce.x() + r - spec.origin.x()) / vs)));
     const int j0 = std::max(0, int(std::floor((ce.y() - r - spec.origin.y()) / vs)));
@@ -55,11 +68,11 @@ OccupancyGrid voxelise_frame(const WorldMap& map, const std::vector<ThinColumn>&
         const Vec2 vc(spec.origin.x() + vs * (i + 0.5), spec.origin.y() + vs * (j + 0.5));
         if (!local.contains(vc)) continue;
         any = true;
-        for (int k = 0; k <= k1; ++k) grid.semantics[spec.index(i, j, k)] = b.occ_class;
+        for (int k = k0; k <= k1; ++k) grid.semantics[spec.index(i, j, k)] = b.occ_class;
       }
     int i, j;
     if (!any && cell_of(ce, &i, &j))
-      for (int k = 0; k <= k1; ++k) grid.semantics[spec.index(i, j, k)] = b.occ_class;
+      for (int k = k0; k <= k1; ++k) grid.semantics[spec.index(i, j, k)] = b.occ_class;
   }
   return grid;
 }

@@ -8,12 +8,13 @@
 
 namespace occ::gen {
 
-WorldMap::WorldMap(const Region& region, double cell)
-    : region_(region), cell_(cell), inv_cell_(1.0 / cell) {
+WorldMap::WorldMap(const Region& region, double cell, const Terrain& terrain)
+    : region_(region), cell_(cell), inv_cell_(1.0 / cell), terrain_(terrain) {
   w_ = int(std::ceil((region.max.x() - region.min.x()) * inv_cell_));
   h_ = int(std::ceil((region.max.y() - region.min.y()) * inv_cell_));
   columns_.assign(size_t(w_) * size_t(h_) * kColumnLayers, kFree);
   ground_.assign(size_t(w_) * size_t(h_), uint8_t(OccClass::Terrain));
+  height_.assign(size_t(w_) * size_t(h_), 0.0f);
   std::memset(outside_, kFree, sizeof(outside_));
   outside_[0] = uint8_t(OccClass::Terrain);
 }
@@ -65,7 +66,8 @@ void for_cells_in_box(WorldMap& map, const OrientedBox& box, double grow, Fn&& f
     for (int cx = x0; cx <= x1; ++cx) {
       const Vec2 d = map.cell_center(cx, cy) - box.center;
       const double u = d.x() * c + d.y() * s, v = -d.x() * s + d.y() * c;
-      if (std::abs(u) <= box.half_length + grow && std::abs(v) <= box.half_width + grow) fn(cx, cy, u, v);
+      if (std::abs(u) <= box.half_length + grow && std::abs(v) <= box.half_width + grow)
+        fn(cx, cy, u, v);
     }
 }
 
@@ -76,8 +78,8 @@ void fill_layers(uint8_t* col, uint8_t cls, double z0, double z1) {
 }  // namespace
 
 WorldMap rasterise_world(const RoadNetwork& net, const StaticWorld& world, const Region& region,
-                         double cell) {
-  WorldMap map(region, cell);
+                         const Terrain& terrain, double cell) {
+  WorldMap map(region, cell, terrain);
   const int w = map.width(), h = map.height();
   RoadField field(net);
 
@@ -118,10 +120,17 @@ WorldMap rasterise_world(const RoadNetwork& net, const StaticWorld& world, const
       const BestTwo& b = best[size_t(cy) * size_t(w) + size_t(cx)];
       uint8_t* col = map.column(cx, cy);
       uint8_t g = kTerrain;
+      const Vec2 p = map.cell_center(cx, cy);
+      double height = terrain.base_at(p);
+      double verge = 1;  // share of the verge relief at this cell (0 on roads and sidewalks)
       if (b.e1 >= 0) {
         const RoadEdge& e = net.edges[size_t(b.e1)];
         const double f = field.combine(b.v1, b.e1, b.v2, b.e2);
+        const double beyond = (f - e.sidewalk) / terrain.verge_ramp();
+        verge = beyond <= 0 ? 0 : beyond >= 1 ? 1 : beyond * beyond * (3 - 2 * beyond);
         if (f < 0) {
+          const double across = e.half_width() > 0 ? b.lat1 / e.half_width() : 1;
+          height += terrain.crown() * std::max(0.0, 1 - across * across);
           const bool median = e.median > 0 && b.lat1 < e.median / 2 && b.s1 > e.stop_a + 1 &&
                               b.s1 < e.center.length() - e.stop_b - 1;
           g = median ? kOtherFlat : kRoad;
@@ -136,6 +145,7 @@ WorldMap rasterise_world(const RoadNetwork& net, const StaticWorld& world, const
       }
       col[0] = g == kSidewalk && col[1] == kSidewalk ? kFree : g;
       map.ground(cx, cy) = g;
+      map.ground_height(cx, cy) = float(height + verge * terrain.verge_at(p));
     }
 
   // Step 3: ground patches (plazas, site dirt) over interior ground only.
@@ -155,12 +165,13 @@ WorldMap rasterise_world(const RoadNetwork& net, const StaticWorld& world, const
     if (o.shape == StaticObject::Shape::Ellipsoid) {
       const double r = o.footprint.half_length;
       const double zc = (o.z0 + o.z1) / 2, hz = (o.z1 - o.z0) / 2;
-      for_cells_in_box(map, OrientedBox{o.footprint.center, 0, r, r}, 0, [&](int cx, int cy, double u, double v) {
-        const double rho2 = (u * u + v * v) / (r * r);
-        if (rho2 > 1) return;
-        const double half = hz * std::sqrt(1 - rho2);
-        fill_layers(map.column(cx, cy), o.occ_class, zc - half, zc + half);
-      });
+      for_cells_in_box(map, OrientedBox{o.footprint.center, 0, r, r}, 0,
+                       [&](int cx, int cy, double u, double v) {
+                         const double rho2 = (u * u + v * v) / (r * r);
+                         if (rho2 > 1) return;
+                         const double half = hz * std::sqrt(1 - rho2);
+                         fill_layers(map.column(cx, cy), o.occ_class, zc - half, zc + half);
+                       });
       continue;
     }
     for_cells_in_box(map, o.footprint, 0, [&](int cx, int cy, double u, double v) {
@@ -169,7 +180,8 @@ WorldMap rasterise_world(const RoadNetwork& net, const StaticWorld& world, const
         fill_layers(col, o.occ_class, o.z0, o.z1);
         return;
       }
-      const double edge = std::min(o.footprint.half_length - std::abs(u), o.footprint.half_width - std::abs(v));
+      const double edge =
+          std::min(o.footprint.half_length - std::abs(u), o.footprint.half_width - std::abs(v));
       if (edge < 0.6) {
         fill_layers(col, o.occ_class, 0, o.z1);
         map.ground(cx, cy) = kGroundBuilding;
@@ -181,6 +193,20 @@ WorldMap rasterise_world(const RoadNetwork& net, const StaticWorld& world, const
     });
   }
   return map;
+}
+
+void paint_columns(WorldMap& map, const std::vector<ThinColumn>& columns) {
+  const Region& reg = map.region();
+  for (const ThinColumn& tc : columns) {
+    const int cx0 = int(std::floor((tc.pos.x() - 0.2 - reg.min.x()) / map.cell() + 0.5));
+    const int cy0 = int(std::floor((tc.pos.y() - 0.2 - reg.min.y()) / map.cell() + 0.5));
+    const int n = std::max(1, int(std::lround(0.4 / map.cell())));
+    for (int cy = cy0; cy < cy0 + n; ++cy)
+      for (int cx = cx0; cx < cx0 + n; ++cx) {
+        if (cx < 0 || cy < 0 || cx >= map.width() || cy >= map.height()) continue;
+        fill_layers(map.column(cx, cy), tc.occ_class, 0, tc.z1);
+      }
+  }
 }
 
 }  // namespace occ::gen

@@ -46,7 +46,7 @@ SceneWorld build_scene_world(const GeneratorOptions& options, int scene_index) {
   topt.vehicle_density = options.vehicle_density;
   topt.pedestrian_density = options.pedestrian_density;
   // Parked-car rows differ between towns too (from sparse to nearly full kerbs).
-  topt.parked_density = options.parked_density * style_rng.uniform(0.5, 1.6);
+  topt.parked_density = options.parked_density * style_rng.uniform(0.6, 1.25);
   const double reach = (options.frames * kStepSeconds + topt.warmup_seconds) * kMaxEgoSpeed + 20;
   const EgoPlan plan = plan_ego(w.net, plan_rng, reach);
 

@@ -16,17 +16,16 @@ double wave_sum(const Waves& waves, const Vec2& p) {
 
 Terrain Terrain::random(Rng& rng) {
   Terrain t;
-  // A grade in a random direction: a third of the towns nearly flat, most up to 4 %, a few
-  // steeper (6 %: 2.4 m over the 40 m half grid, six layers).
-  const double g = rng.chance(0.33)   ? rng.uniform(0, 0.006)
-                   : rng.chance(0.85) ? rng.uniform(0.006, 0.04)
-                                      : rng.uniform(0.04, 0.06);
+  // A grade in a random direction: two in five towns nearly flat, most up to 3 %, a few steeper
+  // (5 %: 2 m over the 40 m half grid, five layers).
+  const double g = rng.chance(0.4) ? rng.uniform(0, 0.006) : rng.chance(0.85) ? rng.uniform(0.006, 0.03)
+                                                                               : rng.uniform(0.03, 0.05);
   const double dir = rng.uniform(0, 2 * kPi);
   t.grade_ = g * direction(dir);
   for (auto& w : t.hills_) {
     const double wavelength = rng.uniform(140, 400);
     w.k = (2 * kPi / wavelength) * direction(rng.uniform(0, 2 * kPi));
-    w.amplitude = rng.uniform(0, 1.4);
+    w.amplitude = rng.uniform(0, 0.7);
     w.phase = rng.uniform(0, 2 * kPi);
   }
   // Verges: embankments and ditches of up to ~1.5 m, mounds in parks, varying along the road.

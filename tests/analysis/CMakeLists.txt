@@ -9,3 +9,4 @@ occ_add_test(test_analysis_forecast_io SOURCES test_forecast_io.cpp LIBS occ_ana
 occ_add_test(test_analysis_qa SOURCES test_qa_metrics.cpp LIBS occ_analysis occ_analysis_test_world TIMEOUT 60)
 occ_add_test(test_analysis_baselines SOURCES test_baselines_eval.cpp LIBS occ_analysis occ_analysis_test_world TIMEOUT 120)
 occ_add_test(test_analysis_cli SOURCES test_cli.cpp LIBS occ_analysis_test_world occ_scenes TIMEOUT 120)
+occ_add_test(test_analysis_realism SOURCES test_realism.cpp LIBS occ_analysis TIMEOUT 60)

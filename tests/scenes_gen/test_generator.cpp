@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "analysis/realism.h"
 #include "scenes/atomic_file.h"
 #include "scenes/classes.h"
 #include "scenes/error.h"
@@ -250,7 +251,7 @@ TEST(GeneratorVariety, ClassDistributionLooksLikeOcc3D) {
     }
   uint64_t total = 0, occupied = 0;
   for (int c = 0; c < kNumClasses; ++c) total += h[size_t(c)], occupied += c == kFree ? 0 : h[size_t(c)];
-  EXPECT_GT(double(h[kFree]) / double(total), 0.8);  // mostly free (real sample: 94 %)
+  EXPECT_GT(double(h[kFree]) / double(total), 0.9);  // mostly free (real sample: 94 %)
   uint64_t background = 0, vehicles = 0;
   for (int c : {11, 13, 14, 15, 16}) background += h[size_t(c)];
   for (int c : {3, 4, 5, 9, 10}) vehicles += h[size_t(c)];
@@ -258,6 +259,119 @@ TEST(GeneratorVariety, ClassDistributionLooksLikeOcc3D) {
   EXPECT_GT(double(vehicles) / double(occupied), 0.01);
   EXPECT_LT(double(vehicles) / double(occupied), 0.15);
   for (int c : {11, 13, 14, 15, 16}) EXPECT_GT(h[size_t(c)], 0u) << class_name(c);
+}
+
+// The default (LiDAR) labels fall in the ranges of real Occ3D frames (issue 14's table: 4.9-9.1 %
+// occupied, 39-44 % of BEV pillars, 3.3-7.3 % enclosed, ground in layers 0-2; class shares of
+// the Occ3D training set: driveable 32 %, vegetation 21 %, manmade 19 %, terrain 11 %, sidewalk
+// 9 %, car 3 %), with margins for six scenes; and next to the real sample frame.
+TEST(GeneratorRealism, LidarLabelsFallInTheRealRanges) {
+  const GeneratorOptions o = small_options(40);
+  std::vector<FrameRealism> frames;
+  std::set<int> ground_layers;
+  for (size_t s = 0; s < worlds().size(); ++s)
+    for (int f : {5, 20, 35}) {
+      frames.push_back(frame_realism(make_grid(worlds()[s], o, f)));
+      ground_layers.insert(frames.back().ground_layer);
+    }
+  const RealismSummary g = summarise(frames);
+  EXPECT_GT(g.occupied_pct.mean, 3.0);
+  EXPECT_LT(g.occupied_pct.mean, 9.5);
+  EXPECT_GT(g.pillars_pct.mean, 30.0);
+  EXPECT_LT(g.pillars_pct.mean, 60.0);
+  EXPECT_LT(g.enclosed_pct.mean, 7.5);  // surfaces, not solids
+  EXPECT_GE(ground_layers.size(), 2u) << "the ground should not always lie in the same layer";
+  for (int k : ground_layers) EXPECT_LE(k, 4) << "ground far above the ego's road";
+  struct Range {
+    OccClass c;
+    double lo, hi;
+  };
+  for (const Range& r : {Range{OccClass::DriveableSurface, 15, 45}, Range{OccClass::Vegetation, 8, 35},
+                         Range{OccClass::Manmade, 8, 35}, Range{OccClass::Terrain, 3, 26},
+                         Range{OccClass::Sidewalk, 4, 20}, Range{OccClass::Car, 0.8, 8}}) {
+    const double share = g.class_share_pct[uint8_t(r.c)];
+    EXPECT_GE(share, r.lo) << class_name(uint8_t(r.c));
+    EXPECT_LE(share, r.hi) << class_name(uint8_t(r.c));
+  }
+  const fs::path sample = fs::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz";
+  ASSERT_TRUE(fs::exists(sample)) << "the real Occ3D sample is missing: " << sample;
+  const RealismSummary real = summarise(realism_of_path(sample, 1));
+  EXPECT_NEAR(g.pillars_pct.mean, real.pillars_pct.mean, 15.0);
+  EXPECT_NEAR(g.occupied_pct.mean, real.occupied_pct.mean, 3.0);
+}
+
+// Solid labels stay a solid world: ground wherever the relief keeps it inside the grid, filled
+// objects; LiDAR labels of the same frame are surfaces with holes.
+TEST(GeneratorRealism, SolidLabelsAreSolid) {
+  GeneratorOptions o = small_options(40);
+  o.labels = LabelMode::Solid;
+  for (size_t s = 0; s < 3; ++s) {
+    const FrameRealism r = frame_realism(make_grid(worlds()[s], o, 10));
+    const FrameRealism l = frame_realism(make_grid(worlds()[s], small_options(40), 10));
+    EXPECT_GT(r.pillars_pct, l.pillars_pct + 10) << "scene " << s;
+    EXPECT_GT(r.occupied_pct, l.occupied_pct) << "scene " << s;
+  }
+}
+
+// Agents' hits are accumulated in their box frames: at every keyframe every voxel of an
+// agent-only class lies in a box of that class from the frame's annotations (centre, size, yaw
+// and the relief-dependent height), and every visible car near the ego has some hits.
+TEST(GeneratorRealism, AgentHitsFollowTheirBoxes) {
+  const GeneratorOptions o = small_options(40);
+  size_t voxels = 0, cars_near = 0, cars_hit = 0;
+  for (size_t s = 0; s < 3; ++s)
+    for (int f : {3, 21, 39}) {
+      const Frame fr = make_frame(worlds()[s], o, int(s), f);
+      const OccupancyGrid g = make_grid(worlds()[s], o, f);
+      const GridSpec& sp = g.spec;
+      auto inside = [&](const AgentBox& b, const Eigen::Vector3f& p, double grow) {
+        const double c = std::cos(b.yaw_ego), sn = std::sin(b.yaw_ego);
+        const double dx = p.x() - b.center_ego.x(), dy = p.y() - b.center_ego.y();
+        return std::abs(c * dx + sn * dy) <= b.size.x() / 2 + grow && std::abs(-sn * dx + c * dy) <= b.size.y() / 2 + grow &&
+               std::abs(p.z() - b.center_ego.z()) <= b.size.z() / 2 + grow;
+      };
+      for (int i = 0; i < sp.nx; ++i)
+        for (int j = 0; j < sp.ny; ++j)
+          for (int k = 0; k < sp.nz; ++k) {
+            const uint8_t c = g.at(i, j, k);
+            if (c < 2 || c > 10) continue;
+            ++voxels;
+            bool found = false;
+            for (const AgentBox& b : fr.agents)
+              found = found || (category_occ_class(b.category) == c && inside(b, sp.voxel_center(i, j, k), 0.36));
+            ASSERT_TRUE(found) << class_name(c) << " voxel (" << i << ", " << j << ", " << k << ") outside every box, scene "
+                               << s << " frame " << f;
+          }
+      for (const AgentBox& b : fr.agents) {
+        if (b.category != AgentCategory::Car || b.center_ego.head<2>().norm() > 15) continue;
+        ++cars_near;
+        bool hit = false;
+        for (int i = 0; i < sp.nx && !hit; ++i)
+          for (int j = 0; j < sp.ny && !hit; ++j)
+            for (int k = 0; k < sp.nz && !hit; ++k)
+              hit = g.at(i, j, k) == uint8_t(OccClass::Car) && inside(b, sp.voxel_center(i, j, k), 0.36);
+        cars_hit += hit;
+      }
+    }
+  EXPECT_GT(voxels, 500u);
+  ASSERT_GT(cars_near, 3u);
+  EXPECT_GE(double(cars_hit) / double(cars_near), 0.8);
+}
+
+TEST(GeneratorRealism, TerrainIsFlatByDefaultAndVariesWhenDrawn) {
+  const Terrain flat;
+  EXPECT_EQ(flat.base_at(Vec2(100, -50)), 0.0);
+  EXPECT_EQ(flat.ego_ground_lift(), 0.0);
+  double spread = 0;
+  std::set<int> lifts;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    Rng rng(seed);
+    const Terrain t = Terrain::random(rng);
+    spread = std::max(spread, std::abs(t.base_at(Vec2(40, 0)) - t.base_at(Vec2(-40, 0))));
+    lifts.insert(int(std::lround(t.ego_ground_lift() / 0.4)));
+  }
+  EXPECT_GT(spread, 1.0) << "some towns should have a grade";
+  EXPECT_EQ(lifts.size(), 3u) << "the ego's road in layer 0, 1 or 2";
 }
 
 namespace {
@@ -312,7 +426,8 @@ TEST(GeneratorMasks, CameraMaskOnlyInsideTheFrusta) {
   const SceneWorld& w = worlds()[0];
   const OccupancyGrid g = make_grid(w, small_options(40), 12);
   const GridSpec& s = g.spec;
-  const auto rig = default_camera_rig();
+  auto rig = default_camera_rig();  // riding with the ground under the ego, as make_grid places it
+  for (CameraSpec& c : rig) c.position.z() += ego_pose(w, 12).ground_z - kGroundZ;
   size_t visible = 0, outside = 0;
   for (int i = 0; i < s.nx; i += 2)
     for (int j = 0; j < s.ny; j += 2)

@@ -18,8 +18,9 @@ Terrain Terrain::random(Rng& rng) {
   Terrain t;
   // A grade in a random direction: two in five towns nearly flat, most up to 3 %, a few steeper
   // (5 %: 2 m over the 40 m half grid, five layers).
-  const double g = rng.chance(0.4) ? rng.uniform(0, 0.006) : rng.chance(0.85) ? rng.uniform(0.006, 0.03)
-                                                                               : rng.uniform(0.03, 0.05);
+  const double g = rng.chance(0.4)    ? rng.uniform(0, 0.006)
+                   : rng.chance(0.85) ? rng.uniform(0.006, 0.03)
+                                      : rng.uniform(0.03, 0.05);
   const double dir = rng.uniform(0, 2 * kPi);
   t.grade_ = g * direction(dir);
   for (auto& w : t.hills_) {

@@ -46,7 +46,8 @@ TEST(Realism, HandMadeGrid) {
 }
 
 TEST(Realism, RealOcc3DSampleFrame) {
-  const std::filesystem::path sample = std::filesystem::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz";
+  const std::filesystem::path sample =
+      std::filesystem::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz";
   ASSERT_TRUE(std::filesystem::exists(sample)) << "the real Occ3D sample is missing: " << sample;
   const std::vector<FrameRealism> frames = realism_of_path(sample, 1);
   ASSERT_EQ(frames.size(), 1u);

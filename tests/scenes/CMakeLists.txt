@@ -10,9 +10,9 @@ occ_add_test(test_scenes_numpy
 if(TARGET CLI11::CLI11)
   occ_add_test(test_scenes_info
     SOURCES test_cmd_info.cpp ${PROJECT_SOURCE_DIR}/app/cmd_info.cpp
-    LIBS occ_scenes CLI11::CLI11 TIMEOUT 60)
+    LIBS occ_scenes occ_analysis CLI11::CLI11 TIMEOUT 60)
   # Real nuScenes infos (issue 14): a pickle written by python3-numpy, the converter, occ info.
   occ_add_test(test_scenes_real_infos
     SOURCES test_real_infos.cpp ${PROJECT_SOURCE_DIR}/app/cmd_info.cpp
-    LIBS occ_scenes CLI11::CLI11 LABEL python TIMEOUT 120)
+    LIBS occ_scenes occ_analysis CLI11::CLI11 LABEL python TIMEOUT 120)
 endif()

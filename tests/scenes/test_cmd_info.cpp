@@ -86,6 +86,19 @@ TEST(CmdInfo, DatasetSummary) {
   EXPECT_EQ(run_info({(dir.path() / kDatasetInfoFile).string(), "--sample", "3"}), out);
 }
 
+TEST(CmdInfo, RealismAgainstTheRealSample) {
+  const auto sample = test::real_sample();
+  ASSERT_TRUE(std::filesystem::exists(sample)) << "the real Occ3D sample is missing: " << sample;
+  const std::string out = run_info({sample.string(), "--realism", "--against", sample.string()});
+  EXPECT_NE(out.find("BEV pillars with any occupied voxel, %"), std::string::npos) << out;
+  EXPECT_NE(out.find("occupied voxels, %                              6.1"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("z=0"), std::string::npos) << out;
+  EXPECT_NE(out.find("vegetation                                   47.8"), std::string::npos)
+      << out;
+  EXPECT_THROW(run_info({sample.string(), "--against", sample.string()}), occ::Error);
+}
+
 TEST(CmdInfo, BadPathsAreErrors) {
   test::TempDir dir;
   EXPECT_THROW(run_info({(dir.path() / "nope").string()}), Error);

@@ -45,7 +45,8 @@ OrientedBox ego_box(const SceneWorld& w, int f) {
   return {e.pos, e.yaw, kEgoLength / 2, kEgoWidth / 2};
 }
 
-bool on_ground(const WorldMap& map, const OrientedBox& b, double inset, const std::set<uint8_t>& allowed) {
+bool on_ground(const WorldMap& map, const OrientedBox& b, double inset,
+               const std::set<uint8_t>& allowed) {
   OrientedBox inner = b;
   inner.half_length = std::max(0.05, b.half_length - inset);
   inner.half_width = std::max(0.05, b.half_width - inset);
@@ -55,7 +56,9 @@ bool on_ground(const WorldMap& map, const OrientedBox& b, double inset, const st
   return true;
 }
 
-std::string read_all(const fs::path& p) { return occ::read_file(p); }
+std::string read_all(const fs::path& p) {
+  return occ::read_file(p);
+}
 
 // Ground classes under a box's centre and inset corners, for failure messages.
 std::string grounds(const WorldMap& map, const OrientedBox& b) {
@@ -145,10 +148,12 @@ TEST(GeneratorPlausibility, AgentsNeverOverlapEachOtherOrTheEgo) {
       }
       const OrientedBox ego = ego_box(w, int(f));
       for (size_t i = 0; i < boxes.size(); ++i) {
-        ASSERT_FALSE(boxes[i].overlaps(ego, -0.02)) << "agent " << agents[i].track_id << " hits the ego at frame " << f;
+        ASSERT_FALSE(boxes[i].overlaps(ego, -0.02))
+            << "agent " << agents[i].track_id << " hits the ego at frame " << f;
         for (size_t j = i + 1; j < boxes.size(); ++j)
           ASSERT_FALSE(boxes[i].overlaps(boxes[j], -0.02))
-              << "agents " << agents[i].track_id << " and " << agents[j].track_id << " overlap at frame " << f;
+              << "agents " << agents[i].track_id << " and " << agents[j].track_id
+              << " overlap at frame " << f;
       }
     }
   }
@@ -159,25 +164,30 @@ TEST(GeneratorPlausibility, AgentsStandOnDrivableOrWalkableGround) {
                 flat = uint8_t(OccClass::OtherFlat), terrain = uint8_t(OccClass::Terrain);
   for (const SceneWorld& w : worlds()) {
     for (size_t f = 0; f < w.traffic.ego.samples.size(); ++f) {
-      ASSERT_TRUE(on_ground(w.map, ego_box(w, int(f)), 0.3, {road})) << "ego off the road at frame " << f;
+      ASSERT_TRUE(on_ground(w.map, ego_box(w, int(f)), 0.3, {road}))
+          << "ego off the road at frame " << f;
       for (const AgentTrack& t : w.traffic.agents) {
         const AgentSample& s = t.samples[f];
         const OrientedBox b{s.pos, s.yaw, t.size.x() / 2, t.size.y() / 2};
         bool mapped = true;  // skip boxes reaching beyond the rasterised area
         for (const Vec2& c : b.corners()) mapped = mapped && w.map.region().contains(c, -0.5);
         if (!mapped) continue;
-        const bool walker = t.category == AgentCategory::Pedestrian || s.status == AgentStatus::WithoutRider;
+        const bool walker =
+            t.category == AgentCategory::Pedestrian || s.status == AgentStatus::WithoutRider;
         const bool site = s.status == AgentStatus::Parked || s.status == AgentStatus::Stopped ||
                           s.status == AgentStatus::None;
         if (walker) {
           // Centre on a sidewalk, crosswalk (road) or plaza; a corner may brush a lawn at a
           // street corner, never a building.
-          EXPECT_TRUE(on_ground(w.map, OrientedBox{b.center, b.yaw, 0.05, 0.05}, 0, {walk, road, flat}) &&
-                      on_ground(w.map, b, 0.15, {walk, road, flat, terrain}))
-              << "pedestrian/cycle " << t.track_id << " frame " << f << " ground " << grounds(w.map, b);
+          EXPECT_TRUE(
+              on_ground(w.map, OrientedBox{b.center, b.yaw, 0.05, 0.05}, 0, {walk, road, flat}) &&
+              on_ground(w.map, b, 0.15, {walk, road, flat, terrain}))
+              << "pedestrian/cycle " << t.track_id << " frame " << f << " ground "
+              << grounds(w.map, b);
         } else if (s.status == AgentStatus::Moving || s.status == AgentStatus::WithRider) {
-          EXPECT_TRUE(on_ground(w.map, b, 0.3, {road})) << category_name(t.category) << " " << t.track_id
-                                                        << " drives off the road at frame " << f << " ground " << grounds(w.map, b);
+          EXPECT_TRUE(on_ground(w.map, b, 0.3, {road}))
+              << category_name(t.category) << " " << t.track_id << " drives off the road at frame "
+              << f << " ground " << grounds(w.map, b);
         } else if (site) {
           // Parked at the kerb, in road works, or inside a construction site: never in a building.
           EXPECT_TRUE(on_ground(w.map, b, 0.3, {road, walk, terrain, flat}))
@@ -196,9 +206,11 @@ TEST(GeneratorPlausibility, BoundedAccelerationYawRateAndNoTeleports) {
       for (size_t f = 1; f < t.samples.size(); ++f) {
         const AgentSample &a = t.samples[f - 1], &b = t.samples[f];
         const double acc = (b.speed - a.speed) / dt;
-        EXPECT_LE(std::abs(acc), max_acc) << (ego ? "ego" : std::string(category_name(t.category))) << " " << t.track_id << " frame " << f;
+        EXPECT_LE(std::abs(acc), max_acc) << (ego ? "ego" : std::string(category_name(t.category)))
+                                          << " " << t.track_id << " frame " << f;
         const double moved = (b.pos - a.pos).norm();
-        EXPECT_LE(moved, (std::max(a.speed, b.speed) + 0.5 * max_acc * dt) * dt + 0.05) << "track " << t.track_id << " jumps at " << f;
+        EXPECT_LE(moved, (std::max(a.speed, b.speed) + 0.5 * max_acc * dt) * dt + 0.05)
+            << "track " << t.track_id << " jumps at " << f;
         if (vehicle && moved > 0.2) {
           const double yaw_rate = std::abs(wrap_angle(b.yaw - a.yaw)) / dt;
           EXPECT_LE(yaw_rate, 1.0) << "track " << t.track_id << " spins at frame " << f;
@@ -233,9 +245,11 @@ TEST(GeneratorVariety, CommandsClassesAndStatusesAllOccur) {
   }
   EXPECT_EQ(commands.size(), 3u) << "expected go straight, turn left and turn right";
   for (int c = 0; c < kNumAgentCategories; ++c)
-    EXPECT_TRUE(categories.count(AgentCategory(c))) << "missing class " << category_name(AgentCategory(c));
-  for (AgentStatus st : {AgentStatus::Moving, AgentStatus::Stopped, AgentStatus::Parked, AgentStatus::Standing,
-                         AgentStatus::NotStanding, AgentStatus::WithRider, AgentStatus::WithoutRider})
+    EXPECT_TRUE(categories.count(AgentCategory(c)))
+        << "missing class " << category_name(AgentCategory(c));
+  for (AgentStatus st :
+       {AgentStatus::Moving, AgentStatus::Stopped, AgentStatus::Parked, AgentStatus::Standing,
+        AgentStatus::NotStanding, AgentStatus::WithRider, AgentStatus::WithoutRider})
     EXPECT_TRUE(statuses.count(st)) << "missing status " << status_name(st);
   EXPECT_GT(moving / frames, 0.25) << "the ego should be driving a good part of the time";
 }
@@ -250,7 +264,8 @@ TEST(GeneratorVariety, ClassDistributionLooksLikeOcc3D) {
       for (int c = 0; c < kNumClasses; ++c) h[size_t(c)] += gh[size_t(c)];
     }
   uint64_t total = 0, occupied = 0;
-  for (int c = 0; c < kNumClasses; ++c) total += h[size_t(c)], occupied += c == kFree ? 0 : h[size_t(c)];
+  for (int c = 0; c < kNumClasses; ++c)
+    total += h[size_t(c)], occupied += c == kFree ? 0 : h[size_t(c)];
   EXPECT_GT(double(h[kFree]) / double(total), 0.9);  // mostly free (real sample: 94 %)
   uint64_t background = 0, vehicles = 0;
   for (int c : {11, 13, 14, 15, 16}) background += h[size_t(c)];
@@ -286,9 +301,10 @@ TEST(GeneratorRealism, LidarLabelsFallInTheRealRanges) {
     OccClass c;
     double lo, hi;
   };
-  for (const Range& r : {Range{OccClass::DriveableSurface, 15, 45}, Range{OccClass::Vegetation, 8, 35},
-                         Range{OccClass::Manmade, 8, 35}, Range{OccClass::Terrain, 3, 26},
-                         Range{OccClass::Sidewalk, 4, 20}, Range{OccClass::Car, 0.8, 8}}) {
+  for (const Range& r :
+       {Range{OccClass::DriveableSurface, 15, 45}, Range{OccClass::Vegetation, 8, 35},
+        Range{OccClass::Manmade, 8, 35}, Range{OccClass::Terrain, 3, 26},
+        Range{OccClass::Sidewalk, 4, 20}, Range{OccClass::Car, 0.8, 8}}) {
     const double share = g.class_share_pct[uint8_t(r.c)];
     EXPECT_GE(share, r.lo) << class_name(uint8_t(r.c));
     EXPECT_LE(share, r.hi) << class_name(uint8_t(r.c));
@@ -327,7 +343,8 @@ TEST(GeneratorRealism, AgentHitsFollowTheirBoxes) {
       auto inside = [&](const AgentBox& b, const Eigen::Vector3f& p, double grow) {
         const double c = std::cos(b.yaw_ego), sn = std::sin(b.yaw_ego);
         const double dx = p.x() - b.center_ego.x(), dy = p.y() - b.center_ego.y();
-        return std::abs(c * dx + sn * dy) <= b.size.x() / 2 + grow && std::abs(-sn * dx + c * dy) <= b.size.y() / 2 + grow &&
+        return std::abs(c * dx + sn * dy) <= b.size.x() / 2 + grow &&
+               std::abs(-sn * dx + c * dy) <= b.size.y() / 2 + grow &&
                std::abs(p.z() - b.center_ego.z()) <= b.size.z() / 2 + grow;
       };
       for (int i = 0; i < sp.nx; ++i)
@@ -338,9 +355,10 @@ TEST(GeneratorRealism, AgentHitsFollowTheirBoxes) {
             ++voxels;
             bool found = false;
             for (const AgentBox& b : fr.agents)
-              found = found || (category_occ_class(b.category) == c && inside(b, sp.voxel_center(i, j, k), 0.36));
-            ASSERT_TRUE(found) << class_name(c) << " voxel (" << i << ", " << j << ", " << k << ") outside every box, scene "
-                               << s << " frame " << f;
+              found = found || (category_occ_class(b.category) == c &&
+                                inside(b, sp.voxel_center(i, j, k), 0.36));
+            ASSERT_TRUE(found) << class_name(c) << " voxel (" << i << ", " << j << ", " << k
+                               << ") outside every box, scene " << s << " frame " << f;
           }
       for (const AgentBox& b : fr.agents) {
         if (b.category != AgentCategory::Car || b.center_ego.head<2>().norm() > 15) continue;
@@ -349,7 +367,8 @@ TEST(GeneratorRealism, AgentHitsFollowTheirBoxes) {
         for (int i = 0; i < sp.nx && !hit; ++i)
           for (int j = 0; j < sp.ny && !hit; ++j)
             for (int k = 0; k < sp.nz && !hit; ++k)
-              hit = g.at(i, j, k) == uint8_t(OccClass::Car) && inside(b, sp.voxel_center(i, j, k), 0.36);
+              hit = g.at(i, j, k) == uint8_t(OccClass::Car) &&
+                    inside(b, sp.voxel_center(i, j, k), 0.36);
         cars_hit += hit;
       }
     }
@@ -390,8 +409,10 @@ OccupancyGrid wall_grid() {
 bool in_frustum(const GridSpec& s, const CameraSpec& c, int i, int j, int k) {
   const double d2r = 3.14159265358979323846 / 180;
   for (int corner = 0; corner < 8; ++corner) {
-    const Eigen::Vector3d p = s.origin.cast<double>() +
-                              s.voxel_size * Eigen::Vector3d(i + (corner & 1), j + ((corner >> 1) & 1), k + ((corner >> 2) & 1));
+    const Eigen::Vector3d p =
+        s.origin.cast<double>() + s.voxel_size * Eigen::Vector3d(i + (corner & 1),
+                                                                 j + ((corner >> 1) & 1),
+                                                                 k + ((corner >> 2) & 1));
     const Eigen::Vector3d d = p - c.position;
     const double cy = std::cos(c.yaw_deg * d2r), sy = std::sin(c.yaw_deg * d2r);
     const double fwd = cy * d.x() + sy * d.y(), left = -sy * d.x() + cy * d.y();

@@ -24,9 +24,7 @@ std::vector<Vec2> cubic_bezier(const Vec2& p0, const Vec2& p1, const Vec2& p2, c
   return out;
 }
 
-Polyline::Polyline(std::vector<Vec2> points) {
-  append(points);
-}
+Polyline::Polyline(std::vector<Vec2> points) { append(points); }
 
 void Polyline::append(const Vec2& p) {
   if (pts_.empty()) {

@@ -18,16 +18,10 @@ inline double wrap_angle(double a) {
   while (a < -kPi) a += 2 * kPi;
   return a;
 }
-inline Vec2 direction(double yaw) {
-  return Vec2(std::cos(yaw), std::sin(yaw));
-}
-inline double heading_of(const Vec2& v) {
-  return std::atan2(v.y(), v.x());
-}
+inline Vec2 direction(double yaw) { return Vec2(std::cos(yaw), std::sin(yaw)); }
+inline double heading_of(const Vec2& v) { return std::atan2(v.y(), v.x()); }
 // Left normal of a direction (counter-clockwise by 90 degrees).
-inline Vec2 left_normal(const Vec2& d) {
-  return Vec2(-d.y(), d.x());
-}
+inline Vec2 left_normal(const Vec2& d) { return Vec2(-d.y(), d.x()); }
 
 // Distance from p to segment [a, b]; `t` receives the clamped segment parameter in [0, 1].
 double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b, double* t = nullptr);

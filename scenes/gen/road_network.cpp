@@ -53,12 +53,9 @@ Polyline RoadNetwork::connector(int in_edge, int in_lane, int node, int out_edge
 int RoadNetwork::exit_lane(Turn turn, int in_lane, int out_edge) const {
   const int lanes = edges[size_t(out_edge)].lanes;
   switch (turn) {
-    case Turn::Left:
-      return 0;
-    case Turn::Right:
-      return lanes - 1;
-    case Turn::Straight:
-      return std::min(in_lane, lanes - 1);
+    case Turn::Left: return 0;
+    case Turn::Right: return lanes - 1;
+    case Turn::Straight: return std::min(in_lane, lanes - 1);
   }
   return 0;
 }
@@ -150,8 +147,7 @@ RoadNetwork build_road_network(Rng& rng, const TownOptions& opt) {
   for (const Candidate& c : cands) ++degree[size_t(c.a)], ++degree[size_t(c.b)];
   std::vector<size_t> order(cands.size());
   std::iota(order.begin(), order.end(), size_t(0));
-  for (size_t i = order.size(); i > 1; --i)
-    std::swap(order[i - 1], order[size_t(rng.range(0, int(i) - 1))]);
+  for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[size_t(rng.range(0, int(i) - 1))]);
   for (size_t idx : order) {
     const Candidate& c = cands[idx];
     if (c.avenue || !rng.chance(opt.remove_edge_prob)) continue;
@@ -212,10 +208,9 @@ RoadNetwork build_road_network(Rng& rng, const TownOptions& opt) {
       for (int other : node.edges) {
         if (other == ei || net.continues_straight(ei, other, int(ni))) continue;
         const RoadEdge& o = net.edges[size_t(other)];
-        const double theta = std::abs(
-            wrap_angle(net.leaving_heading(ei, int(ni)) - net.leaving_heading(other, int(ni))));
-        clear =
-            std::max(clear, (o.half_width() + o.sidewalk) / std::max(std::sin(theta), 0.6) + 2.5);
+        const double theta = std::abs(wrap_angle(net.leaving_heading(ei, int(ni)) -
+                                                 net.leaving_heading(other, int(ni))));
+        clear = std::max(clear, (o.half_width() + o.sidewalk) / std::max(std::sin(theta), 0.6) + 2.5);
       }
       double stop, crosswalk = -1;
       if (node.signalled()) {

@@ -11,15 +11,15 @@
 namespace occ::gen {
 
 struct RoadEdge {
-  int a = -1, b = -1;  // node ids; `center` runs from a to b
+  int a = -1, b = -1;     // node ids; `center` runs from a to b
   Polyline center;
-  int lanes = 1;  // lanes per direction
+  int lanes = 1;          // lanes per direction
   double lane_width = 3.5;
   double parking = 0;     // parking strip width on each side (0 = none)
   double median = 0;      // raised median width (other_flat), 0 = none
   double sidewalk = 3.5;  // sidewalk width on each side
   // Distances from node a / node b along the centre line.
-  double stop_a = 0, stop_b = 0;              // stop line (lanes end, intersection begins)
+  double stop_a = 0, stop_b = 0;            // stop line (lanes end, intersection begins)
   double crosswalk_a = -1, crosswalk_b = -1;  // crosswalk centre line, -1 = none (3 m wide)
 
   double half_width() const { return median / 2 + lanes * lane_width + parking; }
@@ -81,9 +81,9 @@ class RoadNetwork {
 struct TownOptions {
   int blocks_x = 8, blocks_y = 8;  // nodes = (blocks + 1)^2
   double block_min = 65, block_max = 105;
-  double jitter = 9;               // node position noise, metres
-  double remove_edge_prob = 0.16;  // makes T intersections and bends
-  double curved_edge_prob = 0.25;  // edges bent into gentle curves
+  double jitter = 9;                 // node position noise, metres
+  double remove_edge_prob = 0.16;    // makes T intersections and bends
+  double curved_edge_prob = 0.25;    // edges bent into gentle curves
 };
 
 // A random town road network: a jittered grid of blocks with some roads removed (T

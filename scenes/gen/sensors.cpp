@@ -10,8 +10,8 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // Marks voxels along one ray from `origin` (metres, ego frame) in unit direction `dir` until the
 // first occupied voxel (marked too), the grid boundary or `max_range`.
-void cast_ray(const GridSpec& spec, const uint8_t* sem, uint8_t* mask,
-              const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range) {
+void cast_ray(const GridSpec& spec, const uint8_t* sem, uint8_t* mask, const Eigen::Vector3d& origin,
+              const Eigen::Vector3d& dir, double max_range) {
   const float vs = spec.voxel_size;
   const Eigen::Vector3f g = (origin.cast<float>() - spec.origin) / vs;  // voxel units
   int idx[3] = {int(std::floor(g.x())), int(std::floor(g.y())), int(std::floor(g.z()))};
@@ -47,8 +47,7 @@ void cast_ray(const GridSpec& spec, const uint8_t* sem, uint8_t* mask,
   for (;;) {
     mask[lin] = 1;
     if (sem[lin] != kFree) return;
-    const int a =
-        t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
     if (t_max[a] > t_end || left[a]-- == 0) return;
     lin += dlin[a];
     t_max[a] += t_delta[a];
@@ -73,15 +72,13 @@ void lidar_mask(const OccupancyGrid& grid, std::vector<uint8_t>& mask, const Lid
   const GridSpec& spec = grid.spec;
   mask.assign(spec.count(), 0);
   for (int b = 0; b < opt.beams; ++b) {
-    const double el = (opt.min_elevation_deg + (opt.max_elevation_deg - opt.min_elevation_deg) * b /
-                                                   std::max(1, opt.beams - 1)) *
-                      kDeg;
+    const double el = (opt.min_elevation_deg +
+                       (opt.max_elevation_deg - opt.min_elevation_deg) * b / std::max(1, opt.beams - 1)) * kDeg;
     const double ce = std::cos(el), se = std::sin(el);
     int steps = opt.azimuth_steps;
     if (el < -0.02) {
       const double ground_range = (opt.position.z() - opt.ground_z) / std::tan(-el);
-      const int needed =
-          int(std::ceil(2 * 3.14159265358979323846 * ground_range / opt.ground_spacing));
+      const int needed = int(std::ceil(2 * 3.14159265358979323846 * ground_range / opt.ground_spacing));
       steps = std::clamp(needed, std::min(360, opt.azimuth_steps), opt.azimuth_steps);
     }
     for (int a = 0; a < steps; ++a) {
@@ -106,8 +103,7 @@ void camera_mask(const OccupancyGrid& grid, std::vector<uint8_t>& mask, const Ca
       const double v = -tv + 2 * tv * iv / nv;
       int nu_row = nu;
       if (v < -0.02) {
-        const double ground_range =
-            (cam.position.z() - opt.ground_z) / -v;  // along the optical axis
+        const double ground_range = (cam.position.z() - opt.ground_z) / -v;  // along the optical axis
         const double du = std::clamp(opt.ground_spacing / ground_range, step, 4 * step);
         nu_row = std::max(1, int(std::ceil(2 * tu / du)));
       }

@@ -46,8 +46,7 @@ struct CameraOptions {
 };
 
 // Both write spec.count() 0/1 values into `mask` (resized).
-void lidar_mask(const OccupancyGrid& grid, std::vector<uint8_t>& mask,
-                const LidarOptions& options = {});
+void lidar_mask(const OccupancyGrid& grid, std::vector<uint8_t>& mask, const LidarOptions& options = {});
 void camera_mask(const OccupancyGrid& grid, std::vector<uint8_t>& mask,
                  const CameraOptions& options = {},
                  const std::array<CameraSpec, 6>& rig = default_camera_rig());

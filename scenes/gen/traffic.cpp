@@ -39,8 +39,7 @@ struct TurnWeights {
   double left = 0.25, right = 0.25, straight = 0.5;
 };
 
-int choose_exit(const RoadNetwork& net, int edge, int node, int lane, Rng& rng,
-                const TurnWeights& w) {
+int choose_exit(const RoadNetwork& net, int edge, int node, int lane, Rng& rng, const TurnWeights& w) {
   std::vector<int> options;
   std::vector<double> weights;
   double total = 0;
@@ -72,8 +71,7 @@ void extend_vehicle_route(const RoadNetwork& net, Route& r, int out) {
   const double s_gate = r.path.length();
   r.path.append(net.connector(r.edge, r.lane, node, out, lane).points());
   if (net.nodes[size_t(node)].signalled())
-    r.gates.push_back(
-        {s_gate, node, approach_index(net, node, r.edge), false, 0, t, r.path.length()});
+    r.gates.push_back({s_gate, node, approach_index(net, node, r.edge), false, 0, t, r.path.length()});
   r.path.append(net.lane(out, node, lane).points());
   r.edge = out;
   r.from_node = node;
@@ -107,17 +105,13 @@ Polyline walk_line(const RoadNetwork& net, int edge, int side, int toward) {
   if (!to_b) line = line.reversed();
   const double ratio = line.length() / e.center.length();
   const int from = net.other_node(edge, toward);
-  return line.slice(walk_end(net, edge, from) * ratio,
-                    line.length() - walk_end(net, edge, toward) * ratio);
+  return line.slice(walk_end(net, edge, from) * ratio, line.length() - walk_end(net, edge, toward) * ratio);
 }
 
-double cross2(const Vec2& a, const Vec2& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
+double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 // Points joining the end A of one walking line to the start B of the next around `node`.
-std::vector<Vec2> corner_points(const Vec2& A, const Vec2& dA, const Vec2& B, const Vec2& dB,
-                                const Vec2& node) {
+std::vector<Vec2> corner_points(const Vec2& A, const Vec2& dA, const Vec2& B, const Vec2& dB, const Vec2& node) {
   const double cr = cross2(dA, dB);
   if (std::abs(cr) < 0.25) return {A, B};
   const double tA = cross2(B - A, dB) / cr, tB = cross2(B - A, dA) / cr;
@@ -127,8 +121,7 @@ std::vector<Vec2> corner_points(const Vec2& A, const Vec2& dA, const Vec2& B, co
     const double r = std::min({2.0, tA, -tB});
     const Vec2 P = C - dA * r, Q = C + dB * r;
     std::vector<Vec2> pts{A};
-    for (const Vec2& p : cubic_bezier(P, P + (C - P) * (2.0 / 3), Q + (C - Q) * (2.0 / 3), Q, 6))
-      pts.push_back(p);
+    for (const Vec2& p : cubic_bezier(P, P + (C - P) * (2.0 / 3), Q + (C - Q) * (2.0 / 3), Q, 6)) pts.push_back(p);
     pts.push_back(B);
     return pts;
   }
@@ -172,8 +165,7 @@ void extend_pedestrian_route(const RoadNetwork& net, Route& r, Rng& rng) {
   const int idx = approach_index(net, n, r.edge), count = int(inc.size());
   const bool on_left = r.side == net.left_side_leaving(r.edge, n);
   const int next_edge = inc[size_t(on_left ? (idx + 1) % count : (idx + count - 1) % count)];
-  const int next_side =
-      on_left ? -net.left_side_leaving(next_edge, n) : net.left_side_leaving(next_edge, n);
+  const int next_side = on_left ? -net.left_side_leaving(next_edge, n) : net.left_side_leaving(next_edge, n);
   const Polyline next = walk_line(net, next_edge, next_side, net.other_node(next_edge, n));
   const Vec2 dA = direction(r.path.heading_at(r.path.length())), dB = direction(next.heading_at(0));
   r.path.append(corner_points(A, dA, next.point_at(0), dB, node.pos));
@@ -282,29 +274,21 @@ struct VehicleType {
 VehicleType random_vehicle_size(AgentCategory c, Rng& rng) {
   switch (c) {
     case AgentCategory::Car:
-      return {c,
-              {rng.uniform(4.1, 4.9), rng.uniform(1.75, 2.0), rng.uniform(1.45, 1.9)},
-              rng.uniform(9, 13)};
+      return {c, {rng.uniform(4.1, 4.9), rng.uniform(1.75, 2.0), rng.uniform(1.45, 1.9)}, rng.uniform(9, 13)};
     case AgentCategory::Truck:
-      return {c,
-              {rng.uniform(6.0, 9.0), rng.uniform(2.3, 2.55), rng.uniform(2.6, 3.6)},
-              rng.uniform(8, 11)};
+      return {c, {rng.uniform(6.0, 9.0), rng.uniform(2.3, 2.55), rng.uniform(2.6, 3.6)}, rng.uniform(8, 11)};
     case AgentCategory::Bus:
       return {c, {rng.uniform(10.5, 12.2), 2.8, rng.uniform(3.1, 3.5)}, rng.uniform(8, 10)};
     case AgentCategory::Trailer:
       return {c, {rng.uniform(7.5, 10.0), 2.4, rng.uniform(3.0, 3.8)}, 8};
     case AgentCategory::ConstructionVehicle:
-      return {c,
-              {rng.uniform(5.0, 6.5), rng.uniform(2.1, 2.5), rng.uniform(2.8, 3.4)},
-              rng.uniform(5, 7)};
+      return {c, {rng.uniform(5.0, 6.5), rng.uniform(2.1, 2.5), rng.uniform(2.8, 3.4)}, rng.uniform(5, 7)};
     case AgentCategory::Motorcycle:
       return {c, {rng.uniform(1.9, 2.3), 0.8, 1.55}, rng.uniform(10, 13)};
     case AgentCategory::Bicycle:
       return {c, {rng.uniform(1.65, 1.85), 0.6, 1.7}, rng.uniform(3.5, 5.5)};
     case AgentCategory::Pedestrian:
-      return {c,
-              {rng.uniform(0.55, 0.8), rng.uniform(0.55, 0.75), rng.uniform(1.55, 1.9)},
-              rng.uniform(1.0, 1.6)};
+      return {c, {rng.uniform(0.55, 0.8), rng.uniform(0.55, 0.75), rng.uniform(1.55, 1.9)}, rng.uniform(1.0, 1.6)};
     case AgentCategory::TrafficCone:
       return {c, {0.4, 0.4, rng.uniform(0.6, 0.9)}, 0};
     case AgentCategory::Barrier:
@@ -333,8 +317,7 @@ class SpatialHash {
   // may repeat when two cells share a bucket).
   template <typename Fn>
   void query(const Vec2& p, double r, Fn&& fn) const {
-    const int x0 = cell(p.x() - r), x1 = cell(p.x() + r), y0 = cell(p.y() - r),
-              y1 = cell(p.y() + r);
+    const int x0 = cell(p.x() - r), x1 = cell(p.x() + r), y0 = cell(p.y() - r), y1 = cell(p.y() + r);
     for (int x = x0; x <= x1; ++x)
       for (int y = y0; y <= y1; ++y)
         for (uint32_t i : buckets_[bucket(x, y)]) fn(size_t(i));
@@ -374,8 +357,7 @@ class RouteNeighbourhood {
       }
   }
   bool contains(const Vec2& p) const {
-    const int x = int(std::floor((p.x() - lo_.x()) / kCell)),
-              y = int(std::floor((p.y() - lo_.y()) / kCell));
+    const int x = int(std::floor((p.x() - lo_.x()) / kCell)), y = int(std::floor((p.y() - lo_.y()) / kCell));
     return x >= 0 && y >= 0 && x < w_ && y < h_ && near_[size_t(y) * size_t(w_) + size_t(x)];
   }
 
@@ -405,8 +387,7 @@ class Simulation {
         if (sg.group_of[k] >= 0) continue;
         sg.group_of[k] = groups;
         const int o = sg.opposite[k];
-        if (o >= 0 && sg.opposite[size_t(o)] == int(k) && sg.group_of[size_t(o)] < 0)
-          sg.group_of[size_t(o)] = groups;
+        if (o >= 0 && sg.opposite[size_t(o)] == int(k) && sg.group_of[size_t(o)] < 0) sg.group_of[size_t(o)] = groups;
         ++groups;
       }
       sg.demand.assign(size_t(groups), false);
@@ -440,8 +421,7 @@ class Simulation {
     for (size_t i = 1; i < agents_.size(); ++i) out.agents.push_back(std::move(agents_[i].track));
     out.visited.min = out.visited.max = out.ego.samples[0].pos;
     for (const AgentSample& s : out.ego.samples)
-      out.visited.min = out.visited.min.cwiseMin(s.pos),
-      out.visited.max = out.visited.max.cwiseMax(s.pos);
+      out.visited.min = out.visited.min.cwiseMin(s.pos), out.visited.max = out.visited.max.cwiseMax(s.pos);
     return out;
   }
 
@@ -473,8 +453,7 @@ class Simulation {
     return agents_.back();
   }
 
-  void add_static(AgentCategory c, const Eigen::Vector3d& size, const Vec2& p, double yaw,
-                  AgentStatus st) {
+  void add_static(AgentCategory c, const Eigen::Vector3d& size, const Vec2& p, double yaw, AgentStatus st) {
     Agent& a = add_agent(c, size, Mover::Static);
     a.pos = p;
     a.yaw = yaw;
@@ -500,9 +479,7 @@ class Simulation {
 
   void set_vehicle_params(Agent& a, const VehicleType& t) {
     a.v0 = t.v0;
-    a.a_max = a.track.category == AgentCategory::Bus || a.track.category == AgentCategory::Truck
-                  ? 1.2
-                  : 1.8;
+    a.a_max = a.track.category == AgentCategory::Bus || a.track.category == AgentCategory::Truck ? 1.2 : 1.8;
     a.b = 2.5;
     a.headway = a.rng.uniform(1.0, 1.6);
     a.s0 = 2.0;
@@ -520,10 +497,10 @@ class Simulation {
             const Vec2 p = line.point_at(s);
             if (near_route(p, 80)) {
               const double r = rng_.uniform();
-              AgentCategory c = r < 0.76    ? AgentCategory::Car
-                                : r < 0.84  ? AgentCategory::Truck
-                                : r < 0.89  ? AgentCategory::Bus
-                                : r < 0.94  ? AgentCategory::Motorcycle
+              AgentCategory c = r < 0.76   ? AgentCategory::Car
+                                : r < 0.84 ? AgentCategory::Truck
+                                : r < 0.89 ? AgentCategory::Bus
+                                : r < 0.94 ? AgentCategory::Motorcycle
                                 : r < 0.985 ? AgentCategory::Bicycle
                                             : AgentCategory::ConstructionVehicle;
               VehicleType t = random_vehicle_size(c, rng_);
@@ -532,8 +509,8 @@ class Simulation {
               pose_on_path(line, s, &pos, &yaw);
               const OrientedBox b{pos, yaw, t.size.x() / 2, t.size.y() / 2};
               // Keep the ego's own lane clear ahead at the start, so scenes open with driving.
-              const bool ego_lane = int(ei) == plan_.edge && from == plan_.from_node &&
-                                    lane == plan_.lane && s > plan_.s - 15 && s < plan_.s + 70;
+              const bool ego_lane = int(ei) == plan_.edge && from == plan_.from_node && lane == plan_.lane &&
+                                    s > plan_.s - 15 && s < plan_.s + 70;
               if (!ego_lane && (pos - agents_[0].pos).norm() > 14 && is_free(b, 1.0)) {
                 Agent& a = add_agent(c, t.size, Mover::Vehicle);
                 a.route = start_vehicle_route(net_, int(ei), from, lane);
@@ -541,8 +518,7 @@ class Simulation {
                 set_vehicle_params(a, t);
                 // Arrive slow enough to stop at the end of the lane if the signal is red.
                 const double to_end = line.length() - s - t.size.x() / 2;
-                a.v = std::min(a.v0 * a.rng.uniform(0.4, 1.0),
-                               std::sqrt(2 * 2.0 * std::max(0.0, to_end - 2)));
+                a.v = std::min(a.v0 * a.rng.uniform(0.4, 1.0), std::sqrt(2 * 2.0 * std::max(0.0, to_end - 2)));
                 a.pos = pos;
                 a.yaw = yaw;
               }
@@ -564,20 +540,16 @@ class Simulation {
         double s = e.stop_a + 6 + rng_.uniform(0, 5);
         while (s < len - e.stop_b - 6) {
           const double r = rng_.uniform();
-          const AgentCategory c = r < 0.86   ? AgentCategory::Car
-                                  : r < 0.96 ? AgentCategory::Truck
-                                             : AgentCategory::Trailer;
+          const AgentCategory c = r < 0.86 ? AgentCategory::Car : r < 0.96 ? AgentCategory::Truck : AgentCategory::Trailer;
           VehicleType t = random_vehicle_size(c, rng_);
           const double occupied = 0.55 * opt_.parked_density;
           const double mid = s + t.size.x() / 2;
           const Vec2 p = line.point_at(mid);
-          if (mid + t.size.x() / 2 < len - e.stop_b - 6 && near_route(p, 80) &&
-              rng_.chance(occupied)) {
+          if (mid + t.size.x() / 2 < len - e.stop_b - 6 && near_route(p, 80) && rng_.chance(occupied)) {
             // Parked in the direction of traffic on that side, nudged towards the kerb.
             double yaw = line.heading_at(mid) + (side > 0 ? kPi : 0.0) + rng_.uniform(-0.03, 0.03);
             const Vec2 kerb = left_normal(direction(line.heading_at(mid))) * double(side);
-            const Vec2 c_pos =
-                p + kerb * (c == AgentCategory::Car ? rng_.uniform(0.0, 0.15) : 0.05);
+            const Vec2 c_pos = p + kerb * (c == AgentCategory::Car ? rng_.uniform(0.0, 0.15) : 0.05);
             const OrientedBox b{c_pos, yaw, t.size.x() / 2, t.size.y() / 2};
             if (is_free(b, 0.3)) add_static(c, t.size, c_pos, wrap_angle(yaw), AgentStatus::Parked);
           }
@@ -596,8 +568,7 @@ class Simulation {
       const int side = rng_.chance(0.5) ? 1 : -1;
       const double len = e.center.length();
       const double length = rng_.uniform(16, 28);
-      const double s0 =
-          rng_.uniform(e.stop_a + 6, std::max(e.stop_a + 6.5, len - e.stop_b - 6 - length));
+      const double s0 = rng_.uniform(e.stop_a + 6, std::max(e.stop_a + 6.5, len - e.stop_b - 6 - length));
       if (s0 + length > len - e.stop_b - 4) continue;
       const double lane_edge = e.median / 2 + e.lanes * e.lane_width;
       const Polyline cone_line = e.center.offset(side * (lane_edge + 0.25));
@@ -612,8 +583,8 @@ class Simulation {
       for (double s : {s0 - 1.0, s0 + length + 1.0}) {
         VehicleType t = random_vehicle_size(AgentCategory::Barrier, rng_);
         t.size.x() = std::min(t.size.x(), e.parking - 0.2);
-        add_static(AgentCategory::Barrier, t.size, mid_line.point_at(s),
-                   mid_line.heading_at(s) + kPi / 2, AgentStatus::None);
+        add_static(AgentCategory::Barrier, t.size, mid_line.point_at(s), mid_line.heading_at(s) + kPi / 2,
+                   AgentStatus::None);
       }
       VehicleType m = random_vehicle_size(AgentCategory::ConstructionVehicle, rng_);
       m.size.y() = 2.1;
@@ -632,10 +603,8 @@ class Simulation {
       const int machines = rng_.range(1, 2);
       for (int i = 0; i < machines + 4; ++i) {
         const bool machine = i < machines;
-        const AgentCategory c =
-            machine
-                ? (rng_.chance(0.8) ? AgentCategory::ConstructionVehicle : AgentCategory::Trailer)
-                : (rng_.chance(0.6) ? AgentCategory::TrafficCone : AgentCategory::Barrier);
+        const AgentCategory c = machine ? (rng_.chance(0.8) ? AgentCategory::ConstructionVehicle : AgentCategory::Trailer)
+                                        : (rng_.chance(0.6) ? AgentCategory::TrafficCone : AgentCategory::Barrier);
         VehicleType t = random_vehicle_size(c, rng_);
         const Vec2 p = a.center + f * rng_.uniform(-a.half_length, a.half_length) * 0.8 +
                        l * rng_.uniform(-a.half_width, a.half_width) * 0.8;
@@ -644,10 +613,9 @@ class Simulation {
         bool inside = true;
         for (const Vec2& q : b.corners()) inside = inside && a.contains(q);
         if (!inside || !is_free(b, 0.5)) continue;
-        const AgentStatus st =
-            c == AgentCategory::ConstructionVehicle || c == AgentCategory::Trailer
-                ? (rng_.chance(0.5) ? AgentStatus::Parked : AgentStatus::Stopped)
-                : AgentStatus::None;
+        const AgentStatus st = c == AgentCategory::ConstructionVehicle || c == AgentCategory::Trailer
+                                   ? (rng_.chance(0.5) ? AgentStatus::Parked : AgentStatus::Stopped)
+                                   : AgentStatus::None;
         add_static(c, t.size, p, yaw, st);
       }
     }
@@ -722,14 +690,12 @@ class Simulation {
           for (int g = 0; g < group; ++g) {
             VehicleType t = random_vehicle_size(c, rng_);
             if (st == AgentStatus::NotStanding) t.size.z() = rng_.uniform(1.0, 1.3);
-            if (st == AgentStatus::WithoutRider)
-              t.size.z() = c == AgentCategory::Bicycle ? 1.1 : 1.25;
+            if (st == AgentStatus::WithoutRider) t.size.z() = c == AgentCategory::Bicycle ? 1.1 : 1.25;
             const double sq = s - 8 + g * (t.size.x() + 0.4);
             if (sq < e.stop_a + 2 || sq > len - e.stop_b - 2) continue;  // not into the corners
             const Vec2 q = line.point_at(sq);
             const OrientedBox b{q, yaw, t.size.x() / 2, t.size.y() / 2};
-            if (clear_of_sidewalk_obstacles(b) && is_free(b, 0.3))
-              add_static(c, t.size, q, wrap_angle(yaw), st);
+            if (clear_of_sidewalk_obstacles(b) && is_free(b, 0.3)) add_static(c, t.size, q, wrap_angle(yaw), st);
           }
         }
       }
@@ -760,8 +726,7 @@ class Simulation {
 
   bool gate_open(const Agent& a, const Gate& g) const {
     const Signal& sg = signals_[size_t(g.node)];
-    if (g.pedestrian)
-      return sg.phase == Signal::kWalk && sg.walk_left() > g.crossing_length / a.v0 + 1.0;
+    if (g.pedestrian) return sg.phase == Signal::kWalk && sg.walk_left() > g.crossing_length / a.v0 + 1.0;
     if (sg.phase != sg.group_of[size_t(g.approach)]) return false;
     if (g.turn != Turn::Left) return true;
     // A left turn waits for a gap in oncoming traffic (approaching or inside the intersection).
@@ -779,8 +744,7 @@ class Simulation {
       }
       if (o.next_gate > 0 && o.next_gate - 1 < gates.size()) {
         const Gate& pg = gates[o.next_gate - 1];
-        if (pg.node == g.node && pg.approach == opp && pg.turn != Turn::Left && o.v > 0.5 &&
-            o.s < pg.s_exit + 3)
+        if (pg.node == g.node && pg.approach == opp && pg.turn != Turn::Left && o.v > 0.5 && o.s < pg.s_exit + 3)
           return false;
       }
     }
@@ -811,8 +775,7 @@ class Simulation {
     double acc = a.a_max * (1 - std::pow(v / a.v0, 4));
     auto interact = [&](double gap, double v_lead) {
       const double dv = v - v_lead;
-      const double s_star =
-          a.s0 + std::max(0.0, v * a.headway + v * dv / (2 * std::sqrt(a.a_max * a.b)));
+      const double s_star = a.s0 + std::max(0.0, v * a.headway + v * dv / (2 * std::sqrt(a.a_max * a.b)));
       gap = std::max(gap, 0.05);
       acc = std::min(acc, a.a_max * (1 - std::pow(v / a.v0, 4) - (s_star / gap) * (s_star / gap)));
     };
@@ -858,8 +821,7 @@ class Simulation {
           }
           if (!in_way) continue;
           const double v_lead = std::max(0.0, o.v * std::cos(o.yaw - a.yaw));
-          interact(d - a.half_length() - (ped ? 0.1 : 0.3),
-                   o.mover == Mover::Static ? 0.0 : v_lead);
+          interact(d - a.half_length() - (ped ? 0.1 : 0.3), o.mover == Mover::Static ? 0.0 : v_lead);
           hit = true;
         }
         if (hit) break;
@@ -910,8 +872,7 @@ class Simulation {
       a.v = v_new;
       a.pos = p;
       a.yaw = yaw;
-      while (a.next_gate < a.route.gates.size() &&
-             a.s - a.half_length() > a.route.gates[a.next_gate].s) {
+      while (a.next_gate < a.route.gates.size() && a.s - a.half_length() > a.route.gates[a.next_gate].s) {
         ++a.next_gate;
         a.committed = false;
       }
@@ -929,8 +890,7 @@ class Simulation {
         s.status = a.fixed_status;
       } else if (a.mover == Mover::Pedestrian) {
         s.status = a.v > 0.2 ? AgentStatus::Moving : AgentStatus::Standing;
-      } else if (a.track.category == AgentCategory::Bicycle ||
-                 a.track.category == AgentCategory::Motorcycle) {
+      } else if (a.track.category == AgentCategory::Bicycle || a.track.category == AgentCategory::Motorcycle) {
         s.status = AgentStatus::WithRider;
       } else {
         s.status = a.v > 0.3 ? AgentStatus::Moving : AgentStatus::Stopped;
@@ -958,8 +918,7 @@ EgoPlan plan_ego(const RoadNetwork& net, Rng& rng, double length) {
   // Start on a street near the town centre, so the route stays well inside the town.
   std::vector<int> central;
   for (size_t ei = 0; ei < net.edges.size(); ++ei)
-    if (net.edges[ei].center.point_at(net.edges[ei].center.length() / 2).norm() < 130)
-      central.push_back(int(ei));
+    if (net.edges[ei].center.point_at(net.edges[ei].center.length() / 2).norm() < 130) central.push_back(int(ei));
   if (central.empty()) central.push_back(0);
   EgoPlan plan;
   plan.edge = central[size_t(rng.range(0, int(central.size()) - 1))];

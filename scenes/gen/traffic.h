@@ -19,7 +19,7 @@ namespace occ::gen {
 struct AgentSample {
   Vec2 pos = Vec2::Zero();  // box centre
   double yaw = 0;
-  double speed = 0;  // m/s along the heading
+  double speed = 0;         // m/s along the heading
   Vec2 velocity = Vec2::Zero();
   AgentStatus status = AgentStatus::None;
 };
@@ -48,9 +48,9 @@ struct TrafficResult {
 // The ego's planned route from its start: the first `length` metres (used to size the map).
 struct EgoPlan {
   int edge = -1, from_node = -1, lane = 0;  // first lane: `edge` travelled away from `from_node`
-  double s = 0;                             // start position along the first lane
-  std::vector<int> exits;                   // edge taken at each successive node
-  Polyline route;                           // the planned centre line
+  double s = 0;                              // start position along the first lane
+  std::vector<int> exits;                    // edge taken at each successive node
+  Polyline route;                            // the planned centre line
 };
 EgoPlan plan_ego(const RoadNetwork& net, Rng& rng, double length);
 

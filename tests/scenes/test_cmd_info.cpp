@@ -94,8 +94,7 @@ TEST(CmdInfo, RealismAgainstTheRealSample) {
   EXPECT_NE(out.find("occupied voxels, %                              6.1"), std::string::npos)
       << out;
   EXPECT_NE(out.find("z=0"), std::string::npos) << out;
-  EXPECT_NE(out.find("vegetation                                   47.8"), std::string::npos)
-      << out;
+  EXPECT_NE(out.find("    vegetation                                 47.8"), std::string::npos) << out;
   EXPECT_THROW(run_info({sample.string(), "--against", sample.string()}), occ::Error);
 }
 

@@ -30,8 +30,25 @@ GeneratorOptions small_options(int frames, uint64_t seed = 3) {
   return o;
 }
 
-// Scenes built once and shared by the plausibility tests (about 0.3 s of CPU each).
+GeneratorOptions solid_options(int frames, uint64_t seed = 3) {
+  GeneratorOptions o = small_options(frames, seed);
+  o.labels = LabelMode::Solid;
+  return o;
+}
+
+// Scenes built once and shared by the plausibility tests (about 0.3 s of CPU each). Traffic,
+// layout and relief do not depend on the label mode; these skip the LiDAR accumulation.
 const std::vector<SceneWorld>& worlds() {
+  static const std::vector<SceneWorld> w = [] {
+    std::vector<SceneWorld> v;
+    for (int s = 0; s < 6; ++s) v.push_back(build_scene_world(solid_options(40), s));
+    return v;
+  }();
+  return w;
+}
+
+// The same scenes with their accumulated LiDAR hits (the default labels; ~1 s of CPU each).
+const std::vector<SceneWorld>& lidar_worlds() {
   static const std::vector<SceneWorld> w = [] {
     std::vector<SceneWorld> v;
     for (int s = 0; s < 6; ++s) v.push_back(build_scene_world(small_options(40), s));
@@ -257,9 +274,9 @@ TEST(GeneratorVariety, CommandsClassesAndStatusesAllOccur) {
 TEST(GeneratorVariety, ClassDistributionLooksLikeOcc3D) {
   const GeneratorOptions o = small_options(40);
   ClassHistogram h{};
-  for (size_t s = 0; s < worlds().size(); ++s)
+  for (size_t s = 0; s < lidar_worlds().size(); ++s)
     for (int f : {5, 25}) {
-      const OccupancyGrid g = make_grid(worlds()[s], o, f);
+      const OccupancyGrid g = make_grid(lidar_worlds()[s], o, f);
       const ClassHistogram gh = g.histogram();
       for (int c = 0; c < kNumClasses; ++c) h[size_t(c)] += gh[size_t(c)];
     }
@@ -284,9 +301,9 @@ TEST(GeneratorRealism, LidarLabelsFallInTheRealRanges) {
   const GeneratorOptions o = small_options(40);
   std::vector<FrameRealism> frames;
   std::set<int> ground_layers;
-  for (size_t s = 0; s < worlds().size(); ++s)
+  for (size_t s = 0; s < lidar_worlds().size(); ++s)
     for (int f : {5, 20, 35}) {
-      frames.push_back(frame_realism(make_grid(worlds()[s], o, f)));
+      frames.push_back(frame_realism(make_grid(lidar_worlds()[s], o, f)));
       ground_layers.insert(frames.back().ground_layer);
     }
   const RealismSummary g = summarise(frames);
@@ -323,7 +340,7 @@ TEST(GeneratorRealism, SolidLabelsAreSolid) {
   o.labels = LabelMode::Solid;
   for (size_t s = 0; s < 3; ++s) {
     const FrameRealism r = frame_realism(make_grid(worlds()[s], o, 10));
-    const FrameRealism l = frame_realism(make_grid(worlds()[s], small_options(40), 10));
+    const FrameRealism l = frame_realism(make_grid(lidar_worlds()[s], small_options(40), 10));
     EXPECT_GT(r.pillars_pct, l.pillars_pct + 10) << "scene " << s;
     EXPECT_GT(r.occupied_pct, l.occupied_pct) << "scene " << s;
   }
@@ -337,8 +354,8 @@ TEST(GeneratorRealism, AgentHitsFollowTheirBoxes) {
   size_t voxels = 0, cars_near = 0, cars_hit = 0;
   for (size_t s = 0; s < 3; ++s)
     for (int f : {3, 21, 39}) {
-      const Frame fr = make_frame(worlds()[s], o, int(s), f);
-      const OccupancyGrid g = make_grid(worlds()[s], o, f);
+      const Frame fr = make_frame(lidar_worlds()[s], o, int(s), f);
+      const OccupancyGrid g = make_grid(lidar_worlds()[s], o, f);
       const GridSpec& sp = g.spec;
       auto inside = [&](const AgentBox& b, const Eigen::Vector3f& p, double grow) {
         const double c = std::cos(b.yaw_ego), sn = std::sin(b.yaw_ego);
@@ -445,7 +462,7 @@ TEST(GeneratorMasks, CameraMaskIsEmptyBehindOccluders) {
 
 TEST(GeneratorMasks, CameraMaskOnlyInsideTheFrusta) {
   const SceneWorld& w = worlds()[0];
-  const OccupancyGrid g = make_grid(w, small_options(40), 12);
+  const OccupancyGrid g = make_grid(w, solid_options(40), 12);
   const GridSpec& s = g.spec;
   auto rig = default_camera_rig();  // riding with the ground under the ego, as make_grid places it
   for (CameraSpec& c : rig) c.position.z() += ego_pose(w, 12).ground_z - kGroundZ;
@@ -479,7 +496,7 @@ TEST(GeneratorMasks, LidarMaskIsSane) {
   EXPECT_EQ(behind, 0u);
   EXPECT_EQ(wall.mask_lidar[s.index(125, 100, 3)], 1);
 
-  const OccupancyGrid g = make_grid(worlds()[1], small_options(40), 8);
+  const OccupancyGrid g = make_grid(lidar_worlds()[1], small_options(40), 8);
   size_t observed = 0;
   for (uint8_t m : g.mask_lidar) observed += m;
   const double share = double(observed) / double(s.count());

@@ -34,6 +34,9 @@ int main(int argc, char** argv) {
   occ::app::add_figure_command(app);
   occ::app::add_plot_command(app);
 
+  // The interactive studio in a browser.
+  occ::app::add_studio_command(app);
+
   const int status = occ::app::run_cli(app, argc, argv);
   return status != 0 ? status : model_command_status;
 }

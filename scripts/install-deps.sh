@@ -23,6 +23,9 @@ packages=(
   # figure and mesh tests: SVG parsed as XML (expat), PDFs probed and rasterised (poppler),
   # glTF checked by the Khronos validator (npm package, see tests/exports_fig/)
   libexpat1-dev poppler-utils nodejs
+  # the studio: Boost.Beast serves the page and the WebSocket (header-only), libturbojpeg encodes
+  # the streamed frames, Debian's chromium runs the end-to-end test (playwright-core drives it)
+  libboost-dev libturbojpeg0-dev chromium
 )
 
 # The Khronos glTF validator is an npm package, not a Debian one: installed into the test folder
@@ -49,6 +52,7 @@ done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
   install_gltf_validator
+  bash "$(dirname "$0")/install-studio-e2e.sh"
   exit 0
 fi
 
@@ -59,4 +63,5 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 install_gltf_validator
+bash "$(dirname "$0")/install-studio-e2e.sh"
 echo "install-deps: done"

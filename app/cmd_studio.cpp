@@ -1,0 +1,112 @@
+// occ studio: the interactive studio in a browser. Opens a dataset (or one labels.npz) and its
+// forecasts, prints one URL with a fresh access token, and serves until Ctrl-C. The UI is drawn
+// on this machine (offscreen GL) and streamed, so it works over `ssh -L` with nothing installed
+// on the laptop but a browser. docs/STUDIO.md is the user's guide.
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <pthread.h>
+
+#include <CLI/CLI.hpp>
+
+#include "app/commands.h"
+#include "scenes/error.h"
+#include "studio/access.h"
+#include "studio/studio.h"
+#include "studio/studio_data.h"
+
+namespace occ::app {
+namespace {
+
+struct StudioArgs {
+  std::string data;
+  std::vector<std::string> forecasts;
+  std::string host = "127.0.0.1";
+  int port = 0;
+  std::string exports;
+  int jpeg_quality = 85;
+  bool log_frames = false;
+};
+
+void run_studio(const StudioArgs& a) {
+  std::vector<std::filesystem::path> forecasts(a.forecasts.begin(), a.forecasts.end());
+  auto data = studio::StudioData::open(a.data, forecasts);
+
+  studio::StudioOptions options;
+  options.host = a.host;
+  options.port = a.port;
+  options.export_dir = a.exports;
+  options.jpeg_quality = a.jpeg_quality;
+  options.log_frames = a.log_frames;
+
+  // Ctrl-C / SIGTERM end the studio cleanly: the signals are blocked in every thread and one
+  // thread waits for them (no work in a signal handler).
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  studio::Studio app(data, options);
+  if (!studio::is_loopback_host(a.host))
+    std::fprintf(stderr,
+                 "studio: WARNING: listening on %s, not loopback: anyone who can reach this "
+                 "address and has the token can use the studio and read its exports. Prefer "
+                 "the default 127.0.0.1 with `ssh -L`.\n",
+                 a.host.c_str());
+  std::fprintf(stderr, "studio: %s, %zu scene(s), %zu forecast folder(s); exports go to %s\n",
+               a.data.c_str(), data->dataset().scenes.size(), data->forecasts().size(),
+               app.export_dir().c_str());
+  std::printf("studio: %s\n", app.url().c_str());
+  std::fflush(stdout);
+
+  std::thread watcher([&app, signals]() {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    if (sig == SIGINT || sig == SIGTERM) app.stop();
+  });
+  struct Unblock {
+    std::thread& w;
+    ~Unblock() {
+      // Wake the watcher if run() ended for another reason.
+      pthread_kill(w.native_handle(), SIGTERM);
+      w.join();
+    }
+  } unblock{watcher};
+  app.run();
+  std::fprintf(stderr, "studio: stopped\n");
+}
+
+}  // namespace
+
+void add_studio_command(CLI::App& app) {
+  auto args = std::make_shared<StudioArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "studio",
+      "Interactive studio in the browser: scrub, orbit, compare forecasts with ground truth, "
+      "export what you see.");
+  cmd->footer(
+      "Prints 'studio: http://127.0.0.1:PORT/?token=TOKEN'. On a remote server: ssh -L "
+      "PORT:127.0.0.1:PORT server, then open the link locally. See docs/STUDIO.md.");
+  cmd->add_option("data", args->data,
+                  "dataset root (occ_infos.json, gts/), a labels.npz or a folder holding one")
+      ->required();
+  cmd->add_option("--forecast,-f", args->forecasts,
+                  "forecast folder (forecast.json + <scene>/<token>/forecast.npz); repeatable");
+  cmd->add_option("--host", args->host,
+                  "address to listen on; anything but loopback prints a warning")
+      ->capture_default_str();
+  cmd->add_option("--port", args->port, "port (0 = a free one)")->capture_default_str();
+  cmd->add_option("--exports", args->exports,
+                  "folder for exported files (default: a new folder in the temp dir)");
+  cmd->add_option("--jpeg-quality", args->jpeg_quality, "quality of streamed frames, 1..100")
+      ->capture_default_str();
+  cmd->add_flag("--log-frames", args->log_frames, "print each frame's timings on stderr");
+  cmd->callback([args] { run_studio(*args); });
+}
+
+}  // namespace occ::app

@@ -1,0 +1,133 @@
+// One browser connection's studio: its ImGui context, view state, input queue and viewport
+// images. The network thread feeds it input (ClientHandler); the render thread draws it.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <functional>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/camera.h"
+#include "render/renderer.h"
+#include "studio/frame_encoder.h"
+#include "studio/input.h"
+#include "studio/panel_scene.h"
+#include "studio/server.h"
+#include "studio/ui.h"
+#include "studio/view_state.h"
+
+struct ImGuiContext;
+
+namespace occ::studio {
+
+class StudioData;
+class UiRenderer;
+
+using Clock = std::chrono::steady_clock;
+
+// Prepared scenes (greedy meshes) shared by every session: orbiting re-renders, never re-meshes.
+class PreparedCache {
+ public:
+  std::shared_ptr<const PreparedScene> get(const PanelSceneKey& key, bool bev,
+                                           const std::function<RenderScene()>& make,
+                                           const Camera& camera);
+
+ private:
+  static constexpr size_t kEntries = 16;
+  struct Entry {
+    PanelSceneKey key;
+    bool bev;
+    std::shared_ptr<const PreparedScene> prepared;
+  };
+  std::list<Entry> entries_;
+};
+
+// What the render thread lends a session to draw with.
+struct RenderResources {
+  UiRenderer& ui;
+  Renderer& renderer;
+  JpegEncoder& jpeg;
+  DownloadRegistry& downloads;
+  PreparedCache& prepared;
+  std::filesystem::path export_dir;
+  int jpeg_quality = 85;
+};
+
+// Frame timing figures for the log and docs/PERFORMANCE.md.
+struct FrameTimes {
+  double ui_ms = 0, viewports_ms = 0, draw_ms = 0, encode_ms = 0, total_ms = 0;
+  int viewports_rendered = 0;
+};
+
+class Session : public ClientHandler {
+ public:
+  // `wake` tells the render thread a session may want a frame.
+  Session(std::shared_ptr<StudioData> data, std::shared_ptr<ClientLink> link,
+          std::function<void()> wake);
+  ~Session() override;
+
+  // ClientHandler (network thread).
+  void on_event(const InputEvent& event) override;
+  void on_frame_sent() override;
+  void on_close() override;
+
+  // Render thread.
+  bool closed() const;
+  // When the next frame is due: now (input waiting or settling), a playback tick, or never.
+  std::optional<Clock::time_point> next_frame_due() const;
+  // Runs one UI frame, renders changed viewports, sends the frame and the state if the picture
+  // changed. Errors (unreadable frames) are shown to this client, never thrown.
+  FrameTimes render(RenderResources& resources);
+  // Frees GL objects and the ImGui context; on the render thread before destruction.
+  void release(UiRenderer& ui);
+
+ private:
+  struct Panel {
+    unsigned texture = 0;
+    int width = 0, height = 0;
+    PanelSceneKey key;
+    Camera camera;
+    bool has_image = false;
+    ImageRGBA color;
+    Buffer2D<float> depth;
+  };
+  class Source;
+
+  void ensure_context(UiRenderer& ui);
+  void render_viewports(RenderResources& r, const UiOutput& out, FrameTimes& times);
+  void export_png(RenderResources& r, const UiOutput& out);
+  void export_screen(RenderResources& r, const std::vector<uint8_t>& rgba_bottom_up, int w, int h);
+  std::string state_json(const UiOutput& out) const;
+
+  std::shared_ptr<StudioData> data_;
+  std::shared_ptr<ClientLink> link_;
+  std::function<void()> wake_;
+
+  mutable std::mutex mutex_;  // guards queue_, closed_, frame_sent_
+  InputQueue queue_;
+  bool closed_ = false;
+
+  // Render thread only.
+  ImGuiContext* imgui_ = nullptr;
+  DisplaySize display_;
+  float style_scale_ = 1.0f;
+  ViewState state_;
+  UiMemo memo_;
+  std::vector<Panel> panels_;
+  int settle_frames_ = 1;  // the first frame
+  Clock::time_point last_frame_ = Clock::now();
+  Clock::time_point last_playback_ = Clock::now();
+  size_t last_hash_ = 0;
+  uint64_t frames_sent_ = 0;
+  int export_count_ = 0;
+  std::string error_;
+  bool camera_initialised_ = false;
+};
+
+}  // namespace occ::studio

@@ -1,0 +1,360 @@
+#include "studio/internal/session.h"
+
+#include <imgui.h>
+#include <imgui_internal.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+
+#include "exports/png.h"
+#include "render/scene_geometry.h"
+#include "scenes/error.h"
+#include "studio/internal/ui_renderer.h"
+#include "studio/studio_data.h"
+
+namespace occ::studio {
+namespace {
+
+double ms_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+bool same_pose(const Camera& a, const Camera& b) {
+  return a.eye == b.eye && a.target == b.target && a.up == b.up && a.projection == b.projection &&
+         a.fov_y_deg == b.fov_y_deg && a.ortho_height == b.ortho_height && a.width == b.width &&
+         a.height == b.height;
+}
+
+}  // namespace
+
+std::shared_ptr<const PreparedScene> PreparedCache::get(const PanelSceneKey& key, bool bev,
+                                                        const std::function<RenderScene()>& make,
+                                                        const Camera& camera) {
+  for (auto it = entries_.begin(); it != entries_.end(); ++it)
+    if (it->key == key && it->bev == bev) {
+      entries_.splice(entries_.end(), entries_, it);
+      return entries_.back().prepared;
+    }
+  entries_.push_back(Entry{key, bev, prepare_scene(make(), camera)});
+  while (entries_.size() > kEntries) entries_.pop_front();
+  return entries_.back().prepared;
+}
+
+// The UI's view of this session's panels.
+class Session::Source : public ViewportSource {
+ public:
+  Source(Session& s, UiRenderer& ui) : s_(s), ui_(ui) {}
+  void* texture(int index, int width, int height) override {
+    if (int(s_.panels_.size()) <= index) s_.panels_.resize(size_t(index) + 1);
+    Panel& p = s_.panels_[size_t(index)];
+    if (p.texture == 0) p.texture = ui_.create_texture();
+    p.width = width;
+    p.height = height;
+    return reinterpret_cast<void*>(static_cast<intptr_t>(p.texture));
+  }
+  std::optional<Eigen::Vector3f> surface_point(int index, float px, float py) override {
+    if (index >= int(s_.panels_.size())) return std::nullopt;
+    const Panel& p = s_.panels_[size_t(index)];
+    if (!p.has_image || p.depth.width == 0 || px < 0 || py < 0) return std::nullopt;
+    const int x = int(px), y = int(py);
+    if (x >= p.depth.width || y >= p.depth.height) return std::nullopt;
+    const float depth = p.depth.at(x, y);
+    if (!std::isfinite(depth)) return std::nullopt;
+    Eigen::Vector3f origin, dir;
+    p.camera.ray(float(x) + 0.5f, float(y) + 0.5f, origin, dir);
+    const float along = dir.dot(p.camera.forward());
+    if (along <= 1e-6f) return std::nullopt;
+    // Depth runs along the forward axis; step a few centimetres past the surface, into the voxel.
+    return Eigen::Vector3f(origin + dir * (depth / along + 0.05f));
+  }
+
+ private:
+  Session& s_;
+  UiRenderer& ui_;
+};
+
+Session::Session(std::shared_ptr<StudioData> data, std::shared_ptr<ClientLink> link,
+                 std::function<void()> wake)
+    : data_(std::move(data)), link_(std::move(link)), wake_(std::move(wake)) {
+  select_scene(state_, *data_, 0);
+}
+
+Session::~Session() = default;
+
+void Session::on_event(const InputEvent& event) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push(event);
+  }
+  wake_();
+}
+
+void Session::on_frame_sent() {
+  wake_();
+}
+
+void Session::on_close() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closed_ = true;
+  }
+  wake_();
+}
+
+bool Session::closed() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return closed_;
+}
+
+std::optional<Clock::time_point> Session::next_frame_due() const {
+  if (link_->frame_pending()) return std::nullopt;  // woken again by on_frame_sent()
+  bool input = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (closed_) return std::nullopt;
+    input = !queue_.empty();
+  }
+  if (input || settle_frames_ > 0) return Clock::now();
+  const double wait = seconds_to_next_frame(state_);
+  if (!std::isfinite(wait)) return std::nullopt;
+  return last_playback_ +
+         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait));
+}
+
+void Session::ensure_context(UiRenderer& ui) {
+  if (imgui_ != nullptr) {
+    ImGui::SetCurrentContext(imgui_);
+    return;
+  }
+  imgui_ = ImGui::CreateContext();
+  ImGui::SetCurrentContext(imgui_);
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // no imgui.ini on the server
+  io.LogFilename = nullptr;
+  io.BackendPlatformName = "occ-studio-websocket";
+  configure_key_map(io);
+  ImGui::StyleColorsDark();
+  ui.init_imgui();
+}
+
+void Session::release(UiRenderer& ui) {
+  for (Panel& p : panels_)
+    if (p.texture != 0) ui.delete_texture(p.texture);
+  panels_.clear();
+  if (imgui_ != nullptr) {
+    ImGui::SetCurrentContext(imgui_);
+    ui.shutdown_imgui();
+    ImGui::DestroyContext(imgui_);
+    imgui_ = nullptr;
+  }
+}
+
+void Session::render_viewports(RenderResources& r, const UiOutput& out, FrameTimes& times) {
+  const float ego = ego_height(state_, *data_, memo_);
+  for (size_t i = 0; i < out.viewports.size() && i < panels_.size(); ++i) {
+    const ViewportRect& v = out.viewports[i];
+    Panel& p = panels_[i];
+    const Camera camera =
+        state_.camera.at_size(std::max(p.width, 8), std::max(p.height, 8), GridSpec::occ3d(), ego);
+    const PanelSceneKey key = panel_scene_key(state_, v.panel);
+    if (p.has_image && p.key == key && same_pose(p.camera, camera)) continue;
+    std::optional<RenderScene> scene = panel_scene(state_, v.panel, *data_);
+    if (!scene) {
+      ImageRGBA blank(camera.width, camera.height, 0x2a2d33ff);
+      r.ui.upload(p.texture, blank);
+      p.color = std::move(blank);
+      p.depth = Buffer2D<float>();
+    } else {
+      const bool bev = scene->quality.fast_bev && is_top_down(camera);
+      auto prepared = r.prepared.get(
+          key, bev, [&]() { return *std::move(scene); }, camera);
+      RenderOutput o = r.renderer.render(*prepared, camera);
+      r.ui.upload(p.texture, o.color);
+      p.color = std::move(o.color);
+      p.depth = std::move(o.depth);
+      ++times.viewports_rendered;
+    }
+    p.key = key;
+    p.camera = camera;
+    p.has_image = true;
+  }
+  r.ui.make_current();
+}
+
+void Session::export_png(RenderResources& r, const UiOutput& out) {
+  // The viewports side by side, exactly as rendered (the renderer `occ render` uses, same
+  // scene and camera), with a 4-pixel gap.
+  int width = 0, height = 0;
+  for (size_t i = 0; i < out.viewports.size() && i < panels_.size(); ++i) {
+    width += panels_[i].color.width + (i > 0 ? 4 : 0);
+    height = std::max(height, panels_[i].color.height);
+  }
+  if (width == 0 || height == 0) return;
+  ImageRGBA sheet(width, height, 0xffffffff);
+  int x0 = 0;
+  for (size_t i = 0; i < out.viewports.size() && i < panels_.size(); ++i) {
+    const ImageRGBA& c = panels_[i].color;
+    for (int y = 0; y < c.height; ++y)
+      std::copy(c.at(0, y), c.at(0, y) + size_t(c.width) * 4, sheet.at(x0, y));
+    x0 += c.width + 4;
+  }
+  const Scene& sc = data_->dataset().scenes[size_t(state_.scene)];
+  const std::string name = "studio-" + std::to_string(link_->id()) + "-" +
+                           std::to_string(++export_count_) + "-" + sc.name + "-" +
+                           std::to_string(state_.frame) + ".png";
+  const auto path = r.export_dir / name;
+  write_png(path, sheet, PngWriteOptions{6, true, false});
+  const std::string url = r.downloads.add({path, name, "image/png"});
+  memo_.export_message = "exported " + name;
+  link_->send_text(nlohmann::json{{"t", "download"}, {"url", url}, {"name", name}}.dump());
+}
+
+void Session::export_screen(RenderResources& r, const std::vector<uint8_t>& rgba, int w, int h) {
+  ImageRGBA image(w, h);
+  for (int y = 0; y < h; ++y)
+    std::copy(rgba.begin() + ptrdiff_t(size_t(h - 1 - y) * size_t(w) * 4),
+              rgba.begin() + ptrdiff_t(size_t(h - y) * size_t(w) * 4), image.at(0, y));
+  const std::string name = "studio-" + std::to_string(link_->id()) + "-" +
+                           std::to_string(++export_count_) + "-screen.png";
+  const auto path = r.export_dir / name;
+  write_png(path, image, PngWriteOptions{6, true, false});
+  const std::string url = r.downloads.add({path, name, "image/png"});
+  memo_.export_message = "exported " + name;
+  link_->send_text(nlohmann::json{{"t", "download"}, {"url", url}, {"name", name}}.dump());
+}
+
+std::string Session::state_json(const UiOutput& out) const {
+  const float r = display_.effective_ratio();
+  nlohmann::json widgets = nlohmann::json::object();
+  for (const auto& [name, rect] : out.widgets)
+    widgets[name] = {rect[0] / r, rect[1] / r, rect[2] / r, rect[3] / r};  // CSS pixels
+  nlohmann::json visible = nlohmann::json::array();
+  for (int c = 0; c < kNumSemanticClasses; ++c) visible.push_back(bool(state_.visible[size_t(c)]));
+  const Scene& sc = data_->dataset().scenes[size_t(state_.scene)];
+  nlohmann::json j{{"t", "state"},
+                   {"frame_number", frames_sent_},
+                   {"scene", state_.scene},
+                   {"scene_name", sc.name},
+                   {"frame", state_.frame},
+                   {"frames", int(sc.frames.size())},
+                   {"horizon", state_.horizon},
+                   {"max_horizon", data_->horizon()},
+                   {"playing", state_.playing},
+                   {"preset", state_.camera.preset()},
+                   {"camera_moved", state_.camera.moved()},
+                   {"yaw", state_.camera.yaw_deg()},
+                   {"pitch", state_.camera.pitch_deg()},
+                   {"visible", visible},
+                   {"panels", int(out.viewports.size())},
+                   {"width", display_.pixel_width()},
+                   {"height", display_.pixel_height()},
+                   {"pixel_ratio", r},
+                   {"widgets", widgets}};
+  if (out.hover) {
+    const HoverReadout& h = *out.hover;
+    j["hover"] = {{"voxel", {h.voxel.x(), h.voxel.y(), h.voxel.z()}},
+                  {"truth", h.truth_class},
+                  {"forecast", h.forecast_classes}};
+  }
+  if (!error_.empty()) j["error"] = error_;
+  return j.dump();
+}
+
+FrameTimes Session::render(RenderResources& r) {
+  FrameTimes times;
+  const auto t0 = Clock::now();
+  ensure_context(r.ui);
+  ImGuiIO& io = ImGui::GetIO();
+  bool had_input = false, more_input = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    had_input = queue_.apply_frame(io, display_) > 0;
+    more_input = !queue_.empty();
+  }
+  const float ratio = display_.effective_ratio();
+  if (ratio != style_scale_) {
+    ImGuiStyle style;
+    ImGui::StyleColorsDark(&style);
+    style.ScaleAllSizes(ratio);
+    ImGui::GetStyle() = style;
+    io.FontGlobalScale = ratio;
+    style_scale_ = ratio;
+  }
+  const int width = display_.pixel_width(), height = display_.pixel_height();
+  io.DisplaySize = ImVec2(float(width), float(height));
+  io.DeltaTime = float(std::clamp(ms_between(last_frame_, t0) / 1000.0, 1e-3, 0.5));
+  last_frame_ = t0;
+  advance_playback(state_, *data_, ms_between(last_playback_, t0) / 1000.0);
+  last_playback_ = t0;
+
+  UiOutput out;
+  std::vector<uint8_t> pixels_copy;
+  try {
+    if (!camera_initialised_) {
+      state_.camera.apply_preset("chase", GridSpec::occ3d(), ego_height(state_, *data_, memo_),
+                                 width, height);
+      camera_initialised_ = true;
+    }
+    Source source(*this, r.ui);
+    r.ui.new_frame();
+    ImGui::NewFrame();
+    try {
+      out = draw_ui(state_, *data_, source, memo_, ratio);
+    } catch (...) {
+      ImGui::ErrorCheckEndFrameRecover(nullptr);
+      ImGui::EndFrame();
+      throw;
+    }
+    ImGui::Render();
+    const auto t1 = Clock::now();
+    times.ui_ms = ms_between(t0, t1);
+    render_viewports(r, out, times);
+    const auto t2 = Clock::now();
+    times.viewports_ms = ms_between(t1, t2);
+    const std::vector<uint8_t>& pixels = r.ui.draw(ImGui::GetDrawData(), width, height);
+    const auto t3 = Clock::now();
+    times.draw_ms = ms_between(t2, t3);
+    // Only a changed picture goes out (hovering over empty UI, a settle frame, ...).
+    const size_t hash = std::hash<std::string_view>{}(
+        std::string_view(reinterpret_cast<const char*>(pixels.data()), pixels.size()));
+    if (hash != last_hash_ || frames_sent_ == 0) {
+      last_hash_ = hash;
+      auto jpeg = std::make_shared<const std::string>(
+          r.jpeg.encode(pixels.data(), width, height, /*bottom_up=*/true, r.jpeg_quality));
+      ++frames_sent_;
+      link_->send_frame(std::move(jpeg));
+      link_->send_text(state_json(out));
+    }
+    times.encode_ms = ms_between(t3, Clock::now());
+    if (out.requests.export_png) export_png(r, out);
+    if (out.requests.export_screen) export_screen(r, pixels, width, height);
+    error_.clear();
+  } catch (const Error& e) {
+    // A frame that cannot be read: say so and fall back to the first frame of the scene.
+    error_ = e.what();
+    std::fprintf(stderr, "studio: %s\n", e.what());
+    memo_.export_message = e.what();
+    link_->send_text(nlohmann::json{{"t", "error"}, {"message", e.what()}}.dump());
+    if (state_.frame != 0) {
+      state_.frame = 0;
+    } else if (state_.scene != 0) {
+      state_.scene = 0;
+    }
+    memo_.metrics_key = {-1, -1, -1, -1};
+    more_input = true;
+  }
+  if (had_input || more_input) {
+    settle_frames_ = 1;
+  } else if (settle_frames_ > 0) {
+    --settle_frames_;
+  }
+  times.total_ms = ms_between(t0, Clock::now());
+  return times;
+}
+
+}  // namespace occ::studio

@@ -1,0 +1,370 @@
+#include "studio/ui.h"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "render/camera.h"
+#include "render/scene_geometry.h"
+#include "scenes/classes.h"
+#include "studio/studio_data.h"
+
+namespace occ::studio {
+namespace {
+
+constexpr ImGuiWindowFlags kFixedWindow = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                          ImGuiWindowFlags_NoCollapse |
+                                          ImGuiWindowFlags_NoSavedSettings;
+
+ImVec4 class_colour(int c) {
+  const Rgb rgb = class_color(c, Palette::OccWorld);
+  return ImVec4(rgb.r / 255.0f, rgb.g / 255.0f, rgb.b / 255.0f, 1.0f);
+}
+
+std::string class_label(int c) {
+  if (c < 0) return "-";
+  return std::string(class_name(c));
+}
+
+void remember(UiOutput& out, const char* name) {
+  const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
+  out.widgets[name] = {lo.x, lo.y, hi.x - lo.x, hi.y - lo.y};
+}
+
+void apply_preset(ViewState& state, StudioData& data, UiMemo& memo, const std::string& name) {
+  state.camera.apply_preset(name, GridSpec::occ3d(), ego_height(state, data, memo), 1280, 720);
+}
+
+// Step: the dataset browser (scenes with their split and length).
+void draw_browser(ViewState& state, StudioData& data, UiOutput& out, float s) {
+  const Dataset& ds = data.dataset();
+  ImGui::TextDisabled("%s", data.single_file() ? "single frame" : "dataset");
+  ImGui::TextWrapped("%s", data.source().c_str());
+  if (ImGui::BeginListBox("##scenes", ImVec2(-1, 150 * s))) {
+    for (int i = 0; i < int(ds.scenes.size()); ++i) {
+      const Scene& sc = ds.scenes[size_t(i)];
+      char label[256];
+      const std::string& split = data.split_of(i);
+      std::snprintf(label, sizeof label, "%s  %s%s%s  %d frames##%d", sc.name.c_str(),
+                    split.empty() ? "" : "[", split.c_str(), split.empty() ? "" : "]",
+                    int(sc.frames.size()), i);
+      if (ImGui::Selectable(label, i == state.scene) && i != state.scene)
+        select_scene(state, data, i);
+      remember(out, ("scene_" + std::to_string(i)).c_str());
+    }
+    ImGui::EndListBox();
+  }
+}
+
+// Step: the legend, each class with its colour and a visibility toggle.
+void draw_classes(ViewState& state, UiOutput& out) {
+  if (ImGui::SmallButton("all")) state.visible.fill(true);
+  ImGui::SameLine();
+  if (ImGui::SmallButton("none")) state.visible.fill(false);
+  for (int c = 0; c < kNumSemanticClasses; ++c) {
+    ImGui::PushID(c);
+    ImGui::ColorButton("##swatch", class_colour(c), ImGuiColorEditFlags_NoTooltip,
+                       ImVec2(ImGui::GetFrameHeight(), ImGui::GetFrameHeight()));
+    ImGui::SameLine();
+    bool on = state.visible[size_t(c)];
+    if (ImGui::Checkbox(std::string(class_name(c)).c_str(), &on)) state.visible[size_t(c)] = on;
+    remember(out, ("class_" + std::string(class_name(c))).c_str());
+    ImGui::PopID();
+  }
+}
+
+// Step: per-class IoU of each forecast at the current frame and horizon, from the same
+// accumulator `occ eval` uses.
+void draw_metrics(ViewState& state, StudioData& data, UiMemo& memo) {
+  if (data.forecasts().empty()) {
+    ImGui::TextDisabled("no forecasts (open with -f FORECAST_DIR)");
+    return;
+  }
+  auto truth = data.truth(state.scene, state.frame);
+  int conv = state.convention == MetricConvention::Occ3D ? 1 : 0;
+  if (ImGui::RadioButton("OccWorld", conv == 0)) conv = 0;
+  ImGui::SameLine();
+  if (truth->has_camera_mask()) {
+    if (ImGui::RadioButton("Occ3D (camera mask)", conv == 1)) conv = 1;
+  } else {
+    conv = 0;
+    ImGui::TextDisabled("(no camera mask)");
+  }
+  state.convention = conv == 1 ? MetricConvention::Occ3D : MetricConvention::OccWorld;
+
+  const auto key = std::make_tuple(state.scene, state.frame, state.horizon, conv);
+  if (memo.metrics_key != key) {
+    memo.metrics_key = key;
+    memo.metrics.assign(data.forecasts().size(), std::nullopt);
+    for (size_t f = 0; f < data.forecasts().size(); ++f) {
+      auto pred = data.forecast(int(f), state.scene, state.frame, state.horizon);
+      if (!pred) continue;
+      OccupancyMetrics m(1, state.convention);
+      m.add(0, *pred, *truth, data.dataset().scenes[size_t(state.scene)].name);
+      memo.metrics[f] = m.scores(0);
+    }
+  }
+  ImGui::Text("frame %d, +%.1f s ahead", state.frame, state.horizon * 0.5);
+  const int columns = 1 + int(data.forecasts().size());
+  if (!ImGui::BeginTable("##iou", columns, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit))
+    return;
+  ImGui::TableSetupColumn("class");
+  for (const ForecastSource& f : data.forecasts()) ImGui::TableSetupColumn(f.label.c_str());
+  ImGui::TableHeadersRow();
+  auto row = [&](const char* name, auto value_of) {
+    ImGui::TableNextRow();
+    ImGui::TableNextColumn();
+    ImGui::TextUnformatted(name);
+    for (size_t f = 0; f < memo.metrics.size(); ++f) {
+      ImGui::TableNextColumn();
+      if (!memo.metrics[f]) {
+        ImGui::TextDisabled("-");
+        continue;
+      }
+      const double v = value_of(*memo.metrics[f]);
+      if (std::isnan(v)) {
+        ImGui::TextDisabled("n/a");
+      } else {
+        ImGui::Text("%.1f", 100.0 * v);
+      }
+    }
+  };
+  row("mIoU", [](const StepScores& sc) { return sc.miou; });
+  row("IoU", [](const StepScores& sc) { return sc.iou; });
+  for (int c = 0; c < kNumSemanticClasses; ++c)
+    row(std::string(class_name(c)).c_str(),
+        [c](const StepScores& sc) { return sc.class_iou[size_t(c)]; });
+  ImGui::EndTable();
+}
+
+// Step: play/pause, the frame scrubber, the horizon, speed, camera presets and exports.
+void draw_timeline(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& out, float s) {
+  const int n = frame_count(state, data);
+  if (ImGui::Button(state.playing ? "Pause" : "Play", ImVec2(70 * s, 0))) {
+    state.playing = !state.playing;
+    state.playback_clock = 0;
+  }
+  remember(out, "play");
+  ImGui::SameLine();
+  int frame = state.frame;
+  ImGui::SetNextItemWidth(std::max(120 * s, ImGui::GetContentRegionAvail().x - 260 * s));
+  if (ImGui::SliderInt("##frame", &frame, 0, std::max(n - 1, 0), "frame %d")) {
+    set_frame(state, data, frame);
+    state.playing = false;
+  }
+  remember(out, "timeline");
+  ImGui::SameLine();
+  const Scene& sc = data.dataset().scenes[size_t(state.scene)];
+  ImGui::Text("%d / %d  t = %.1f s", state.frame, n - 1,
+              state.frame < int(sc.frames.size()) ? sc.frames[size_t(state.frame)].timestamp : 0.0);
+
+  if (data.horizon() > 0) {
+    int h = state.horizon;
+    ImGui::SetNextItemWidth(200 * s);
+    if (ImGui::SliderInt("##horizon", &h, 1, data.horizon(), "horizon +%d")) {
+      state.horizon = std::clamp(h, 1, data.horizon());
+    }
+    remember(out, "horizon");
+    ImGui::SameLine();
+    ImGui::Text("(+%.1f s)", state.horizon * 0.5);
+    ImGui::SameLine();
+    ImGui::Checkbox("diff", &state.show_diff);
+    ImGui::SameLine();
+    bool errors_only = state.diff_mode == DiffMode::ErrorsOnly;
+    if (ImGui::Checkbox("errors only", &errors_only))
+      state.diff_mode = errors_only ? DiffMode::ErrorsOnly : DiffMode::All;
+    ImGui::SameLine();
+  }
+  ImGui::SetNextItemWidth(70 * s);
+  const char* speeds[] = {"x1", "x2", "x4"};
+  int speed_index = state.speed >= 4 ? 2 : state.speed >= 2 ? 1 : 0;
+  if (ImGui::Combo("speed", &speed_index, speeds, 3)) state.speed = float(1 << speed_index);
+  ImGui::SameLine();
+  ImGui::Checkbox("shadows", &state.shadows);
+  ImGui::SameLine();
+  ImGui::Checkbox("path", &state.trajectory);
+
+  ImGui::TextUnformatted("camera");
+  for (const std::string& name : camera_preset_names()) {
+    ImGui::SameLine();
+    const bool current = !state.camera.moved() && state.camera.preset() == name;
+    if (current)
+      ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
+    if (ImGui::Button(name.c_str())) apply_preset(state, data, memo, name);
+    if (current) ImGui::PopStyleColor();
+    remember(out, ("preset_" + name).c_str());
+  }
+  ImGui::SameLine(0, 30 * s);
+  if (ImGui::Button("Export PNG")) out.requests.export_png = true;
+  remember(out, "export_png");
+  ImGui::SameLine();
+  if (ImGui::Button("Screenshot")) out.requests.export_screen = true;
+  remember(out, "export_screen");
+  if (!memo.export_message.empty()) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("%s", memo.export_message.c_str());
+  }
+}
+
+// Keyboard shortcuts when no text field has focus: space plays, arrows step frame / horizon.
+void handle_shortcuts(ViewState& state, StudioData& data) {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput) return;
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) {
+    state.playing = !state.playing;
+    state.playback_clock = 0;
+  }
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow)))
+    set_frame(state, data, state.frame + 1);
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow)))
+    set_frame(state, data, state.frame - 1);
+  if (data.horizon() > 0) {
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_UpArrow)))
+      state.horizon = std::min(state.horizon + 1, data.horizon());
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_DownArrow)))
+      state.horizon = std::max(state.horizon - 1, 1);
+  }
+}
+
+std::optional<HoverReadout> probe(int panel, const Eigen::Vector3f& p, ViewState& state,
+                                  StudioData& data) {
+  const GridSpec spec = GridSpec::occ3d();
+  const auto voxel = spec.locate(p);
+  if (!voxel) return std::nullopt;
+  HoverReadout h;
+  h.panel = panel;
+  h.voxel = *voxel;
+  h.position = spec.voxel_center(voxel->x(), voxel->y(), voxel->z());
+  auto truth = data.truth(state.scene, state.frame);
+  if (truth->spec == spec) h.truth_class = truth->at(voxel->x(), voxel->y(), voxel->z());
+  for (size_t f = 0; f < data.forecasts().size(); ++f) {
+    auto g = data.forecast(int(f), state.scene, state.frame, state.horizon);
+    h.forecast_classes.push_back(g && g->spec == spec ? g->at(voxel->x(), voxel->y(), voxel->z())
+                                                      : -1);
+  }
+  return h;
+}
+
+// Step: the viewports, side by side, one camera for all; drag orbits (left) or pans (right,
+// middle), the wheel zooms, hovering reads out the voxel under the mouse.
+void draw_viewports(ViewState& state, StudioData& data, ViewportSource& source, UiMemo& memo,
+                    UiOutput& out, ImVec2 pos, ImVec2 size, float s) {
+  ImGui::SetNextWindowPos(pos);
+  ImGui::SetNextWindowSize(size);
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(4 * s, 4 * s));
+  ImGui::Begin("Viewports", nullptr,
+               kFixedWindow | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar |
+                   ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoBringToFrontOnFocus);
+  ImGui::PopStyleVar();
+  const std::vector<PanelSpec> panels = panels_for(state, data);
+  const float gap = 4 * s;
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  const float title_h = ImGui::GetTextLineHeightWithSpacing();
+  const float w = std::max(8.0f, (avail.x - gap * float(panels.size() - 1)) / float(panels.size()));
+  const float h = std::max(8.0f, avail.y - title_h);
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  ImGuiIO& io = ImGui::GetIO();
+  for (size_t i = 0; i < panels.size(); ++i) {
+    const PanelSpec& panel = panels[i];
+    const ImVec2 top(origin.x + float(i) * (w + gap), origin.y);
+    ImGui::SetCursorScreenPos(top);
+    ImGui::TextUnformatted(panel.title.c_str());
+    const ImVec2 image_pos(top.x, top.y + title_h);
+    const int iw = int(w), ih = int(h);
+    ImGui::SetCursorScreenPos(image_pos);
+    ImGui::PushID(int(i));
+    ImGui::InvisibleButton("##view", ImVec2(float(iw), float(ih)),
+                           ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                               ImGuiButtonFlags_MouseButtonMiddle);
+    remember(out, ("viewport_" + std::to_string(i)).c_str());
+    const bool hovered = ImGui::IsItemHovered(), active = ImGui::IsItemActive();
+    ImGui::PopID();
+    void* tex = source.texture(int(i), iw, ih);
+    ImGui::GetWindowDrawList()->AddImage(tex, image_pos,
+                                         ImVec2(image_pos.x + float(iw), image_pos.y + float(ih)));
+    out.viewports.push_back(ViewportRect{panel, image_pos.x, image_pos.y, float(iw), float(ih)});
+
+    const bool no_forecast =
+        panel.kind != PanelKind::Truth &&
+        !data.forecast(panel.forecaster, state.scene, state.frame, state.horizon);
+    if (no_forecast) {
+      const char* msg = "no forecast for this frame at this horizon";
+      const ImVec2 ts = ImGui::CalcTextSize(msg);
+      ImGui::GetWindowDrawList()->AddText(
+          ImVec2(image_pos.x + (float(iw) - ts.x) * 0.5f, image_pos.y + float(ih) * 0.5f),
+          IM_COL32(255, 255, 255, 230), msg);
+    }
+
+    if (active && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
+      if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+        state.camera.orbit(io.MouseDelta.x, io.MouseDelta.y);
+      } else {
+        state.camera.pan(io.MouseDelta.x, io.MouseDelta.y, ih);
+      }
+    }
+    if (hovered && io.MouseWheel != 0) state.camera.zoom(io.MouseWheel);
+    if (hovered && !active) {
+      if (auto p = source.surface_point(int(i), io.MousePos.x - image_pos.x,
+                                        io.MousePos.y - image_pos.y))
+        out.hover = probe(int(i), *p, state, data);
+      if (out.hover) {
+        const HoverReadout& hr = *out.hover;
+        ImGui::BeginTooltip();
+        ImGui::Text("voxel (%d, %d, %d)  x %.1f  y %.1f  z %.1f m", hr.voxel.x(), hr.voxel.y(),
+                    hr.voxel.z(), hr.position.x(), hr.position.y(), hr.position.z());
+        ImGui::Text("truth: %s", class_label(hr.truth_class).c_str());
+        for (size_t f = 0; f < hr.forecast_classes.size(); ++f)
+          ImGui::Text("%s: %s", data.forecasts()[f].label.c_str(),
+                      class_label(hr.forecast_classes[f]).c_str());
+        ImGui::EndTooltip();
+      }
+    }
+  }
+  (void)memo;
+  ImGui::End();
+}
+
+}  // namespace
+
+float ego_height(const ViewState& state, StudioData& data, UiMemo& memo) {
+  const auto key = std::make_tuple(state.scene, state.frame);
+  if (memo.ego_key != key) {
+    memo.ego_key = key;
+    memo.ego_height = estimate_ego_ground(*data.truth(state.scene, state.frame));
+  }
+  return memo.ego_height;
+}
+
+UiOutput draw_ui(ViewState& state, StudioData& data, ViewportSource& viewports, UiMemo& memo,
+                 float s) {
+  UiOutput out;
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  const float side = std::min(300 * s, display.x * 0.35f);
+  const float timeline_h = std::min(data.horizon() > 0 ? 104 * s : 80 * s, display.y * 0.4f);
+
+  handle_shortcuts(state, data);
+
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(side, display.y));
+  ImGui::Begin("OccLLaMA studio", nullptr, kFixedWindow);
+  if (ImGui::CollapsingHeader("Scenes", ImGuiTreeNodeFlags_DefaultOpen))
+    draw_browser(state, data, out, s);
+  if (ImGui::CollapsingHeader("Classes", ImGuiTreeNodeFlags_DefaultOpen)) draw_classes(state, out);
+  if (ImGui::CollapsingHeader("Metrics", ImGuiTreeNodeFlags_DefaultOpen))
+    draw_metrics(state, data, memo);
+  ImGui::End();
+
+  ImGui::SetNextWindowPos(ImVec2(side, display.y - timeline_h));
+  ImGui::SetNextWindowSize(ImVec2(display.x - side, timeline_h));
+  ImGui::Begin("Timeline", nullptr, kFixedWindow | ImGuiWindowFlags_NoTitleBar);
+  draw_timeline(state, data, memo, out, s);
+  ImGui::End();
+
+  draw_viewports(state, data, viewports, memo, out, ImVec2(side, 0),
+                 ImVec2(display.x - side, display.y - timeline_h), s);
+  return out;
+}
+
+}  // namespace occ::studio

@@ -1,0 +1,82 @@
+// The studio's ImGui windows: dataset browser, timeline, camera presets, class legend with
+// visibility toggles, metrics, exports, and the viewports with hover read-outs. Runs between
+// ImGui::NewFrame() and ImGui::Render() and touches no GL: viewport images come through
+// ViewportSource, so tests drive the whole UI with synthetic input and a fake source.
+#pragma once
+
+#include <array>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "analysis/occupancy_metrics.h"
+#include "studio/view_state.h"
+
+namespace occ::studio {
+
+class StudioData;
+
+// Where a viewport sits in the frame (device pixels, top-left origin).
+struct ViewportRect {
+  PanelSpec panel;
+  float x = 0, y = 0, width = 0, height = 0;
+};
+
+class ViewportSource {
+ public:
+  virtual ~ViewportSource() = default;
+  // An ImTextureID that will hold panel `index`'s image (width x height) when the frame is drawn.
+  virtual void* texture(int index, int width, int height) = 0;
+  // A world point just inside the surface seen at pixel (px, py) of panel `index`'s last image,
+  // or nullopt for background / no image yet.
+  virtual std::optional<Eigen::Vector3f> surface_point(int index, float px, float py) = 0;
+};
+
+// What the user asked for this frame, beyond the view state.
+struct UiRequests {
+  bool export_png = false;     // the viewports as one PNG
+  bool export_screen = false;  // the whole studio frame as a lossless PNG
+};
+
+// The voxel under the mouse.
+struct HoverReadout {
+  int panel = -1;
+  Eigen::Vector3i voxel{0, 0, 0};
+  Eigen::Vector3f position{0, 0, 0};  // voxel centre, metres, ego frame
+  int truth_class = -1;               // -1 = unknown (no grid)
+  std::vector<int> forecast_classes;  // per forecaster, -1 = no forecast at this frame
+};
+
+struct UiOutput {
+  std::vector<ViewportRect> viewports;
+  UiRequests requests;
+  std::optional<HoverReadout> hover;
+  // Named widgets' rectangles (device pixels: x, y, width, height), for the page's tests and
+  // the state message: "play", "timeline", "horizon", "preset_bev", "export_png", ...
+  std::map<std::string, std::array<float, 4>> widgets;
+};
+
+// What the UI remembers between frames besides ViewState: metric results (recomputed only when
+// the sample changes) and the last export's message.
+struct UiMemo {
+  std::tuple<int, int, int, int> metrics_key{-1, -1, -1, -1};  // scene, frame, horizon, convention
+  std::vector<std::optional<StepScores>> metrics;              // per forecaster
+  std::tuple<int, int> ego_key{-1, -1};
+  float ego_height = 0;
+  std::string export_message;
+};
+
+// Draws every window for this frame and applies the user's input to `state`. `scale` is the
+// device pixel ratio (layout sizes are in CSS pixels times it).
+UiOutput draw_ui(ViewState& state, StudioData& data, ViewportSource& viewports, UiMemo& memo,
+                 float scale);
+
+// Ground height under the ego for the camera presets, from the current truth frame (memoised).
+float ego_height(const ViewState& state, StudioData& data, UiMemo& memo);
+
+}  // namespace occ::studio

@@ -1,0 +1,33 @@
+# The studio: UI logic with synthetic input (no display), access rules, the protocol, the server
+# over loopback, and the whole studio in headless Chromium (end to end).
+if(TARGET occ_studio)
+  add_library(occ_studio_test_world STATIC studio_world.cpp)
+  target_link_libraries(occ_studio_test_world PUBLIC occ_analysis occ_scenes PRIVATE occ_warnings)
+  target_compile_definitions(occ_studio_test_world PRIVATE OCC_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+  occ_add_test(test_studio_ui
+    SOURCES test_ui.cpp
+    LIBS occ_studio occ_studio_test_world TIMEOUT 120)
+  occ_add_test(test_studio_access
+    SOURCES test_access.cpp test_messages.cpp
+    LIBS occ_studio TIMEOUT 60)
+  occ_add_test(test_studio_server
+    SOURCES test_server.cpp
+    LIBS occ_studio TIMEOUT 120)
+  find_package(Boost 1.74 REQUIRED)
+  target_link_libraries(test_studio_server PRIVATE Boost::headers)
+endif()
+
+# End to end in headless Chromium (playwright-core from scripts/install-studio-e2e.sh). Fails,
+# never skips, when node, the module or the browser is missing.
+if(TARGET occ_studio AND TARGET occ)
+  find_program(OCC_NODE node)
+  if(NOT OCC_NODE)
+    set(OCC_NODE node)  # the test then fails with "not found", as it should
+  endif()
+  add_test(NAME studio_e2e_chromium
+    COMMAND ${OCC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/studio_e2e.mjs --occ $<TARGET_FILE:occ>
+            --work ${CMAKE_BINARY_DIR}/test_data/studio_e2e
+            --screenshots ${CMAKE_BINARY_DIR}/test_data/studio_e2e/screenshots)
+  set_tests_properties(studio_e2e_chromium PROPERTIES TIMEOUT 300 LABELS "e2e")
+endif()

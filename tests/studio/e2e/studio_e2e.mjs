@@ -1,0 +1,233 @@
+// End to end: the real `occ studio` in headless Chromium, driven by playwright-core. Opens the
+// printed URL, waits for the first frame, presses play, drags the timeline, picks a preset,
+// orbits, exports a PNG and downloads it, and checks that the studio's state and the screenshots
+// changed as they should. With --measure it also times frames while orbiting, input-to-frame
+// latency and idle CPU (docs/PERFORMANCE.md). Exits non-zero on any failure, including a
+// browser or module that cannot start: this test never skips.
+//
+//   node studio_e2e.mjs --occ build/bin/occ --work DIR [--screenshots DIR] [--measure]
+import { spawn, execFileSync } from "node:child_process";
+import { createRequire } from "node:module";
+import fs from "node:fs";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const args = Object.fromEntries(process.argv.slice(2).reduce((acc, a, i, all) => {
+  if (a.startsWith("--")) acc.push([a.slice(2), all[i + 1] && !all[i + 1].startsWith("--") ? all[i + 1] : true]);
+  return acc;
+}, []));
+const fail = (msg) => { console.error("studio e2e: FAIL: " + msg); process.exitCode = 1; throw new Error(msg); };
+const log = (msg) => console.log("studio e2e: " + msg);
+if (!args.occ || !args.work) { console.error("usage: studio_e2e.mjs --occ OCC --work DIR [--screenshots DIR] [--measure]"); process.exit(2); }
+
+let chromium;
+try {
+  chromium = createRequire(path.join(here, "node", "x.js"))("playwright-core").chromium;
+} catch (e) {
+  console.error("studio e2e: FAIL: playwright-core is not installed: run scripts/install-studio-e2e.sh (" + e.message + ")");
+  process.exit(1);
+}
+const browserPath = process.env.OCC_CHROMIUM || "/usr/bin/chromium";
+if (!fs.existsSync(browserPath)) { console.error("studio e2e: FAIL: no browser at " + browserPath + " (apt install chromium)"); process.exit(1); }
+
+const work = path.resolve(args.work);
+const shots = args.screenshots ? path.resolve(args.screenshots) : path.join(work, "screenshots");
+fs.mkdirSync(shots, { recursive: true });
+
+// Step 1: a small world and a forecast of it (built once, reused).
+const data = path.join(work, "data"), forecast = path.join(work, "warp");
+if (!fs.existsSync(path.join(work, "complete"))) {
+  fs.rmSync(work, { recursive: true, force: true });
+  fs.mkdirSync(work, { recursive: true });
+  execFileSync(args.occ, ["generate", "--out", data, "--scenes", "2", "--frames", "10", "--seed", "11",
+                          "--val-ratio", "1", "--no-lidar-mask", "--quiet"], { stdio: "inherit" });
+  execFileSync(args.occ, ["forecast", "--method", "warp", "--data", data, "--out", forecast, "--quiet"], { stdio: "inherit" });
+  fs.writeFileSync(path.join(work, "complete"), "ok\n");
+  fs.mkdirSync(shots, { recursive: true });
+}
+
+// Step 2: the studio, and its URL from the one line it prints.
+const exportsDir = path.join(work, "exports");
+fs.rmSync(exportsDir, { recursive: true, force: true });
+const studio = spawn(args.occ, ["studio", data, "-f", forecast, "--exports", exportsDir].concat(args.measure ? ["--log-frames"] : []),
+                     { stdio: ["ignore", "pipe", "pipe"] });
+let stderr = "";
+studio.stderr.on("data", (d) => { stderr += d; });
+const url = await new Promise((resolve, reject) => {
+  let out = "";
+  const timer = setTimeout(() => reject(new Error("no URL within 60 s; stderr:\n" + stderr)), 60000);
+  studio.stdout.on("data", (d) => {
+    out += d;
+    const m = out.match(/studio: (http:\/\/\S+\?token=[0-9a-f]{32})/);
+    if (m) { clearTimeout(timer); resolve(m[1]); }
+  });
+  studio.on("exit", (code) => reject(new Error("occ studio exited with " + code + ":\n" + stderr)));
+});
+log("studio at " + url.replace(/token=.*/, "token=..."));
+
+let browser;
+const results = {};
+try {
+  browser = await chromium.launch({ executablePath: browserPath, headless: true,
+                                    args: ["--no-sandbox", "--headless=new"] });
+  const context = await browser.newContext({ viewport: { width: 1280, height: 720 }, deviceScaleFactor: 1,
+                                             acceptDownloads: true });
+  const page = await context.newPage();
+  const state = () => page.evaluate(() => window.studio && window.studio.state);
+  const waitState = async (pred, what, timeout = 20000) => {
+    const t0 = Date.now();
+    for (;;) {
+      const s = await state();
+      if (s && pred(s)) return s;
+      if (Date.now() - t0 > timeout) fail("timed out waiting for " + what + "; last state " + JSON.stringify(s && { ...s, widgets: undefined }));
+      await page.waitForTimeout(50);
+    }
+  };
+  const centre = (s, name) => {
+    const r = s.widgets[name];
+    if (!r) fail("the state names no widget " + name);
+    return { x: r[0] + r[2] / 2, y: r[1] + r[3] / 2 };
+  };
+  const click = async (s, name) => {
+    const p = centre(s, name);
+    await page.mouse.move(p.x, p.y);
+    await page.mouse.down();
+    await page.waitForTimeout(60);
+    await page.mouse.up();
+  };
+  const frames = () => page.evaluate(() => window.studio.frames);
+  const shot = async (name) => {
+    await page.waitForTimeout(300);  // the last frame drawn
+    const file = path.join(shots, name + ".png");
+    const png = await page.screenshot({ path: file });
+    return png;
+  };
+
+  // Step 3: open the URL, wait for the first frame; the token leaves the address bar.
+  await page.goto(url);
+  let s = await waitState((x) => x.width === 1280 && x.height === 720, "the first 1280x720 frame");
+  await page.waitForFunction(() => window.studio.frames > 0);
+  if (page.url().includes("token=")) fail("the token stayed in the address bar");
+  if (s.panels !== 3) fail("expected 3 viewports (truth, forecast, diff), got " + s.panels);
+  const first = await shot("studio-overview");
+  log("first frame: scene " + s.scene_name + ", frame " + s.frame + "/" + s.frames);
+
+  // Step 4: play, see the frame advance, pause.
+  const frameBefore = s.frame;
+  await click(s, "play");
+  s = await waitState((x) => x.playing, "playing");
+  s = await waitState((x) => x.frame !== frameBefore, "playback to advance the frame", 10000);
+  await click(s, "play");
+  s = await waitState((x) => !x.playing, "paused");
+  log("play advanced frame " + frameBefore + " -> " + s.frame);
+
+  // Step 5: drag the timeline to its end.
+  const t = s.widgets.timeline;
+  await page.mouse.move(t[0] + 4, t[1] + t[3] / 2);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; i++) {
+    await page.mouse.move(t[0] + 4 + (t[2] - 6) * i / 10, t[1] + t[3] / 2);
+    await page.waitForTimeout(30);
+  }
+  await page.mouse.up();
+  s = await waitState((x) => x.frame === x.frames - 1, "the timeline drag to reach the last frame");
+  const scrubbed = await shot("studio-scrubbed");
+  log("timeline drag -> frame " + s.frame);
+
+  // Step 6: a preset.
+  await click(s, "preset_bev");
+  s = await waitState((x) => x.preset === "bev" && !x.camera_moved, "the bev preset");
+  const bev = await shot("studio-bev");
+  if (Buffer.compare(bev, scrubbed) === 0) fail("the bev preset did not change the picture");
+  if (Buffer.compare(first, scrubbed) === 0) fail("scrubbing did not change the picture");
+  log("preset bev");
+
+  // Step 7: orbit in the first viewport.
+  await click(s, "preset_overview");
+  s = await waitState((x) => x.preset === "overview", "the overview preset");
+  const v = s.widgets.viewport_0;
+  const yaw0 = s.yaw;
+  await page.mouse.move(v[0] + v[2] * 0.3, v[1] + v[3] * 0.5);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; i++) { await page.mouse.move(v[0] + v[2] * (0.3 + 0.04 * i), v[1] + v[3] * 0.5); await page.waitForTimeout(30); }
+  await page.mouse.up();
+  s = await waitState((x) => x.camera_moved && Math.abs(x.yaw - yaw0) > 5, "the orbit drag to turn the camera");
+  await shot("studio-orbit");
+  log("orbit yaw " + yaw0.toFixed(1) + " -> " + s.yaw.toFixed(1));
+
+  // Step 8: hover shows the voxel under the mouse.
+  await page.mouse.move(v[0] + v[2] * 0.5, v[1] + v[3] * 0.6);
+  await page.mouse.move(v[0] + v[2] * 0.5 + 1, v[1] + v[3] * 0.6);
+  s = await waitState((x) => x.hover && x.hover.truth >= 0, "a hover read-out");
+  await shot("studio-hover");
+  log("hover voxel " + JSON.stringify(s.hover));
+
+  // Step 9: export a PNG; the browser downloads it.
+  const downloadPromise = page.waitForEvent("download", { timeout: 30000 });
+  await click(s, "export_png");
+  const download = await downloadPromise;
+  const saved = path.join(work, "downloaded-" + download.suggestedFilename());
+  await download.saveAs(saved);
+  const png = fs.readFileSync(saved);
+  if (png.length < 1000 || png.toString("latin1", 1, 4) !== "PNG") fail("the download is not a PNG: " + saved);
+  const pngWidth = png.readUInt32BE(16), pngHeight = png.readUInt32BE(20);
+  const sum = [0, 1, 2].map((i) => s.widgets["viewport_" + i][2]).reduce((a, b) => a + b, 0);
+  if (Math.abs(pngWidth - (sum + 8)) > 3) fail("exported PNG is " + pngWidth + " wide, viewports sum to " + (sum + 8));
+  log("downloaded " + download.suggestedFilename() + " (" + pngWidth + "x" + pngHeight + ", " + png.length + " bytes)");
+
+  // Step 10: keys: right arrow steps back from... the last frame is the end; left steps back.
+  const f0 = s.frame;
+  await page.keyboard.press("ArrowLeft");
+  s = await waitState((x) => x.frame === f0 - 1, "the left arrow to step a frame back");
+
+  if (args.measure) {
+    // Input-to-frame: a key press that changes the picture, until the next frame is drawn.
+    const lat = [];
+    for (let i = 0; i < 20; i++) {
+      const before = await frames();
+      const t0 = await page.evaluate(() => performance.now());
+      await page.keyboard.press(i % 2 ? "ArrowRight" : "ArrowLeft");
+      await page.waitForFunction((n) => window.studio.frames > n, before);
+      const t1 = await page.evaluate(() => window.studio.lastFrameAt);
+      lat.push(t1 - t0);
+      await page.waitForTimeout(100);
+    }
+    lat.sort((a, b) => a - b);
+    results.latency_ms = { median: lat[10], p90: lat[18], max: lat[19] };
+    // Orbiting: continuous drag for 4 s; frames drawn per second.
+    await click(s, "preset_chase");
+    await page.waitForTimeout(500);
+    const f1 = await frames();
+    const tStart = Date.now();
+    await page.mouse.move(v[0] + v[2] * 0.2, v[1] + v[3] * 0.5);
+    await page.mouse.down();
+    let k = 0;
+    while (Date.now() - tStart < 4000) {
+      k++;
+      await page.mouse.move(v[0] + v[2] * (0.2 + 0.3 * Math.sin(k / 20)), v[1] + v[3] * (0.5 + 0.1 * Math.cos(k / 15)));
+      await page.waitForTimeout(16);
+    }
+    await page.mouse.up();
+    const elapsed = (Date.now() - tStart) / 1000;
+    results.orbit_fps = ((await frames()) - f1) / elapsed;
+    // Idle: nothing happens for 5 s; the studio's CPU time over that span.
+    await page.mouse.move(5, 5);
+    await page.waitForTimeout(1500);
+    const cpu = () => { const f = fs.readFileSync("/proc/" + studio.pid + "/stat", "utf8").split(") ")[1].split(" "); return (+f[11] + +f[12]); };
+    const c0 = cpu(), w0 = Date.now();
+    await page.waitForTimeout(5000);
+    const ticks = cpu() - c0;
+    results.idle_cpu_percent = 100 * (ticks / 100) / ((Date.now() - w0) / 1000);
+    log("measured " + JSON.stringify(results));
+    fs.writeFileSync(path.join(work, "measure.json"), JSON.stringify(results, null, 2));
+  }
+  log("PASS");
+} catch (e) {
+  if (!process.exitCode) { console.error("studio e2e: FAIL: " + e.message); process.exitCode = 1; }
+  console.error("studio stderr:\n" + stderr.split("\n").slice(-30).join("\n"));
+} finally {
+  if (browser) await browser.close().catch(() => {});
+  studio.kill("SIGTERM");
+  await new Promise((r) => { const t = setTimeout(r, 5000); studio.on("exit", () => { clearTimeout(t); r(); }); });
+}

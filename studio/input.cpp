@@ -90,7 +90,7 @@ void InputQueue::push(const InputEvent& e) {
 size_t InputQueue::apply_frame(ImGuiIO& io, DisplaySize& display) {
   bool button_changed[5] = {};
   bool key_changed[kNumKeys] = {};
-  bool pressed_this_frame = false;
+  bool pressed_this_frame = false, moved_this_frame = false;
   size_t applied = 0;
   while (!events_.empty()) {
     const InputEvent& e = events_.front();
@@ -109,11 +109,14 @@ size_t InputQueue::apply_frame(ImGuiIO& io, DisplaySize& display) {
           break;
         }
         io.MousePos = ImVec2(e.x * r, e.y * r);
+        moved_this_frame = true;
         break;
       case EventKind::MouseDown:
       case EventKind::MouseUp: {
         const int b = std::clamp(e.button, 0, 4);
-        if (button_changed[b]) {
+        // A press or release after a move this frame would land at the moved-to position one
+        // frame late for widgets that track the drag: next frame.
+        if (button_changed[b] || moved_this_frame) {
           stop = true;
           break;
         }

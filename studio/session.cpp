@@ -340,13 +340,13 @@ FrameTimes Session::render(RenderResources& r) {
     std::fprintf(stderr, "studio: %s\n", e.what());
     memo_.export_message = e.what();
     link_->send_text(nlohmann::json{{"t", "error"}, {"message", e.what()}}.dump());
-    if (state_.frame != 0) {
+    // Retry once at a frame that may be readable; if that fails too, wait for the user.
+    if (state_.frame != 0 || state_.scene != 0) {
       state_.frame = 0;
-    } else if (state_.scene != 0) {
       state_.scene = 0;
+      more_input = true;
     }
     memo_.metrics_key = {-1, -1, -1, -1};
-    more_input = true;
   }
   if (had_input || more_input) {
     settle_frames_ = 1;

@@ -42,7 +42,7 @@ void draw_browser(ViewState& state, StudioData& data, UiOutput& out, float s) {
   const Dataset& ds = data.dataset();
   ImGui::TextDisabled("%s", data.single_file() ? "single frame" : "dataset");
   ImGui::TextWrapped("%s", data.source().c_str());
-  if (ImGui::BeginListBox("##scenes", ImVec2(-1, 150 * s))) {
+  if (ImGui::BeginListBox("##scenes", ImVec2(-1, 110 * s))) {
     for (int i = 0; i < int(ds.scenes.size()); ++i) {
       const Scene& sc = ds.scenes[size_t(i)];
       char label[256];
@@ -63,7 +63,10 @@ void draw_classes(ViewState& state, UiOutput& out) {
   if (ImGui::SmallButton("all")) state.visible.fill(true);
   ImGui::SameLine();
   if (ImGui::SmallButton("none")) state.visible.fill(false);
+  // Two columns keep the legend short enough for the metrics below it.
+  if (!ImGui::BeginTable("##legend", 2)) return;
   for (int c = 0; c < kNumSemanticClasses; ++c) {
+    ImGui::TableNextColumn();
     ImGui::PushID(c);
     ImGui::ColorButton("##swatch", class_colour(c), ImGuiColorEditFlags_NoTooltip,
                        ImVec2(ImGui::GetFrameHeight(), ImGui::GetFrameHeight()));
@@ -73,6 +76,7 @@ void draw_classes(ViewState& state, UiOutput& out) {
     remember(out, ("class_" + std::string(class_name(c))).c_str());
     ImGui::PopID();
   }
+  ImGui::EndTable();
 }
 
 // Step: per-class IoU of each forecast at the current frame and horizon, from the same
@@ -341,7 +345,7 @@ UiOutput draw_ui(ViewState& state, StudioData& data, ViewportSource& viewports, 
                  float s) {
   UiOutput out;
   const ImVec2 display = ImGui::GetIO().DisplaySize;
-  const float side = std::min(300 * s, display.x * 0.35f);
+  const float side = std::min(360 * s, display.x * 0.35f);
   const float timeline_h = std::min(data.horizon() > 0 ? 104 * s : 80 * s, display.y * 0.4f);
 
   handle_shortcuts(state, data);

@@ -39,11 +39,18 @@ void set_frame(ViewState& state, const StudioData& data, int frame) {
   state.frame = std::clamp(frame, 0, frame_count(state, data) - 1);
 }
 
-void select_scene(ViewState& state, const StudioData& data, int scene) {
+void select_scene(ViewState& state, StudioData& data, int scene) {
   state.scene = std::clamp(scene, 0, int(data.dataset().scenes.size()) - 1);
   state.playing = false;
   state.playback_clock = 0;
   set_frame(state, data, data.horizon() > 0 ? state.horizon : 0);
+  // Forecasts often start later (they need observed history): go to the first one.
+  if (data.forecasts().empty()) return;
+  for (int f = state.frame; f < frame_count(state, data); ++f)
+    if (data.forecast(0, state.scene, f, state.horizon)) {
+      state.frame = f;
+      return;
+    }
 }
 
 bool advance_playback(ViewState& state, const StudioData& data, double dt) {

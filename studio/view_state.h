@@ -51,7 +51,7 @@ std::vector<PanelSpec> panels_for(const ViewState& state, const StudioData& data
 
 // Selects a scene: the frame goes to the first one with a forecast at the current horizon (the
 // horizon itself; 0 without forecasts), playback stops.
-void select_scene(ViewState& state, const StudioData& data, int scene);
+void select_scene(ViewState& state, StudioData& data, int scene);
 // Clamps and sets the frame (the timeline, arrow keys).
 void set_frame(ViewState& state, const StudioData& data, int frame);
 // Advances playback by dt seconds; wraps at the end of the scene. True when the frame changed.

@@ -1,5 +1,6 @@
 // The studio's server over loopback, with a stand-in for the studio behind it: the access rules
 // on real requests, message limits, 20 clients at once, and a client that stops reading.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -167,7 +168,11 @@ TEST_F(ServerTest, MalformedMessagesCloseTheConnection) {
     c->ws.read(b, ec);  // the server's close frame
     EXPECT_TRUE(ec == websocket::error::closed || ec) << bad.substr(0, 20);
     if (ec == websocket::error::closed) {
-      EXPECT_EQ(c->ws.reason().code, websocket::close_code::policy_error);
+      // Beast refuses the oversized one itself (1009 "too big"); the studio closes the others
+      // as policy violations (1008).
+      EXPECT_EQ(c->ws.reason().code, bad.size() > kMaxClientMessageBytes
+                                         ? websocket::close_code::too_big
+                                         : websocket::close_code::policy_error);
     }
   }
   // The server goes on serving.
@@ -219,17 +224,22 @@ TEST_F(ServerTest, AClientThatStopsReadingStallsNobody) {
     ASSERT_EQ(handlers.size(), 2u);
     slow_handler = handlers[0];
   }
-  // 300 frames of 1 MB at the slow client: the kernel's buffers fill within a few frames, then
-  // each new frame replaces the queued one; sending never blocks.
+  // 1 MB frames every millisecond for 400 ms: loopback's socket buffers (a few tens of MB) fill
+  // within a few dozen frames; from then on each frame replaces the queued one, and no call blocks.
   const auto big = std::make_shared<const std::string>(1 << 20, 'j');
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < 300; ++i) slow_handler->link->send_frame(big);
-  const double send_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(send_ms, 500.0);
+  double worst_ms = 0;
+  for (int i = 0; i < 400; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    slow_handler->link->send_frame(big);
+    worst_ms = std::max(worst_ms, std::chrono::duration<double, std::milli>(
+                                      std::chrono::steady_clock::now() - t0)
+                                      .count());
+    std::this_thread::sleep_for(1ms);
+  }
+  EXPECT_LT(worst_ms, 50.0);
   std::this_thread::sleep_for(200ms);
   EXPECT_TRUE(slow_handler->link->frame_pending());
-  EXPECT_LT(slow_handler->sent.load(), 300);  // most were dropped, not written
+  EXPECT_LT(slow_handler->sent.load(), 200);  // most were dropped, not written
 
   // The other client still gets its frames promptly.
   fast->ws.text(true);

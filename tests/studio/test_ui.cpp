@@ -266,17 +266,21 @@ TEST(StudioUi, PanelsAreTruthForecastAndDiff) {
   EXPECT_LT(ui.out.viewports[0].x, ui.out.viewports[1].x);
 }
 
-TEST(StudioUi, ExportButtonsRequestExports) {
+TEST(StudioUi, ExportButtonsRequestExportsOnce) {
   UiDriver ui(world_data());
   const ImVec2 p = ui.at("export_png");
   ui.push(EventKind::MouseMove, p);
   ui.push(EventKind::MouseDown, p);
-  ui.frame();
   ui.push(EventKind::MouseUp, p);
-  ui.frame();  // the release frame is where ImGui reports the click
-  EXPECT_TRUE(ui.out.requests.export_png);
-  ui.frame();
-  EXPECT_FALSE(ui.out.requests.export_png);
+  // The move, the press and the release each get a frame; the release frame reports the click.
+  int requests = 0;
+  for (int i = 0; i < 6; ++i) {
+    ui.frame();
+    if (ui.out.requests.export_png) ++requests;
+    EXPECT_FALSE(ui.out.requests.export_screen);
+  }
+  EXPECT_EQ(requests, 1);
+  EXPECT_TRUE(ui.queue.empty());
 }
 
 TEST(StudioUi, SingleLabelsFileShowsOneTruthPanel) {

@@ -40,7 +40,7 @@ const data = path.join(work, "data"), forecast = path.join(work, "warp");
 if (!fs.existsSync(path.join(work, "complete"))) {
   fs.rmSync(work, { recursive: true, force: true });
   fs.mkdirSync(work, { recursive: true });
-  execFileSync(args.occ, ["generate", "--out", data, "--scenes", "2", "--frames", "10", "--seed", "11",
+  execFileSync(args.occ, ["generate", "--out", data, "--scenes", "2", "--frames", "12", "--seed", "11",
                           "--val-ratio", "1", "--no-lidar-mask", "--quiet"], { stdio: "inherit" });
   execFileSync(args.occ, ["forecast", "--method", "warp", "--data", data, "--out", forecast, "--quiet"], { stdio: "inherit" });
   fs.writeFileSync(path.join(work, "complete"), "ok\n");
@@ -134,6 +134,19 @@ try {
   s = await waitState((x) => x.frame === x.frames - 1, "the timeline drag to reach the last frame");
   const scrubbed = await shot("studio-scrubbed");
   log("timeline drag -> frame " + s.frame);
+  // And back to the frame we started at (it has a forecast): where ImGui 1.86's SliderInt puts
+  // that value (2 px padding, a grab of width/(range+1), at least 10 px).
+  const slider = t[2] - 4, grab = Math.max(slider / s.frames, 10);
+  const target = t[0] + 2 + grab / 2 + (slider - grab) * frameBefore / (s.frames - 1);
+  const startX = t[0] + t[2] - 3;
+  await page.mouse.move(startX, t[1] + t[3] / 2);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; i++) {
+    await page.mouse.move(startX + (target - startX) * i / 10, t[1] + t[3] / 2);
+    await page.waitForTimeout(30);
+  }
+  await page.mouse.up();
+  s = await waitState((x) => x.frame === frameBefore, "the timeline drag back to frame " + frameBefore);
 
   // Step 6: a preset.
   await click(s, "preset_bev");
@@ -221,6 +234,7 @@ try {
     results.idle_cpu_percent = 100 * (ticks / 100) / ((Date.now() - w0) / 1000);
     log("measured " + JSON.stringify(results));
     fs.writeFileSync(path.join(work, "measure.json"), JSON.stringify(results, null, 2));
+    fs.writeFileSync(path.join(work, "studio-stderr.log"), stderr);
   }
   log("PASS");
 } catch (e) {

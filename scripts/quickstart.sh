@@ -54,5 +54,8 @@ cat <<TXT
   comparison figure   $out/comparison.png (.pdf)
   metrics report      $out/report/warp.md (and copy, recon; .json .csv .tex beside them)
   horizon plot        $out/horizon.svg
+
+  explore it in the browser (prints the URL to open; Ctrl-C to stop):
+    $occ studio $out/town -f $out/forecast-copy -f $out/forecast-warp
 TXT
 cat "$out/report/warp.md"

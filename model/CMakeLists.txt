@@ -3,9 +3,11 @@
 find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
 
 add_library(occ_model STATIC
+  llama_net.cpp
   radix_order.cpp
   safetensors.cpp
   sampler.cpp
+  spatial_attention.cpp
   token_io.cpp
   token_sequence.cpp
   token_shift.cpp
@@ -14,6 +16,7 @@ add_library(occ_model STATIC
   tokenizer_net.cpp
   train_tokenizer.cpp
   training_loop.cpp
+  world_model.cpp
   world_model_config.cpp
 )
 target_include_directories(occ_model PUBLIC ${PROJECT_SOURCE_DIR})

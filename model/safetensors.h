@@ -36,6 +36,44 @@ std::vector<uint8_t> serialize_safetensors(const SafeTensors& st);
 SafeTensors parse_safetensors(const uint8_t* data, size_t size, const std::string& where);
 
 SafeTensors read_safetensors(const std::filesystem::path& path);
+
+// A tensor inside a buffer that someone else owns (a MappedSafeTensors file).
+struct TensorView {
+  DType dtype = DType::F32;
+  std::vector<int64_t> shape;
+  const uint8_t* data = nullptr;  // element_count() * dtype_size(dtype) bytes, little-endian
+  size_t size = 0;
+
+  int64_t element_count() const;
+};
+
+// A safetensors file mapped read-only into memory: the tensors are views of the mapping, so a
+// checkpoint of many GB is read straight from the page cache and never copied into a buffer of
+// its own (a loader copies one tensor at a time into the network and releases its pages).
+// Validated as parse_safetensors does; errors name the file.
+class MappedSafeTensors {
+ public:
+  explicit MappedSafeTensors(const std::filesystem::path& path);
+  ~MappedSafeTensors();
+  MappedSafeTensors(MappedSafeTensors&& other) noexcept;
+  MappedSafeTensors& operator=(MappedSafeTensors&& other) noexcept;
+  MappedSafeTensors(const MappedSafeTensors&) = delete;
+  MappedSafeTensors& operator=(const MappedSafeTensors&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  const std::map<std::string, TensorView>& tensors() const { return tensors_; }
+  const std::map<std::string, std::string>& metadata() const { return metadata_; }
+  // Hints that `t`'s pages are done with (madvise DONTNEED): resident memory stays near one
+  // copy of the weights, the network's, while a large file streams through.
+  void release(const TensorView& t) const;
+
+ private:
+  std::filesystem::path path_;
+  void* map_ = nullptr;
+  size_t map_size_ = 0;
+  std::map<std::string, TensorView> tensors_;
+  std::map<std::string, std::string> metadata_;
+};
 void write_safetensors(const std::filesystem::path& path, const SafeTensors& st);  // atomic
 
 }  // namespace occ::model

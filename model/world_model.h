@@ -117,9 +117,10 @@ class Generation {
   void truncate(size_t length);
   Generation clone() const;  // an independent copy (cache included)
 
+  struct Impl;  // opaque (model/world_model.cpp)
+
  private:
   friend class WorldModel;
-  struct Impl;
   explicit Generation(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
@@ -164,10 +165,11 @@ class WorldModel {
   // Starts a generation from `prompt` (fed in one pass; may be empty).
   Generation start(const TokenSequence& prompt = {}) const;
 
+  struct Impl;  // opaque (model/world_model.cpp)
+
  private:
   friend class Generation;
   friend struct WorldModelAccess;  // model/internal/llama_net.h: wraps a training network
-  struct Impl;
   explicit WorldModel(std::shared_ptr<Impl> impl);
   std::shared_ptr<Impl> impl_;
 };

@@ -22,5 +22,6 @@ void add_train_thresholds_command(CLI::App& train);  // occ train thresholds, a 
 void add_tokenize_command(CLI::App& app);
 void add_reconstruct_command(CLI::App& app);
 void add_model_forecast_command(CLI::App& app);  // occ forecast's model methods
+void add_llama_command(CLI::App& app);  // occ llama logits
 
 }  // namespace occ::app

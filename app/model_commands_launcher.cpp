@@ -68,6 +68,7 @@ void add_model_commands(CLI::App& app, int& status) {
       {"reconstruct",
        "Encode and decode occupancy through the tokenizer (or decode a token .npy) into "
        "labels.npz"},
+      {"llama", "Run a Hugging Face LLaMA checkpoint (logits: check the forward pass)"},
   };
   for (const Entry& e : entries) {
     CLI::App* cmd = app.add_subcommand(e.name, e.description);

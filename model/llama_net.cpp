@@ -1,5 +1,6 @@
 // The world model's LLaMA decoder (model/internal/llama_net.h): RMSNorm, RoPE, GQA attention over
 // the spatial rule, SwiGLU, the KV cache and weight-file IO.
+#include <ATen/autocast_mode.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -94,6 +95,10 @@ torch::Tensor apply_rope(const torch::Tensor& x, const RopeTables& rope) {
   const int64_t half = x.size(-1) / 2;
   const auto x1 = x.narrow(-1, 0, half), x2 = x.narrow(-1, half, half);
   const auto rotated = torch::cat({-x2, x1}, -1);
+  // Under autocast q and k come out of their projections in bf16 while the tables follow the
+  // float32 residual stream: rotate in q's dtype, so attention's matmuls stay bf16 too.
+  if (rope.cos.scalar_type() != x.scalar_type())
+    return x * rope.cos.to(x.scalar_type()) + rotated * rope.sin.to(x.scalar_type());
   return x * rope.cos + rotated * rope.sin;
 }
 
@@ -434,6 +439,19 @@ LlamaNet load_world_model_weights(const SafeTensors& st, const std::string& wher
   LlamaNet net(config);
   load_module_state(*net, st, where);
   return net;
+}
+
+CpuAutocast::CpuAutocast(bool enabled)
+    : previous_enabled_(at::autocast::is_cpu_enabled()),
+      previous_dtype_(at::autocast::get_autocast_cpu_dtype()) {
+  at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
+  at::autocast::set_cpu_enabled(enabled);
+}
+
+CpuAutocast::~CpuAutocast() {
+  at::autocast::set_cpu_enabled(previous_enabled_);
+  at::autocast::set_autocast_cpu_dtype(previous_dtype_);
+  at::autocast::clear_cache();
 }
 
 torch::Device parse_device(const std::string& device) {

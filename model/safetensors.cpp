@@ -38,39 +38,27 @@ bool parse_dtype(const std::string& s, DType& d) {
 size_t dtype_size(DType d) {
   switch (d) {
     case DType::F64:
-    case DType::I64:
-      return 8;
+    case DType::I64: return 8;
     case DType::F32:
-    case DType::I32:
-      return 4;
+    case DType::I32: return 4;
     case DType::F16:
     case DType::BF16:
-    case DType::I16:
-      return 2;
-    case DType::U8:
-      return 1;
+    case DType::I16: return 2;
+    case DType::U8: return 1;
   }
   return 0;
 }
 
 const char* dtype_name(DType d) {
   switch (d) {
-    case DType::F32:
-      return "F32";
-    case DType::F16:
-      return "F16";
-    case DType::BF16:
-      return "BF16";
-    case DType::F64:
-      return "F64";
-    case DType::I64:
-      return "I64";
-    case DType::I32:
-      return "I32";
-    case DType::I16:
-      return "I16";
-    case DType::U8:
-      return "U8";
+    case DType::F32: return "F32";
+    case DType::F16: return "F16";
+    case DType::BF16: return "BF16";
+    case DType::F64: return "F64";
+    case DType::I64: return "I64";
+    case DType::I32: return "I32";
+    case DType::I16: return "I16";
+    case DType::U8: return "U8";
   }
   return "?";
 }
@@ -91,8 +79,8 @@ std::vector<uint8_t> serialize_safetensors(const SafeTensors& st) {
     if (n != t.bytes.size())
       throw Error(name, "tensor holds " + std::to_string(t.bytes.size()) + " bytes, shape needs " +
                             std::to_string(n));
-    header[name] = {
-        {"dtype", dtype_name(t.dtype)}, {"shape", t.shape}, {"data_offsets", {offset, offset + n}}};
+    header[name] = {{"dtype", dtype_name(t.dtype)}, {"shape", t.shape},
+                    {"data_offsets", {offset, offset + n}}};
     offset += n;
   }
   std::string text = header.dump();
@@ -111,12 +99,9 @@ std::vector<uint8_t> serialize_safetensors(const SafeTensors& st) {
 
 namespace {
 // Validates the header and returns views into `data` (which must outlive them).
-void parse_views(const uint8_t* data, size_t size, const std::string& where,
-                 std::map<std::string, TensorView>& views,
+void parse_views(const uint8_t* data, size_t size, const std::string& where, std::map<std::string, TensorView>& views,
                  std::map<std::string, std::string>& metadata) {
-  if (size < 8)
-    throw Error(where,
-                "file of " + std::to_string(size) + " bytes is too short for a safetensors header");
+  if (size < 8) throw Error(where, "file of " + std::to_string(size) + " bytes is too short for a safetensors header");
   uint64_t len = 0;
   for (int i = 0; i < 8; ++i) len |= uint64_t(data[i]) << (8 * i);
   if (len > kMaxHeader || len > size - 8)
@@ -138,15 +123,13 @@ void parse_views(const uint8_t* data, size_t size, const std::string& where,
     if (name == "__metadata__") {
       if (!v.is_object()) throw Error(where, "__metadata__ is not an object");
       for (auto m = v.begin(); m != v.end(); ++m) {
-        if (!m.value().is_string())
-          throw Error(where, "__metadata__." + m.key() + " is not a string");
+        if (!m.value().is_string()) throw Error(where, "__metadata__." + m.key() + " is not a string");
         metadata[m.key()] = m.value().get<std::string>();
       }
       continue;
     }
     const std::string at = where + ": tensor " + name;
-    if (!v.is_object() || !v.contains("dtype") || !v.contains("shape") ||
-        !v.contains("data_offsets"))
+    if (!v.is_object() || !v.contains("dtype") || !v.contains("shape") || !v.contains("data_offsets"))
       throw Error(at, "entry needs dtype, shape and data_offsets");
     TensorView t;
     if (!v["dtype"].is_string() || !parse_dtype(v["dtype"].get<std::string>(), t.dtype))
@@ -154,24 +137,21 @@ void parse_views(const uint8_t* data, size_t size, const std::string& where,
     if (!v["shape"].is_array()) throw Error(at, "shape is not an array");
     uint64_t count = 1;
     for (const json& s : v["shape"]) {
-      if (!s.is_number_unsigned())
-        throw Error(at, "shape entry " + s.dump() + " is not a non-negative integer");
+      if (!s.is_number_unsigned()) throw Error(at, "shape entry " + s.dump() + " is not a non-negative integer");
       const uint64_t d = s.get<uint64_t>();
       if (d != 0 && count > (uint64_t(1) << 48) / d) throw Error(at, "shape is too large");
       count *= d;
       t.shape.push_back(int64_t(d));
     }
     const json& off = v["data_offsets"];
-    if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() ||
-        !off[1].is_number_unsigned())
+    if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
       throw Error(at, "data_offsets must be two non-negative integers");
     const uint64_t begin = off[0].get<uint64_t>(), end = off[1].get<uint64_t>();
     if (begin > end || end > body_size)
       throw Error(at, "data_offsets [" + std::to_string(begin) + ", " + std::to_string(end) +
                           ") lie outside the " + std::to_string(body_size) + "-byte data section");
     if (end - begin != count * dtype_size(t.dtype))
-      throw Error(at, "data_offsets span " + std::to_string(end - begin) +
-                          " bytes but dtype and shape need " +
+      throw Error(at, "data_offsets span " + std::to_string(end - begin) + " bytes but dtype and shape need " +
                           std::to_string(count * dtype_size(t.dtype)));
     t.data = body + begin;
     t.size = size_t(end - begin);
@@ -237,10 +217,7 @@ MappedSafeTensors::~MappedSafeTensors() {
 }
 
 MappedSafeTensors::MappedSafeTensors(MappedSafeTensors&& o) noexcept
-    : path_(std::move(o.path_)),
-      map_(o.map_),
-      map_size_(o.map_size_),
-      tensors_(std::move(o.tensors_)),
+    : path_(std::move(o.path_)), map_(o.map_), map_size_(o.map_size_), tensors_(std::move(o.tensors_)),
       metadata_(std::move(o.metadata_)) {
   o.map_ = nullptr;
   o.map_size_ = 0;
@@ -262,7 +239,7 @@ MappedSafeTensors& MappedSafeTensors::operator=(MappedSafeTensors&& o) noexcept 
 
 void MappedSafeTensors::release(const TensorView& t) const {
   if (!map_ || t.size == 0) return;
-  // Whole pages inside the tensor only: neighbours may still be needed.
+  // Whole pages inside the tensor only: its neighbours may still be needed.
   const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
   const uintptr_t begin = (reinterpret_cast<uintptr_t>(t.data) + page - 1) / page * page;
   const uintptr_t end = (reinterpret_cast<uintptr_t>(t.data) + t.size) / page * page;
@@ -271,8 +248,7 @@ void MappedSafeTensors::release(const TensorView& t) const {
 
 SafeTensors read_safetensors(const std::filesystem::path& path) {
   const std::string bytes = read_file(path);
-  return parse_safetensors(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(),
-                           path.string());
+  return parse_safetensors(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), path.string());
 }
 
 void write_safetensors(const std::filesystem::path& path, const SafeTensors& st) {

@@ -11,8 +11,7 @@
 namespace occ::model {
 namespace {
 
-NpyArray codes_array(std::vector<size_t> shape, const std::vector<int32_t>& codes,
-                     int codebook_size) {
+NpyArray codes_array(std::vector<size_t> shape, const std::vector<int32_t>& codes, int codebook_size) {
   NpyArray a;
   a.shape = std::move(shape);
   if (codebook_size <= 32768) {
@@ -88,8 +87,7 @@ long TokenCache::find(const std::string& scene, const std::string& sample) const
 }
 
 void write_token_cache(const std::filesystem::path& dir, const TokenCache& c) {
-  if (c.codes.size() != c.rows() * size_t(c.height) * size_t(c.width) ||
-      c.samples.size() != c.scenes.size())
+  if (c.codes.size() != c.rows() * size_t(c.height) * size_t(c.width) || c.samples.size() != c.scenes.size())
     throw Error(dir.string(), "token cache sizes disagree");
   nlohmann::json j;
   j["format"] = "occllama-token-cache";
@@ -100,11 +98,9 @@ void write_token_cache(const std::filesystem::path& dir, const TokenCache& c) {
   j["tokenizer"] = c.tokenizer;
   j["tokenizer_step"] = c.tokenizer_step;
   nlohmann::json frames = nlohmann::json::array();
-  for (size_t i = 0; i < c.rows(); ++i)
-    frames.push_back({{"scene", c.scenes[i]}, {"sample", c.samples[i]}});
+  for (size_t i = 0; i < c.rows(); ++i) frames.push_back({{"scene", c.scenes[i]}, {"sample", c.samples[i]}});
   j["frames"] = frames;
-  write_npy(dir / kTokenCacheArray,
-            codes_array({c.rows(), size_t(c.height), size_t(c.width)}, c.codes, c.codebook_size));
+  write_npy(dir / kTokenCacheArray, codes_array({c.rows(), size_t(c.height), size_t(c.width)}, c.codes, c.codebook_size));
   write_text_atomic(dir / kTokenCacheIndex, j.dump(1) + "\n");
 }
 
@@ -134,13 +130,11 @@ TokenCache read_token_cache(const std::filesystem::path& dir) {
   }
   const std::filesystem::path array = dir / kTokenCacheArray;
   const NpyArray a = read_npy(array);
-  if (a.shape.size() != 3 || a.shape[0] != c.rows() || a.shape[1] != size_t(c.height) ||
-      a.shape[2] != size_t(c.width))
+  if (a.shape.size() != 3 || a.shape[0] != c.rows() || a.shape[1] != size_t(c.height) || a.shape[2] != size_t(c.width))
     throw Error(array.string(), "shape does not match " + index.string());
   c.codes = array_codes(a, array.string());
   for (int32_t v : c.codes)
-    if (v >= c.codebook_size)
-      throw Error(array.string(), "token " + std::to_string(v) + " is outside the codebook");
+    if (v >= c.codebook_size) throw Error(array.string(), "token " + std::to_string(v) + " is outside the codebook");
   return c;
 }
 

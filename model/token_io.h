@@ -12,8 +12,7 @@
 
 namespace occ::model {
 
-void write_token_npy(const std::filesystem::path& path, const TokenGrid& tokens,
-                     int codebook_size);  // atomic
+void write_token_npy(const std::filesystem::path& path, const TokenGrid& tokens, int codebook_size);  // atomic
 // Accepts int16/int32/int64 2-D arrays; errors name the file.
 TokenGrid read_token_npy(const std::filesystem::path& path);
 
@@ -32,8 +31,7 @@ struct TokenCache {
 
 constexpr const char* kTokenCacheIndex = "tokens.json";
 constexpr const char* kTokenCacheArray = "tokens.npy";
-void write_token_cache(const std::filesystem::path& dir,
-                       const TokenCache& cache);  // both files atomic
+void write_token_cache(const std::filesystem::path& dir, const TokenCache& cache);  // both files atomic
 TokenCache read_token_cache(const std::filesystem::path& dir);
 
 }  // namespace occ::model

@@ -51,9 +51,7 @@ SceneTokenizer SceneTokenizer::load(const std::filesystem::path& weights) {
   return SceneTokenizer(std::move(impl));
 }
 
-const TokenizerConfig& SceneTokenizer::config() const {
-  return impl_->net->config;
-}
+const TokenizerConfig& SceneTokenizer::config() const { return impl_->net->config; }
 void SceneTokenizer::set_decision_rule(const DecisionRule& rule) {
   TokenizerConfig c = impl_->net->config;
   c.occupied_margin = rule.occupied_margin;
@@ -61,15 +59,10 @@ void SceneTokenizer::set_decision_rule(const DecisionRule& rule) {
   c.validate(impl_->where + " (decision rule)");
   impl_->net->config = c;
 }
-const std::map<std::string, std::string>& SceneTokenizer::metadata() const {
-  return impl_->metadata;
-}
-int64_t SceneTokenizer::parameter_count() const {
-  return impl_->net->parameter_count();
-}
+const std::map<std::string, std::string>& SceneTokenizer::metadata() const { return impl_->metadata; }
+int64_t SceneTokenizer::parameter_count() const { return impl_->net->parameter_count(); }
 
-std::vector<TokenGrid> SceneTokenizer::encode(
-    const std::vector<const OccupancyGrid*>& grids) const {
+std::vector<TokenGrid> SceneTokenizer::encode(const std::vector<const OccupancyGrid*>& grids) const {
   if (grids.empty()) return {};
   torch::NoGradGuard no_grad;
   VoxelBatch batch = make_voxel_batch(grids, config());
@@ -81,18 +74,14 @@ std::vector<TokenGrid> SceneTokenizer::encode(
     out[b].height = h;
     out[b].width = w;
     out[b].codes.resize(size_t(h) * size_t(w));
-    std::memcpy(out[b].codes.data(), idx[int64_t(b)].data_ptr<int32_t>(),
-                out[b].codes.size() * sizeof(int32_t));
+    std::memcpy(out[b].codes.data(), idx[int64_t(b)].data_ptr<int32_t>(), out[b].codes.size() * sizeof(int32_t));
   }
   return out;
 }
 
-TokenGrid SceneTokenizer::encode(const OccupancyGrid& grid) const {
-  return encode({&grid}).front();
-}
+TokenGrid SceneTokenizer::encode(const OccupancyGrid& grid) const { return encode({&grid}).front(); }
 
-std::vector<OccupancyGrid> SceneTokenizer::decode(
-    const std::vector<const TokenGrid*>& tokens) const {
+std::vector<OccupancyGrid> SceneTokenizer::decode(const std::vector<const TokenGrid*>& tokens) const {
   if (tokens.empty()) return {};
   const TokenizerConfig& c = config();
   const int h = c.tokens_x(), w = c.tokens_y();
@@ -100,13 +89,11 @@ std::vector<OccupancyGrid> SceneTokenizer::decode(
   int64_t* dst = idx.data_ptr<int64_t>();
   for (const TokenGrid* t : tokens) {
     if (t->height != h || t->width != w || t->codes.size() != size_t(h) * size_t(w))
-      throw Error(impl_->where, "token grid of " + std::to_string(t->height) + " x " +
-                                    std::to_string(t->width) + " does not match this tokenizer's " +
-                                    std::to_string(h) + " x " + std::to_string(w));
+      throw Error(impl_->where, "token grid of " + std::to_string(t->height) + " x " + std::to_string(t->width) +
+                                    " does not match this tokenizer's " + std::to_string(h) + " x " + std::to_string(w));
     for (int32_t code : t->codes) {
       if (code < 0 || code >= c.codebook_size)
-        throw Error(impl_->where, "token " + std::to_string(code) +
-                                      " is outside the codebook [0, " +
+        throw Error(impl_->where, "token " + std::to_string(code) + " is outside the codebook [0, " +
                                       std::to_string(c.codebook_size) + ")");
       *dst++ = code;
     }
@@ -115,9 +102,7 @@ std::vector<OccupancyGrid> SceneTokenizer::decode(
   return grids_of(decode_tokens(impl_->net, idx), impl_->spec);
 }
 
-OccupancyGrid SceneTokenizer::decode(const TokenGrid& tokens) const {
-  return std::move(decode({&tokens}).front());
-}
+OccupancyGrid SceneTokenizer::decode(const TokenGrid& tokens) const { return std::move(decode({&tokens}).front()); }
 
 OccupancyGrid SceneTokenizer::reconstruct(const OccupancyGrid& grid) const {
   OccupancyGrid out = decode(encode(grid));
@@ -125,19 +110,17 @@ OccupancyGrid SceneTokenizer::reconstruct(const OccupancyGrid& grid) const {
   return out;
 }
 
-std::vector<OccupancyGrid> SceneTokenizer::reconstruct_under(
-    const OccupancyGrid& grid, const std::vector<DecisionRule>& rules) const {
+std::vector<OccupancyGrid> SceneTokenizer::reconstruct_under(const OccupancyGrid& grid,
+                                                             const std::vector<DecisionRule>& rules) const {
   torch::NoGradGuard no_grad;
   const ForwardOut f = forward_net(impl_->net, make_voxel_batch({&grid}, config()));
   std::vector<OccupancyGrid> out;
-  for (const torch::Tensor& labels :
-       predict_labels_at(impl_->net, f.voxel_features, f.geo_logits, rules))
+  for (const torch::Tensor& labels : predict_labels_at(impl_->net, f.voxel_features, f.geo_logits, rules))
     out.push_back(std::move(grids_of(labels, grid.spec).front()));
   return out;
 }
 
-void SceneTokenizer::save(const std::filesystem::path& path,
-                          const std::map<std::string, std::string>& extra) const {
+void SceneTokenizer::save(const std::filesystem::path& path, const std::map<std::string, std::string>& extra) const {
   std::map<std::string, std::string> meta = impl_->metadata;
   for (const auto& [k, v] : extra) meta[k] = v;  // format, version and config are rewritten
   write_safetensors(path, tokenizer_weights(impl_->net, DType::F16, meta));

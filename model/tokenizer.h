@@ -50,12 +50,10 @@ class SceneTokenizer {
 
   // reconstruct() under each of several decision rules from one encode + decode: what tuning
   // them needs.
-  std::vector<OccupancyGrid> reconstruct_under(const OccupancyGrid& grid,
-                                               const std::vector<DecisionRule>& rules) const;
+  std::vector<OccupancyGrid> reconstruct_under(const OccupancyGrid& grid, const std::vector<DecisionRule>& rules) const;
   // Writes the weights (fp16) with the current config, e.g. after set_decision_rule, and the
   // file's metadata plus `extra`; atomically.
-  void save(const std::filesystem::path& path,
-            const std::map<std::string, std::string>& extra = {}) const;
+  void save(const std::filesystem::path& path, const std::map<std::string, std::string>& extra = {}) const;
 
   // The codebook (K x c, row-major), e.g. to initialise a world model's scene embeddings.
   std::vector<float> codebook() const;

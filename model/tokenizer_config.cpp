@@ -107,8 +107,7 @@ void TokenizerConfig::validate(const std::string& where) const {
   require(encoder_channels.size() == n, where,
           "encoder_channels needs log2(downsample) + 1 = " + std::to_string(n) + " entries, got " +
               std::to_string(encoder_channels.size()));
-  require(downsample >= 2, where,
-          "downsample must be at least 2 (the decoder's last up-sampling is a pixel shuffle)");
+  require(downsample >= 2, where, "downsample must be at least 2 (the decoder's last up-sampling is a pixel shuffle)");
   require(decoder_channels.size() == n - 1, where,
           "decoder_channels needs log2(downsample) = " + std::to_string(n - 1) + " entries, got " +
               std::to_string(decoder_channels.size()));
@@ -116,8 +115,8 @@ void TokenizerConfig::validate(const std::string& where) const {
   for (int c : decoder_channels) positive(c, "decoder_channels[]");
   if (swin_blocks > 0) {
     require(latent_channels % swin_heads == 0, where,
-            "latent_channels " + std::to_string(latent_channels) +
-                " is not divisible by swin_heads " + std::to_string(swin_heads));
+            "latent_channels " + std::to_string(latent_channels) + " is not divisible by swin_heads " +
+                std::to_string(swin_heads));
     require(tokens_x() % swin_window == 0 && tokens_y() % swin_window == 0, where,
             "token grid " + std::to_string(tokens_x()) + " x " + std::to_string(tokens_y()) +
                 " is not divisible by swin_window " + std::to_string(swin_window));
@@ -131,17 +130,15 @@ void TokenizerConfig::validate(const std::string& where) const {
   for (const auto& [key, weights] : {std::pair{"sem_class_weights", &sem_class_weights},
                                      std::pair{"geo_class_weights", &geo_class_weights}}) {
     require(weights->empty() || weights->size() == size_t(kNumSemanticClasses), where,
-            std::string(key) + " needs " + std::to_string(kNumSemanticClasses) +
-                " entries (one per semantic class), got " + std::to_string(weights->size()));
+            std::string(key) + " needs " + std::to_string(kNumSemanticClasses) + " entries (one per semantic class), got " +
+                std::to_string(weights->size()));
     for (float w : *weights) require(w >= 0, where, std::string(key) + " entries must be >= 0");
   }
   require(std::isfinite(occupied_margin), where, "occupied_margin must be a finite number");
-  require(std::isfinite(class_prior_correction), where,
-          "class_prior_correction must be a finite number");
+  require(std::isfinite(class_prior_correction), where, "class_prior_correction must be a finite number");
   if (class_prior_correction != 0)
     for (float w : sem_class_weights)
-      require(w > 0, where,
-              "class_prior_correction needs sem_class_weights > 0 (it takes their logarithm)");
+      require(w > 0, where, "class_prior_correction needs sem_class_weights > 0 (it takes their logarithm)");
 }
 
 void TokenizerConfig::take_tunable_keys(const TokenizerConfig& other) {
@@ -200,9 +197,7 @@ TokenizerConfig TokenizerConfig::from_json(const std::string& text, const std::s
   return config;
 }
 
-std::filesystem::path model_data_dir() {
-  return std::filesystem::path(OCC_MODEL_DIR);
-}
+std::filesystem::path model_data_dir() { return std::filesystem::path(OCC_MODEL_DIR); }
 
 TokenizerConfig load_tokenizer_config(const std::string& name_or_path) {
   std::filesystem::path path(name_or_path);

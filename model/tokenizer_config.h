@@ -36,17 +36,17 @@ struct TokenizerConfig {
   float swin_mlp_ratio = 2.0f;
 
   // Vector quantiser: K codes of dimension c.
-  int latent_channels = 128;       // c
-  int codebook_size = 512;         // K
-  float commitment = 0.25f;        // beta of the commitment term inside the embedding loss
-  int revive_every = 50;           // steps between dead-code revivals (0 = never)
+  int latent_channels = 128;  // c
+  int codebook_size = 512;    // K
+  float commitment = 0.25f;   // beta of the commitment term inside the embedding loss
+  int revive_every = 50;      // steps between dead-code revivals (0 = never)
   float revive_threshold = 0.01f;  // dead: used in fewer than this fraction of recent steps (EMA)
 
   // Decoder: channels at token resolution and after each x2 up-sampling up to half resolution:
   // log2(r) entries; the last x2 is a pixel shuffle straight to per-voxel features.
   std::vector<int> decoder_channels{128, 96, 64};
-  int voxel_channels = 8;  // per-voxel feature size once height is restored
-  int class_hidden = 32;   // hidden width of the class head MLP
+  int voxel_channels = 8;   // per-voxel feature size once height is restored
+  int class_hidden = 32;    // hidden width of the class head MLP
 
   // Loss weights (the paper's): 10 CE(geo) + 5 Lovasz(geo) + 10 CE(sem) + 5 Lovasz(sem) + 5 emb.
   float w_ce_geo = 10, w_lovasz_geo = 5, w_ce_sem = 10, w_lovasz_sem = 5, w_embed = 5;
@@ -70,8 +70,7 @@ struct TokenizerConfig {
   // Copies the keys that do not change the network (w_*, the class weights, the decision rule)
   // of `other`; the architecture stays.
   void take_tunable_keys(const TokenizerConfig& other);
-  // Empty when the two configs build the same network, else the first architecture key that
-  // differs.
+  // Empty when the two configs build the same network, else the first architecture key that differs.
   std::string architecture_difference(const TokenizerConfig& other) const;
 
   int tokens_x() const { return grid_x / downsample; }

@@ -36,17 +36,13 @@ torch::Tensor layer_norm_fp32(torch::nn::LayerNorm& norm, const torch::Tensor& x
 // (B, h, w, C) -> (B * nW, ws * ws, C), windows in row-major order of their grid.
 torch::Tensor window_partition(const torch::Tensor& x, int ws) {
   const int64_t B = x.size(0), h = x.size(1), w = x.size(2), C = x.size(3);
-  return x.view({B, h / ws, ws, w / ws, ws, C})
-      .permute({0, 1, 3, 2, 4, 5})
-      .reshape({-1, ws * ws, C});
+  return x.view({B, h / ws, ws, w / ws, ws, C}).permute({0, 1, 3, 2, 4, 5}).reshape({-1, ws * ws, C});
 }
 
 // Inverse of window_partition.
 torch::Tensor window_merge(const torch::Tensor& windows, int ws, int64_t B, int64_t h, int64_t w) {
   const int64_t C = windows.size(2);
-  return windows.view({B, h / ws, w / ws, ws, ws, C})
-      .permute({0, 1, 3, 2, 4, 5})
-      .reshape({B, h, w, C});
+  return windows.view({B, h / ws, w / ws, ws, ws, C}).permute({0, 1, 3, 2, 4, 5}).reshape({B, h, w, C});
 }
 
 }  // namespace
@@ -54,8 +50,7 @@ torch::Tensor window_merge(const torch::Tensor& windows, int ws, int64_t B, int6
 // ---------------------------------------------------------------------------------------------
 // Batching: non-free voxels -> pseudo points.
 
-VoxelBatch make_voxel_batch(const std::vector<const OccupancyGrid*>& grids,
-                            const TokenizerConfig& config) {
+VoxelBatch make_voxel_batch(const std::vector<const OccupancyGrid*>& grids, const TokenizerConfig& config) {
   const int64_t B = int64_t(grids.size());
   const int X = config.grid_x, Y = config.grid_y, Z = config.grid_z;
   std::vector<int64_t> pillar, height, label;
@@ -69,10 +64,9 @@ VoxelBatch make_voxel_batch(const std::vector<const OccupancyGrid*>& grids,
   for (int64_t b = 0; b < B; ++b) {
     const OccupancyGrid& g = *grids[size_t(b)];
     if (g.spec.nx != X || g.spec.ny != Y || g.spec.nz != Z)
-      throw Error("tokenizer", "grid of " + std::to_string(g.spec.nx) + " x " +
-                                   std::to_string(g.spec.ny) + " x " + std::to_string(g.spec.nz) +
-                                   " does not match the config's " + std::to_string(X) + " x " +
-                                   std::to_string(Y) + " x " + std::to_string(Z));
+      throw Error("tokenizer", "grid of " + std::to_string(g.spec.nx) + " x " + std::to_string(g.spec.ny) + " x " +
+                                   std::to_string(g.spec.nz) + " does not match the config's " + std::to_string(X) +
+                                   " x " + std::to_string(Y) + " x " + std::to_string(Z));
     const uint8_t* s = g.semantics.data();
     std::memcpy(dst + size_t(b) * g.spec.count(), s, g.spec.count());
     for (int i = 0; i < X; ++i)
@@ -81,8 +75,7 @@ VoxelBatch make_voxel_batch(const std::vector<const OccupancyGrid*>& grids,
         for (int k = 0; k < Z; ++k) {
           const uint8_t l = s[base + k];
           if (l == kFree) continue;
-          if (l > kFree)
-            throw Error("tokenizer", "label " + std::to_string(l) + " is out of range 0..17");
+          if (l > kFree) throw Error("tokenizer", "label " + std::to_string(l) + " is out of range 0..17");
           pillar.push_back((b * X + i) * Y + j);
           height.push_back(k);
           label.push_back(l);
@@ -90,8 +83,7 @@ VoxelBatch make_voxel_batch(const std::vector<const OccupancyGrid*>& grids,
       }
   }
   auto to_tensor = [](const std::vector<int64_t>& v) {
-    return torch::from_blob(const_cast<int64_t*>(v.data()), {int64_t(v.size())}, torch::kLong)
-        .clone();
+    return torch::from_blob(const_cast<int64_t*>(v.data()), {int64_t(v.size())}, torch::kLong).clone();
   };
   return VoxelBatch{B, to_tensor(pillar), to_tensor(height), to_tensor(label), labels};
 }
@@ -102,8 +94,7 @@ VoxelBatch make_voxel_batch(const std::vector<const OccupancyGrid*>& grids,
 PillarEncoderImpl::PillarEncoderImpl(const TokenizerConfig& c)
     : grid_x(c.grid_x), grid_y(c.grid_y), channels(c.encoder_channels.front()) {
   height_embed = register_module("height_embed", torch::nn::Embedding(c.grid_z, c.height_embed));
-  label_embed =
-      register_module("label_embed", torch::nn::Embedding(kNumSemanticClasses, c.label_embed));
+  label_embed = register_module("label_embed", torch::nn::Embedding(kNumSemanticClasses, c.label_embed));
   fc1 = register_module("fc1", torch::nn::Linear(c.height_embed + c.label_embed, c.point_hidden));
   fc2 = register_module("fc2", torch::nn::Linear(c.point_hidden, channels));
 }
@@ -113,28 +104,23 @@ torch::Tensor PillarEncoderImpl::forward(const VoxelBatch& batch) {
   // A point's feature depends on its (height, label) pair only: run the MLP once over the Z x 17
   // table of pairs and gather per point (the same function, ~150x fewer rows than points).
   const int64_t Z = height_embed->weight.size(0), L = label_embed->weight.size(0);
-  auto pair_height = torch::arange(Z, torch::kLong).repeat_interleave(L);  // (Z * L)
-  auto pair_label = torch::arange(L, torch::kLong).repeat({Z});            // (Z * L)
-  auto pairs =
-      torch::cat({height_embed(pair_height), label_embed(pair_label)}, 1);     // (Z * L, eh + el)
-  auto table = torch::relu(fc2(torch::relu(fc1(pairs))));                      // (Z * L, C0)
-  auto f = table.index_select(0, batch.point_height * L + batch.point_label);  // (P, C0)
+  auto pair_height = torch::arange(Z, torch::kLong).repeat_interleave(L);                      // (Z * L)
+  auto pair_label = torch::arange(L, torch::kLong).repeat({Z});                                // (Z * L)
+  auto pairs = torch::cat({height_embed(pair_height), label_embed(pair_label)}, 1);           // (Z * L, eh + el)
+  auto table = torch::relu(fc2(torch::relu(fc1(pairs))));                                     // (Z * L, C0)
+  auto f = table.index_select(0, batch.point_height * L + batch.point_label);                 // (P, C0)
   // Max-pool per pillar by scatter: only the P points are touched, never the free voxels.
-  auto pillars = torch::zeros({B * grid_x * grid_y, channels}, f.options());  // (B*X*Y, C0)
+  auto pillars = torch::zeros({B * grid_x * grid_y, channels}, f.options());                       // (B*X*Y, C0)
   auto index = batch.point_pillar.unsqueeze(1).expand({-1, channels});
   pillars = pillars.scatter_reduce(0, index, f, "amax", /*include_self=*/true);
-  return pillars.view({B, grid_x, grid_y, channels})
-      .permute({0, 3, 1, 2})
-      .contiguous();  // (B, C0, X, Y)
+  return pillars.view({B, grid_x, grid_y, channels}).permute({0, 3, 1, 2}).contiguous();  // (B, C0, X, Y)
 }
 
 ResBlockImpl::ResBlockImpl(int ch) {
   norm1 = register_module("norm1", torch::nn::GroupNorm(group_count(ch), ch));
-  conv1 =
-      register_module("conv1", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, ch, 3).padding(1)));
+  conv1 = register_module("conv1", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, ch, 3).padding(1)));
   norm2 = register_module("norm2", torch::nn::GroupNorm(group_count(ch), ch));
-  conv2 =
-      register_module("conv2", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, ch, 3).padding(1)));
+  conv2 = register_module("conv2", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, ch, 3).padding(1)));
 }
 
 torch::Tensor ResBlockImpl::forward(const torch::Tensor& x) {
@@ -143,12 +129,10 @@ torch::Tensor ResBlockImpl::forward(const torch::Tensor& x) {
   return x + h;
 }
 
-WindowAttentionImpl::WindowAttentionImpl(int ch, int nh, int ws)
-    : channels(ch), heads(nh), window(ws) {
+WindowAttentionImpl::WindowAttentionImpl(int ch, int nh, int ws) : channels(ch), heads(nh), window(ws) {
   qkv = register_module("qkv", torch::nn::Linear(ch, 3 * ch));
   proj = register_module("proj", torch::nn::Linear(ch, ch));
-  bias_table =
-      register_parameter("bias_table", torch::randn({(2 * ws - 1) * (2 * ws - 1), nh}) * 0.02);
+  bias_table = register_parameter("bias_table", torch::randn({(2 * ws - 1) * (2 * ws - 1), nh}) * 0.02);
   // bias_index[a][b] = relative offset of window positions a and b, flattened into the table.
   auto idx = torch::empty({ws * ws, ws * ws}, torch::kLong);
   auto acc = idx.accessor<int64_t, 2>();
@@ -165,22 +149,18 @@ torch::Tensor WindowAttentionImpl::forward(const torch::Tensor& x, const torch::
   auto qkv_ = qkv(x).view({Bn, N, 3, heads, d}).permute({2, 0, 3, 1, 4});  // (3, Bn, heads, N, d)
   auto q = qkv_[0] * (1.0 / std::sqrt(double(d))), k = qkv_[1], v = qkv_[2];
   auto attn = q.matmul(k.transpose(-2, -1));  // (Bn, heads, N, N)
-  auto bias = bias_table.index_select(0, bias_index.view(-1))
-                  .view({N, N, heads})
-                  .permute({2, 0, 1});  // (heads, N, N)
+  auto bias = bias_table.index_select(0, bias_index.view(-1)).view({N, N, heads}).permute({2, 0, 1});  // (heads, N, N)
   attn = attn + bias.unsqueeze(0);
   if (mask.defined()) {
     const int64_t nW = mask.size(0);
-    attn = (attn.view({Bn / nW, nW, heads, N, N}) + mask.unsqueeze(1).unsqueeze(0))
-               .view({Bn, heads, N, N});
+    attn = (attn.view({Bn / nW, nW, heads, N, N}) + mask.unsqueeze(1).unsqueeze(0)).view({Bn, heads, N, N});
   }
   attn = torch::softmax(attn.to(torch::kFloat), -1).to(v.scalar_type());
   auto out = attn.matmul(v).transpose(1, 2).reshape({Bn, N, channels});  // (Bn, N, C)
   return proj(out);
 }
 
-SwinBlockImpl::SwinBlockImpl(int ch, int nh, int ws, int sh, float mlp_ratio, int h, int w)
-    : window(ws), shift(sh) {
+SwinBlockImpl::SwinBlockImpl(int ch, int nh, int ws, int sh, float mlp_ratio, int h, int w) : window(ws), shift(sh) {
   norm1 = register_module("norm1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({ch})));
   attn = register_module("attn", WindowAttention(ch, nh, ws));
   norm2 = register_module("norm2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({ch})));
@@ -201,8 +181,7 @@ SwinBlockImpl::SwinBlockImpl(int ch, int nh, int ws, int sh, float mlp_ratio, in
       }
     auto ids = window_partition(region, ws).squeeze(2);  // (nW, N)
     auto m = ids.unsqueeze(1) - ids.unsqueeze(2);        // (nW, N, N)
-    mask = register_buffer(
-        "mask", torch::where(m != 0, torch::full_like(m, -100.0f), torch::zeros_like(m)));
+    mask = register_buffer("mask", torch::where(m != 0, torch::full_like(m, -100.0f), torch::zeros_like(m)));
   }
 }
 
@@ -229,19 +208,18 @@ EncoderImpl::EncoderImpl(const TokenizerConfig& c) {
     // Residual blocks only from quarter resolution down: half resolution is where time goes.
     if (s > 0) down->push_back(ResBlock(cout));
   }
-  to_latent = register_module("to_latent", torch::nn::Conv2d(torch::nn::Conv2dOptions(
-                                               c.encoder_channels.back(), c.latent_channels, 1)));
+  to_latent = register_module("to_latent", torch::nn::Conv2d(torch::nn::Conv2dOptions(c.encoder_channels.back(),
+                                                                                      c.latent_channels, 1)));
   swin = register_module("swin", torch::nn::ModuleList());
   for (int b = 0; b < c.swin_blocks; ++b)
-    swin->push_back(SwinBlock(c.latent_channels, c.swin_heads, c.swin_window,
-                              (b % 2) ? c.swin_window / 2 : 0, c.swin_mlp_ratio, c.tokens_x(),
-                              c.tokens_y()));
+    swin->push_back(SwinBlock(c.latent_channels, c.swin_heads, c.swin_window, (b % 2) ? c.swin_window / 2 : 0,
+                              c.swin_mlp_ratio, c.tokens_x(), c.tokens_y()));
 }
 
 torch::Tensor EncoderImpl::forward(const VoxelBatch& batch) {
-  auto x = pillars(batch);                      // (B, C0, X, Y)
+  auto x = pillars(batch);  // (B, C0, X, Y)
   if (!down->is_empty()) x = down->forward(x);  // (B, Cs, h, w)
-  x = to_latent(x);                             // (B, c, h, w)
+  x = to_latent(x);         // (B, c, h, w)
   for (const auto& m : *swin) x = m->as<SwinBlock>()->forward(x);
   return x;
 }
@@ -249,8 +227,7 @@ torch::Tensor EncoderImpl::forward(const VoxelBatch& batch) {
 // ---------------------------------------------------------------------------------------------
 // Quantiser.
 
-VectorQuantizerImpl::VectorQuantizerImpl(int k, int ch, float beta)
-    : codes(k), channels(ch), commitment(beta) {
+VectorQuantizerImpl::VectorQuantizerImpl(int k, int ch, float beta) : codes(k), channels(ch), commitment(beta) {
   codebook = register_parameter("codebook", torch::empty({k, ch}).uniform_(-1.0 / k, 1.0 / k));
   // Usage starts at 0: a code the data never picks is revived at the first revival.
   usage = register_buffer("usage", torch::zeros({k}));
@@ -263,9 +240,8 @@ Quantized VectorQuantizerImpl::forward(const torch::Tensor& z) {
   torch::Tensor idx;
   {
     torch::NoGradGuard no_grad;
-    auto dist = flat.pow(2).sum(1, true) - 2 * flat.matmul(codebook.t()) +
-                codebook.pow(2).sum(1).unsqueeze(0);  // (M, K)
-    idx = dist.argmin(1);                             // (M)
+    auto dist = flat.pow(2).sum(1, true) - 2 * flat.matmul(codebook.t()) + codebook.pow(2).sum(1).unsqueeze(0);  // (M, K)
+    idx = dist.argmin(1);  // (M)
   }
   auto q = codebook.index_select(0, idx);  // (M, c)
   auto embed = F::mse_loss(q, flat.detach()) + commitment * F::mse_loss(flat, q.detach());
@@ -276,16 +252,13 @@ Quantized VectorQuantizerImpl::forward(const torch::Tensor& z) {
     auto p = torch::bincount(idx, {}, codes).to(torch::kFloat) / double(idx.size(0));
     perplexity = torch::exp(-(p * torch::log(p + 1e-10)).sum());
   }
-  return Quantized{st.view({B, h, w, channels}).permute({0, 3, 1, 2}).contiguous(),
-                   idx.view({B, h, w}), embed, perplexity};
+  return Quantized{st.view({B, h, w, channels}).permute({0, 3, 1, 2}).contiguous(), idx.view({B, h, w}), embed,
+                   perplexity};
 }
 
 torch::Tensor VectorQuantizerImpl::lookup(const torch::Tensor& indices) {
   const int64_t B = indices.size(0), h = indices.size(1), w = indices.size(2);
-  return codebook.index_select(0, indices.reshape(-1))
-      .view({B, h, w, channels})
-      .permute({0, 3, 1, 2})
-      .contiguous();
+  return codebook.index_select(0, indices.reshape(-1)).view({B, h, w, channels}).permute({0, 3, 1, 2}).contiguous();
 }
 
 namespace {
@@ -295,8 +268,7 @@ std::vector<int64_t> pick_rows(int64_t m, int64_t n, std::mt19937_64& rng) {
   std::iota(rows.begin(), rows.end(), 0);
   std::vector<int64_t> out;
   while (int64_t(out.size()) < n) {
-    for (int64_t i = m - 1; i > 0; --i)
-      std::swap(rows[size_t(i)], rows[size_t(rng() % uint64_t(i + 1))]);
+    for (int64_t i = m - 1; i > 0; --i) std::swap(rows[size_t(i)], rows[size_t(rng() % uint64_t(i + 1))]);
     for (int64_t r : rows) {
       if (int64_t(out.size()) == n) break;
       out.push_back(r);
@@ -314,8 +286,7 @@ void VectorQuantizerImpl::init_from(const torch::Tensor& z_flat, std::mt19937_64
   initialised.fill_(1.0);
 }
 
-int VectorQuantizerImpl::revive(const torch::Tensor& z_flat, float threshold,
-                                std::mt19937_64& rng) {
+int VectorQuantizerImpl::revive(const torch::Tensor& z_flat, float threshold, std::mt19937_64& rng) {
   torch::NoGradGuard no_grad;
   auto dead = (usage < threshold).nonzero().squeeze(1);  // (D)
   const int64_t n = dead.size(0);
@@ -336,19 +307,15 @@ void VectorQuantizerImpl::update_usage(const torch::Tensor& indices) {
 // ---------------------------------------------------------------------------------------------
 // Decoder and heads.
 
-DecoderImpl::DecoderImpl(const TokenizerConfig& c)
-    : grid_z(c.grid_z), voxel_channels(c.voxel_channels) {
+DecoderImpl::DecoderImpl(const TokenizerConfig& c) : grid_z(c.grid_z), voxel_channels(c.voxel_channels) {
   from_latent = register_module(
-      "from_latent",
-      torch::nn::Conv2d(
-          torch::nn::Conv2dOptions(c.latent_channels, c.decoder_channels[0], 3).padding(1)));
+      "from_latent", torch::nn::Conv2d(torch::nn::Conv2dOptions(c.latent_channels, c.decoder_channels[0], 3).padding(1)));
   latent_block = register_module("latent_block", ResBlock(c.decoder_channels[0]));
   up = register_module("up", torch::nn::Sequential());
   for (int s = 0; s + 1 < c.stages(); ++s) {
     const int cin = c.decoder_channels[size_t(s)], cout = c.decoder_channels[size_t(s) + 1];
-    up->push_back(torch::nn::Upsample(torch::nn::UpsampleOptions()
-                                          .scale_factor(std::vector<double>{2.0, 2.0})
-                                          .mode(torch::kNearest)));
+    up->push_back(torch::nn::Upsample(
+        torch::nn::UpsampleOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest)));
     up->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(cin, cout, 3).padding(1)));
     up->push_back(torch::nn::SiLU());
     // No residual block at half resolution, where a block would cost as much as all others.
@@ -358,8 +325,8 @@ DecoderImpl::DecoderImpl(const TokenizerConfig& c)
   // channels at half resolution followed by a pixel shuffle: no dense conv ever runs at full
   // resolution, where the cost would be four times higher.
   to_voxels = register_module(
-      "to_voxels", torch::nn::Conv2d(torch::nn::Conv2dOptions(c.decoder_channels.back(),
-                                                              4 * c.grid_z * c.voxel_channels, 1)));
+      "to_voxels",
+      torch::nn::Conv2d(torch::nn::Conv2dOptions(c.decoder_channels.back(), 4 * c.grid_z * c.voxel_channels, 1)));
 }
 
 torch::Tensor DecoderImpl::forward(const torch::Tensor& z_q) {
@@ -374,17 +341,12 @@ torch::Tensor voxel_logits(TokenizerNet& net, const torch::Tensor& voxel_feature
   const int64_t B = voxel_features.size(0), Z = voxel_features.size(1), Cv = voxel_features.size(2),
                 X = voxel_features.size(3), Y = voxel_features.size(4);
   auto& head = net->voxel_head;
-  auto logits =
-      torch::matmul(head->weight, voxel_features.reshape({B * Z, Cv, X * Y}));  // (B * Z, 2, X * Y)
+  auto logits = torch::matmul(head->weight, voxel_features.reshape({B * Z, Cv, X * Y}));  // (B * Z, 2, X * Y)
   logits = logits + head->bias.view({1, 2, 1});
-  return logits.view({B, Z, 2, X, Y})
-      .permute({0, 3, 4, 1, 2})
-      .reshape({-1, 2})
-      .to(torch::kFloat);  // (V, 2)
+  return logits.view({B, Z, 2, X, Y}).permute({0, 3, 4, 1, 2}).reshape({-1, 2}).to(torch::kFloat);  // (V, 2)
 }
 
-torch::Tensor gather_voxel_features(const torch::Tensor& voxel_features,
-                                    const torch::Tensor& index) {
+torch::Tensor gather_voxel_features(const torch::Tensor& voxel_features, const torch::Tensor& index) {
   const int64_t Z = voxel_features.size(1), Cv = voxel_features.size(2), X = voxel_features.size(3),
                 Y = voxel_features.size(4);
   // index = ((b * X + x) * Y + y) * Z + z; the element (b, z, c, x, y) sits at
@@ -393,23 +355,20 @@ torch::Tensor gather_voxel_features(const torch::Tensor& voxel_features,
   auto column = index.div(Z, "floor");  // b * X * Y + x * Y + y
   auto b = column.div(X * Y, "floor");
   auto xy = column - b * (X * Y);
-  auto base = (b * Z + z) * (Cv * X * Y) + xy;  // (N)
-  auto offsets =
-      base.unsqueeze(1) + torch::arange(Cv, torch::kLong).mul(X * Y).unsqueeze(0);  // (N, Cv)
-  return voxel_features.contiguous().take(offsets);                                 // (N, Cv)
+  auto base = (b * Z + z) * (Cv * X * Y) + xy;                                                 // (N)
+  auto offsets = base.unsqueeze(1) + torch::arange(Cv, torch::kLong).mul(X * Y).unsqueeze(0);  // (N, Cv)
+  return voxel_features.contiguous().take(offsets);                                           // (N, Cv)
 }
 
 TokenizerNetImpl::TokenizerNetImpl(const TokenizerConfig& c) : config(c) {
   c.validate("tokenizer config");
   encoder = register_module("encoder", Encoder(c));
-  quantizer = register_module("quantizer",
-                              VectorQuantizer(c.codebook_size, c.latent_channels, c.commitment));
+  quantizer = register_module("quantizer", VectorQuantizer(c.codebook_size, c.latent_channels, c.commitment));
   decoder = register_module("decoder", Decoder(c));
   voxel_head = register_module("voxel_head", torch::nn::Linear(c.voxel_channels, 2));
-  class_head = register_module(
-      "class_head",
-      torch::nn::Sequential(torch::nn::Linear(c.voxel_channels, c.class_hidden), torch::nn::SiLU(),
-                            torch::nn::Linear(c.class_hidden, kNumSemanticClasses)));
+  class_head = register_module("class_head", torch::nn::Sequential(torch::nn::Linear(c.voxel_channels, c.class_hidden),
+                                                                   torch::nn::SiLU(),
+                                                                   torch::nn::Linear(c.class_hidden, kNumSemanticClasses)));
 }
 
 int64_t TokenizerNetImpl::parameter_count() {
@@ -429,8 +388,7 @@ torch::Tensor lovasz_grad(const torch::Tensor& fg_sorted) {  // (R, N) -> (R, N)
   auto union_ = gts + (1 - fg_sorted).cumsum(1);
   auto jaccard = 1 - intersection / union_;
   if (jaccard.size(1) > 1)
-    jaccard =
-        torch::cat({jaccard.slice(1, 0, 1), jaccard.slice(1, 1) - jaccard.slice(1, 0, -1)}, 1);
+    jaccard = torch::cat({jaccard.slice(1, 0, 1), jaccard.slice(1, 1) - jaccard.slice(1, 0, -1)}, 1);
   return jaccard;
 }
 
@@ -446,24 +404,21 @@ torch::Tensor descending_rows(const torch::Tensor& errors) {  // (R, N) float ->
     for (int64_t r = r0; r < r1; ++r)
       if (!descending_order(src + r * N, N, dst + r * N)) all_sortable = false;
   });
-  if (!all_sortable)
-    return std::get<1>(
-        e.sort(/*stable=*/true, 1, /*descending=*/true));  // NaN from a diverged step
+  if (!all_sortable) return std::get<1>(e.sort(/*stable=*/true, 1, /*descending=*/true));  // NaN from a diverged step
   return order;
 }
 }  // namespace
 
 torch::Tensor lovasz_binary(const torch::Tensor& p1, const torch::Tensor& labels) {
   // With two classes the errors of both classes are the same |y - p1|: sort once.
-  auto fg = (labels == 1).to(torch::kFloat);  // (N)
-  auto errors = (fg - p1).abs();              // (N)
+  auto fg = (labels == 1).to(torch::kFloat);                   // (N)
+  auto errors = (fg - p1).abs();                               // (N)
   auto order = descending_rows(errors.unsqueeze(0)).squeeze(0);
   auto sorted = errors.index_select(0, order);
-  auto fg_sorted = fg.index_select(0, order).unsqueeze(0);  // (1, N)
+  auto fg_sorted = fg.index_select(0, order).unsqueeze(0);     // (1, N)
   const double n_fg = fg.sum().item<double>();
   std::vector<torch::Tensor> losses;
-  if (n_fg < double(fg.size(0)))
-    losses.push_back(torch::dot(sorted, lovasz_grad(1 - fg_sorted).squeeze(0)));
+  if (n_fg < double(fg.size(0))) losses.push_back(torch::dot(sorted, lovasz_grad(1 - fg_sorted).squeeze(0)));
   if (n_fg > 0) losses.push_back(torch::dot(sorted, lovasz_grad(fg_sorted).squeeze(0)));
   if (losses.empty()) return p1.sum() * 0;
   return torch::stack(losses).mean();
@@ -475,17 +430,17 @@ torch::Tensor lovasz_softmax(const torch::Tensor& probs, const torch::Tensor& la
   auto present = (torch::bincount(labels, {}, C) > 0).nonzero().squeeze(1);  // (Cp) present classes
   if (present.size(0) == 0) return probs.sum() * 0;
   auto fg = (labels.unsqueeze(0) == present.unsqueeze(1)).to(torch::kFloat);  // (Cp, N)
-  auto errors = (fg - probs.index_select(1, present).t()).abs();              // (Cp, N)
+  auto errors = (fg - probs.index_select(1, present).t()).abs();               // (Cp, N)
   auto order = descending_rows(errors);
-  auto grad = lovasz_grad(fg.gather(1, order));  // (Cp, N)
+  auto grad = lovasz_grad(fg.gather(1, order));                                // (Cp, N)
   return (errors.gather(1, order) * grad).sum(1).mean();
 }
 
 ForwardOut forward_net(TokenizerNet& net, const VoxelBatch& batch) {
   ForwardOut out;
-  out.z = net->encoder(batch);  // (B, c, h, w)
+  out.z = net->encoder(batch);                     // (B, c, h, w)
   out.q = net->quantizer(out.z);
-  out.voxel_features = net->decoder(out.q.z_q);            // (B, Z, Cv, X, Y)
+  out.voxel_features = net->decoder(out.q.z_q);    // (B, Z, Cv, X, Y)
   out.geo_logits = voxel_logits(net, out.voxel_features);  // (V, 2)
   return out;
 }
@@ -503,23 +458,20 @@ LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const Forwa
     t.ce_geo = F::binary_cross_entropy_with_logits(margin, occupied.to(torch::kFloat));
   } else {
     std::vector<float> table(c.geo_class_weights);
-    table.push_back(1.f);                                              // free
+    table.push_back(1.f);  // free
     auto voxel_weight = torch::tensor(table).index_select(0, labels);  // (V)
     t.ce_geo = F::binary_cross_entropy_with_logits(
-        margin, occupied.to(torch::kFloat),
-        F::BinaryCrossEntropyWithLogitsFuncOptions().weight(voxel_weight));
+        margin, occupied.to(torch::kFloat), F::BinaryCrossEntropyWithLogitsFuncOptions().weight(voxel_weight));
   }
   t.lovasz_geo = lovasz_binary(torch::sigmoid(margin), geo_target);
   auto idx = occupied.nonzero().squeeze(1);  // (N) ground-truth occupied voxels only
   if (idx.size(0) > 0) {
-    auto feats = gather_voxel_features(out.voxel_features, idx);      // (N, Cv)
-    auto logits = net->class_head->forward(feats).to(torch::kFloat);  // (N, 17)
+    auto feats = gather_voxel_features(out.voxel_features, idx);                                     // (N, Cv)
+    auto logits = net->class_head->forward(feats).to(torch::kFloat);                                 // (N, 17)
     auto target = labels.index_select(0, idx);
     t.ce_sem = c.sem_class_weights.empty()
                    ? F::cross_entropy(logits, target)
-                   : F::cross_entropy(
-                         logits, target,
-                         F::CrossEntropyFuncOptions().weight(torch::tensor(c.sem_class_weights)));
+                   : F::cross_entropy(logits, target, F::CrossEntropyFuncOptions().weight(torch::tensor(c.sem_class_weights)));
     t.lovasz_sem = lovasz_softmax(torch::softmax(logits, 1), target);
   } else {
     t.ce_sem = out.geo_logits.sum() * 0;
@@ -532,8 +484,7 @@ LossTerms tokenizer_loss(TokenizerNet& net, const VoxelBatch& batch, const Forwa
 }
 
 std::vector<torch::Tensor> predict_labels_at(TokenizerNet& net, const torch::Tensor& voxel_features,
-                                             const torch::Tensor& geo_logits,
-                                             const std::vector<DecisionRule>& rules) {
+                                             const torch::Tensor& geo_logits, const std::vector<DecisionRule>& rules) {
   const int64_t B = voxel_features.size(0), Z = voxel_features.size(1), X = voxel_features.size(3),
                 Y = voxel_features.size(4);
   if (rules.empty()) return {};
@@ -547,8 +498,7 @@ std::vector<torch::Tensor> predict_labels_at(TokenizerNet& net, const torch::Ten
   auto idx = (margin > lowest).nonzero().squeeze(1);                // (N)
   torch::Tensor class_logits, idx_margin, log_prior;
   if (idx.size(0) > 0) {
-    class_logits = net->class_head->forward(gather_voxel_features(voxel_features, idx))
-                       .to(torch::kFloat);  // (N, 17)
+    class_logits = net->class_head->forward(gather_voxel_features(voxel_features, idx)).to(torch::kFloat);  // (N, 17)
     idx_margin = margin.index_select(0, idx);
     if (!c.sem_class_weights.empty()) log_prior = torch::tensor(c.sem_class_weights).log();  // (17)
   }
@@ -571,8 +521,7 @@ std::vector<torch::Tensor> predict_labels_at(TokenizerNet& net, const torch::Ten
   return out;
 }
 
-torch::Tensor predict_labels(TokenizerNet& net, const torch::Tensor& voxel_features,
-                             const torch::Tensor& geo_logits) {
+torch::Tensor predict_labels(TokenizerNet& net, const torch::Tensor& voxel_features, const torch::Tensor& geo_logits) {
   return predict_labels_at(net, voxel_features, geo_logits, {net->config.decision_rule()}).front();
 }
 
@@ -590,20 +539,11 @@ TensorData tensor_to_data(const torch::Tensor& t_in, DType float_dtype) {
   if (t.is_floating_point()) {
     d.dtype = float_dtype;
     switch (float_dtype) {
-      case DType::F32:
-        t = t.to(torch::kFloat);
-        break;
-      case DType::F16:
-        t = t.to(torch::kHalf);
-        break;
-      case DType::BF16:
-        t = t.to(torch::kBFloat16);
-        break;
-      case DType::F64:
-        t = t.to(torch::kDouble);
-        break;
-      default:
-        throw Error("safetensors", std::string("not a float dtype: ") + dtype_name(float_dtype));
+      case DType::F32: t = t.to(torch::kFloat); break;
+      case DType::F16: t = t.to(torch::kHalf); break;
+      case DType::BF16: t = t.to(torch::kBFloat16); break;
+      case DType::F64: t = t.to(torch::kDouble); break;
+      default: throw Error("safetensors", std::string("not a float dtype: ") + dtype_name(float_dtype));
     }
   } else if (t.scalar_type() == torch::kLong) {
     d.dtype = DType::I64;
@@ -614,8 +554,7 @@ TensorData tensor_to_data(const torch::Tensor& t_in, DType float_dtype) {
   } else if (t.scalar_type() == torch::kByte) {
     d.dtype = DType::U8;
   } else {
-    throw Error("safetensors", std::string("unsupported tensor type ") +
-                                   std::string(c10::toString(t.scalar_type())));
+    throw Error("safetensors", std::string("unsupported tensor type ") + std::string(c10::toString(t.scalar_type())));
   }
   t = t.contiguous();
   for (int64_t s : t.sizes()) d.shape.push_back(s);
@@ -627,30 +566,14 @@ TensorData tensor_to_data(const torch::Tensor& t_in, DType float_dtype) {
 torch::Tensor data_to_tensor(const TensorData& d) {
   c10::ScalarType st = torch::kFloat;
   switch (d.dtype) {
-    case DType::F32:
-      st = torch::kFloat;
-      break;
-    case DType::F16:
-      st = torch::kHalf;
-      break;
-    case DType::BF16:
-      st = torch::kBFloat16;
-      break;
-    case DType::F64:
-      st = torch::kDouble;
-      break;
-    case DType::I64:
-      st = torch::kLong;
-      break;
-    case DType::I32:
-      st = torch::kInt;
-      break;
-    case DType::I16:
-      st = torch::kShort;
-      break;
-    case DType::U8:
-      st = torch::kByte;
-      break;
+    case DType::F32: st = torch::kFloat; break;
+    case DType::F16: st = torch::kHalf; break;
+    case DType::BF16: st = torch::kBFloat16; break;
+    case DType::F64: st = torch::kDouble; break;
+    case DType::I64: st = torch::kLong; break;
+    case DType::I32: st = torch::kInt; break;
+    case DType::I16: st = torch::kShort; break;
+    case DType::U8: st = torch::kByte; break;
   }
   auto t = torch::empty(d.shape, st);
   if (!d.bytes.empty()) std::memcpy(t.data_ptr(), d.bytes.data(), d.bytes.size());
@@ -660,10 +583,8 @@ torch::Tensor data_to_tensor(const TensorData& d) {
 
 SafeTensors module_to_safetensors(torch::nn::Module& module, DType float_dtype) {
   SafeTensors st;
-  for (const auto& p : module.named_parameters(true))
-    st.tensors[p.key()] = tensor_to_data(p.value(), float_dtype);
-  for (const auto& b : module.named_buffers(true))
-    st.tensors[b.key()] = tensor_to_data(b.value(), float_dtype);
+  for (const auto& p : module.named_parameters(true)) st.tensors[p.key()] = tensor_to_data(p.value(), float_dtype);
+  for (const auto& b : module.named_buffers(true)) st.tensors[b.key()] = tensor_to_data(b.value(), float_dtype);
   return st;
 }
 
@@ -675,8 +596,8 @@ void load_module_state(torch::nn::Module& module, const SafeTensors& st, const s
     if (it == st.tensors.end()) throw Error(where, "missing tensor " + name);
     auto src = data_to_tensor(it->second);
     if (src.sizes() != dst.sizes())
-      throw Error(where, "tensor " + name + " has shape " + c10::str(src.sizes()) +
-                             ", the model needs " + c10::str(dst.sizes()));
+      throw Error(where, "tensor " + name + " has shape " + c10::str(src.sizes()) + ", the model needs " +
+                             c10::str(dst.sizes()));
     dst.copy_(src.to(dst.scalar_type()));
     ++matched;
   };
@@ -692,8 +613,7 @@ void load_module_state(torch::nn::Module& module, const SafeTensors& st, const s
   }
 }
 
-SafeTensors tokenizer_weights(TokenizerNet& net, DType float_dtype,
-                              const std::map<std::string, std::string>& extra) {
+SafeTensors tokenizer_weights(TokenizerNet& net, DType float_dtype, const std::map<std::string, std::string>& extra) {
   SafeTensors st = module_to_safetensors(*net, float_dtype);
   st.metadata = extra;
   st.metadata["format"] = kWeightsFormat;
@@ -706,19 +626,15 @@ TokenizerNet load_tokenizer_weights(const SafeTensors& st, const std::string& wh
   auto get = [&](const char* key) {
     auto it = st.metadata.find(key);
     if (it == st.metadata.end())
-      throw Error(where,
-                  std::string("not a tokenizer weight file: __metadata__ has no \"") + key + "\"");
+      throw Error(where, std::string("not a tokenizer weight file: __metadata__ has no \"") + key + "\"");
     return it->second;
   };
   if (get("format") != kWeightsFormat)
-    throw Error(where, "__metadata__ format is \"" + get("format") + "\", expected \"" +
-                           kWeightsFormat + "\"");
+    throw Error(where, "__metadata__ format is \"" + get("format") + "\", expected \"" + kWeightsFormat + "\"");
   if (get("format_version") != std::to_string(kWeightsFormatVersion))
-    throw Error(where, "format_version " + get("format_version") +
-                           " is not supported (this build reads " +
+    throw Error(where, "format_version " + get("format_version") + " is not supported (this build reads " +
                            std::to_string(kWeightsFormatVersion) + ")");
-  TokenizerConfig config =
-      TokenizerConfig::from_json(get("config"), where + " (__metadata__ config)");
+  TokenizerConfig config = TokenizerConfig::from_json(get("config"), where + " (__metadata__ config)");
   TokenizerNet net(config);
   load_module_state(*net, st, where);
   return net;
@@ -730,8 +646,7 @@ namespace {
 class QuietBetaWarnings : public c10::WarningHandler {
  public:
   explicit QuietBetaWarnings(c10::WarningHandler* next) : next_(next) {}
-  void process(const c10::SourceLocation& where, const std::string& msg,
-               const bool verbatim) override {
+  void process(const c10::SourceLocation& where, const std::string& msg, const bool verbatim) override {
     if (msg.find("is in beta and the API may change") != std::string::npos) return;
     next_->process(where, msg, verbatim);
   }

@@ -2,6 +2,10 @@
 occ_add_test(model_io_test SOURCES model_io_test.cpp LIBS occ_model occ_malloc)
 occ_add_test(world_model_config_test SOURCES world_model_config_test.cpp LIBS occ_model occ_malloc)
 occ_add_test(world_model_test SOURCES world_model_test.cpp LIBS occ_model occ_malloc TIMEOUT 300)
+# It also runs `occ llama logits` as a user would.
+if(TARGET occ)
+  add_dependencies(world_model_test occ)
+endif()
 occ_add_test(model_tokenizer_test SOURCES model_tokenizer_test.cpp LIBS occ_model occ_malloc TIMEOUT 240)
 occ_add_test(model_tokenizer_slow_test SOURCES model_tokenizer_slow_test.cpp LIBS occ_model occ_malloc
              LABEL slow TIMEOUT 400)

@@ -603,3 +603,40 @@ TEST(WorldModel, SceneQueriesNeedAScenePrefixAndValidInput) {
   expect_error([&] { WorldModel::create(c, ModelOptions{"tpu", "float32"}); }, {"tpu"});
   expect_error([&] { WorldModel::create(c, ModelOptions{"cpu", "int8"}); }, {"int8"});
 }
+
+TEST(LlamaLogitsCommand, WritesTheNumpyReferenceLogits) {
+  // `occ llama logits` as a user runs it, on a sharded bf16 checkpoint.
+  const nlohmann::json cfg = tiny_hf_config();
+  const fs::path probe = temp_dir("probe_cmd");
+  occ::write_text_atomic(probe / "config.json", cfg.dump());
+  const WorldModelConfig hf = world_model_config_from_hf(probe / "config.json");
+  fs::remove_all(probe);
+  const fs::path dir = write_hf_folder("cmd", cfg, random_hf_weights(hf, DType::BF16, 13), true);
+  const fs::path occ_exe = fs::path(OCC_BINARY_DIR) / "bin" / "occ";
+  const std::string cmd = occ_exe.string() + " llama logits --hf " + dir.string() +
+                          " --tokens 1,5,9,60,0 -o " + (dir / "logits.npy").string() + " > " +
+                          (dir / "log.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << occ::read_file(dir / "log.txt");
+  const occ::NpyArray a = occ::read_npy(dir / "logits.npy");
+  ASSERT_EQ(a.descr, "<f4");
+  ASSERT_EQ(a.shape, (std::vector<size_t>{5, 61}));
+  auto got = torch::empty({5, 61}, torch::kFloat);
+  std::memcpy(got.data_ptr(), a.data.data(), a.data.size());
+  TokenSequence seq;
+  seq.append({1, 5, 9, 60, 0});
+  const torch::Tensor ref = numpy_logits(dir, seq, false);
+  EXPECT_LT(max_abs_diff(got, ref), 2e-5 * ref.abs().max().item<double>());
+  // A token outside the vocabulary and a malformed list: exit status 1 and a message.
+  const std::string bad = occ_exe.string() + " llama logits --hf " + dir.string() +
+                          " --tokens 1,61 -o " + (dir / "x.npy").string() + " > " +
+                          (dir / "err.txt").string() + " 2>&1";
+  EXPECT_NE(std::system(bad.c_str()), 0);
+  EXPECT_NE(occ::read_file(dir / "err.txt").find("outside the vocabulary"), std::string::npos);
+  const std::string bad2 = occ_exe.string() + " llama logits --hf " + dir.string() +
+                           " --tokens 1,x -o " + (dir / "x.npy").string() + " > " +
+                           (dir / "err.txt").string() + " 2>&1";
+  EXPECT_NE(std::system(bad2.c_str()), 0);
+  EXPECT_NE(occ::read_file(dir / "err.txt").find("not a token id"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "x.npy"));
+  fs::remove_all(dir);
+}

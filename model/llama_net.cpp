@@ -1,6 +1,5 @@
 // The world model's LLaMA decoder (model/internal/llama_net.h): RMSNorm, RoPE, GQA attention over
 // the spatial rule, SwiGLU, the KV cache and weight-file IO.
-#include <ATen/autocast_mode.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -439,19 +438,6 @@ LlamaNet load_world_model_weights(const SafeTensors& st, const std::string& wher
   LlamaNet net(config);
   load_module_state(*net, st, where);
   return net;
-}
-
-CpuAutocast::CpuAutocast(bool enabled)
-    : previous_enabled_(at::autocast::is_cpu_enabled()),
-      previous_dtype_(at::autocast::get_autocast_cpu_dtype()) {
-  at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
-  at::autocast::set_cpu_enabled(enabled);
-}
-
-CpuAutocast::~CpuAutocast() {
-  at::autocast::set_cpu_enabled(previous_enabled_);
-  at::autocast::set_autocast_cpu_dtype(previous_dtype_);
-  at::autocast::clear_cache();
 }
 
 torch::Device parse_device(const std::string& device) {

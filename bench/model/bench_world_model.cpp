@@ -17,6 +17,7 @@
 
 #include "model/internal/llama_net.h"
 #include "model/internal/tokenizer_net.h"
+#include "model/internal/training_loop.h"
 #include "model/thread_environment.h"
 #include "model/world_model.h"
 

@@ -224,22 +224,6 @@ struct WorldModelAccess {
   static LlamaNet net(const WorldModel& model);
 };
 
-// bf16 autocast on the CPU for a scope (libtorch 1.13 has no C++ guard): matmuls and linears run
-// in bf16, weights and their gradients stay float32; RMSNorm and attention softmax compute in
-// float32 anyway. The destructor restores the previous state and clears the cast cache (cached
-// bf16 copies of the weights would otherwise go stale after an optimiser step).
-class CpuAutocast {
- public:
-  explicit CpuAutocast(bool enabled = true);
-  ~CpuAutocast();
-  CpuAutocast(const CpuAutocast&) = delete;
-  CpuAutocast& operator=(const CpuAutocast&) = delete;
-
- private:
-  bool previous_enabled_;
-  c10::ScalarType previous_dtype_;
-};
-
 // torch dtype / device from the option strings; errors name the option.
 torch::Device parse_device(const std::string& device);
 torch::ScalarType parse_dtype_option(const std::string& dtype);

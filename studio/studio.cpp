@@ -124,7 +124,9 @@ void Studio::run() {
 
   // The render thread's GL: the UI's context and the 3D renderer's.
   UiRenderer ui;
-  std::unique_ptr<Renderer> renderer = create_renderer(Backend::GL);
+  RendererOptions renderer_options;
+  renderer_options.gl_context = ui.context_kind();
+  std::unique_ptr<Renderer> renderer = create_renderer(Backend::GL, renderer_options);
   JpegEncoder jpeg;
   PreparedCache prepared;
   RenderResources resources{

@@ -9,7 +9,7 @@
 
 namespace occ::studio {
 
-UiRenderer::UiRenderer() : context_(gl::create_osmesa_context()) {
+UiRenderer::UiRenderer() : context_(gl::create_gl_context(GlContextKind::Auto)) {
   context_->make_current();
   load_imgui_gl(*context_);
 }
@@ -99,6 +99,10 @@ void UiRenderer::delete_texture(unsigned texture) {
 
 std::string UiRenderer::description() const {
   return context_->description();
+}
+
+GlContextKind UiRenderer::context_kind() const {
+  return context_->kind();
 }
 
 }  // namespace occ::studio

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "render/renderer.h"
 #include "scenes/image.h"
 
 struct ImDrawData;
@@ -40,6 +41,9 @@ class UiRenderer {
   void delete_texture(unsigned texture);
 
   std::string description() const;
+  // EGL or OSMesa: the 3D renderer must use the same kind. One thread switching between an EGL
+  // and an OSMesa context breaks Mesa's dispatch (both set the same current-context slot).
+  GlContextKind context_kind() const;
 
  private:
   std::unique_ptr<gl::GlContext> context_;

@@ -34,8 +34,8 @@ find_package(Threads REQUIRED)
 # Output layout: binaries in build/bin so shaders and data sit next to them.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-# Libraries, in dependency order: scenes <- {render, analysis, exports, model} <- views <- studio <- app.
-foreach(dir scenes analysis render exports model views studio app)
+# Libraries, in dependency order: scenes <- {render, analysis, language, exports, model} <- views <- studio <- app.
+foreach(dir scenes analysis language render exports model views studio app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

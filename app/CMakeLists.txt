@@ -5,7 +5,7 @@ file(GLOB occ_command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_
 add_executable(occ main.cpp progress.cpp model_commands_launcher.cpp ${occ_command_sources})
 target_link_libraries(occ PRIVATE occ_scenes CLI11::CLI11 occ_warnings ${CMAKE_DL_LIBS})
 # Later layers link in when they exist.
-foreach(lib occ_analysis occ_render occ_exports occ_views occ_studio)
+foreach(lib occ_analysis occ_language occ_render occ_exports occ_views occ_studio)
   if(TARGET ${lib})
     target_link_libraries(occ PRIVATE ${lib})
   endif()

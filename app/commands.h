@@ -16,6 +16,8 @@ void add_figure_command(CLI::App& app);
 void add_plot_command(CLI::App& app);
 void add_video_command(CLI::App& app);
 void add_studio_command(CLI::App& app);  // app/cmd_studio.cpp
+// Language and actions (language/): actions fit, qa-generate, caption, train text-tokenizer.
+void add_actions_command(CLI::App& app);
 // The model commands, built into the occ-model-commands plugin (app/model_commands/).
 void add_train_command(CLI::App& app);
 void add_train_thresholds_command(CLI::App& train);  // occ train thresholds, a subcommand of `train`

@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   int model_command_status = 0;
   occ::app::add_model_commands(app, model_command_status);
 
+  // Language and actions: the action vocabulary, questions, captions.
+  occ::app::add_actions_command(app);
+
   // Forecasts and their evaluation.
   occ::app::add_forecast_command(app);
   occ::app::add_eval_command(app);

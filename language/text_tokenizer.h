@@ -1,0 +1,57 @@
+// The text tokenizer: a SentencePiece model, either trained here (BPE on the caption, question
+// and instruction-template text) or LLaMA-2's own tokenizer.model, through the same loader.
+// SentencePiece's types stay in text_tokenizer.cpp.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "language/vocabulary.h"
+
+namespace occ::language {
+
+class TextTokenizer {
+ public:
+  // Throws occ::Error naming the file when it is missing or not a SentencePiece model.
+  static TextTokenizer load(const std::filesystem::path& model);
+  // A serialised model (the bytes of a .model file); `where` names it in errors.
+  static TextTokenizer from_bytes(std::string bytes, const std::string& where);
+  ~TextTokenizer();
+  TextTokenizer(TextTokenizer&&) noexcept;
+  TextTokenizer& operator=(TextTokenizer&&) noexcept;
+
+  int size() const;
+  int bos() const;  // -1 when the model has none
+  int eos() const;
+  int unk() const;
+  int pad() const;
+  std::vector<int> encode(std::string_view text) const;
+  std::string decode(const std::vector<int>& ids) const;  // throws for an id outside [0, size())
+  std::string piece(int id) const;
+  // FNV-1a 64 of the model bytes, hex: identifies the model in a Vocabulary.
+  const std::string& fingerprint() const;
+  const std::string& source() const;  // file or `where` it came from
+  TextVocabularyInfo info() const;
+
+ private:
+  struct Impl;
+  explicit TextTokenizer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+struct TextTokenizerTrainOptions {
+  int vocab_size = 2000;
+  std::string model_type = "bpe";  // bpe | unigram | word | char
+  double character_coverage = 1.0;
+};
+
+// Trains a model on `sentences` and writes it to `out` atomically. Throws occ::Error naming
+// `out` when SentencePiece refuses (e.g. the vocabulary size exceeds what the text supports).
+void train_text_tokenizer(const std::vector<std::string>& sentences,
+                          const TextTokenizerTrainOptions& options,
+                          const std::filesystem::path& out);
+
+}  // namespace occ::language

@@ -2,6 +2,9 @@
 // A command's callback throws occ::Error on bad input; main() prints it and exits non-zero.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 namespace occ::app {
@@ -18,6 +21,10 @@ void add_video_command(CLI::App& app);
 void add_studio_command(CLI::App& app);  // app/cmd_studio.cpp
 // Language and actions (language/): actions fit, qa-generate, caption, train text-tokenizer.
 void add_actions_command(CLI::App& app);
+void add_qa_generate_command(CLI::App& app);
+void add_caption_command(CLI::App& app);
+// occ train text-tokenizer runs here, without the torch plugin (model_commands_launcher.cpp).
+int run_train_text_tokenizer(const std::vector<std::string>& args);
 // The model commands, built into the occ-model-commands plugin (app/model_commands/).
 void add_train_command(CLI::App& app);
 void add_train_thresholds_command(CLI::App& train);  // occ train thresholds, a subcommand of `train`

@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
 
   // Language and actions: the action vocabulary, questions, captions.
   occ::app::add_actions_command(app);
+  occ::app::add_qa_generate_command(app);
+  occ::app::add_caption_command(app);
 
   // Forecasts and their evaluation.
   occ::app::add_forecast_command(app);

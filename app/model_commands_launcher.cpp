@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/commands.h"
 #include "app/model_commands/model_commands.h"
 #ifdef OCC_WITH_THREAD_ENVIRONMENT
 #include "model/thread_environment.h"
@@ -61,7 +62,9 @@ void add_model_commands(CLI::App& app, int& status) {
   };
   // The descriptions match the plugin's own subcommands (`occ <name> --help` shows the options).
   static const Entry entries[] = {
-      {"train", "Train a model stage (tokenizer; thresholds: tune its decision rule)"},
+      {"train",
+       "Train a model stage (tokenizer; thresholds: tune its decision rule; text-tokenizer: "
+       "SentencePiece on captions and questions, no libtorch needed)"},
       {"tokenize",
        "Encode occupancy into scene tokens: FRAME (labels.npz) -> .npy, or DATASET -> token cache "
        "folder"},
@@ -76,8 +79,14 @@ void add_model_commands(CLI::App& app, int& status) {
     cmd->prefix_command();
     const std::string name = e.name;
     cmd->callback([cmd, name, &status] {
+      const std::vector<std::string> rest = cmd->remaining();
+      // The text tokenizer needs no torch: it runs here, without loading the plugin.
+      if (name == "train" && !rest.empty() && rest[0] == "text-tokenizer") {
+        status = run_train_text_tokenizer({rest.begin() + 1, rest.end()});
+        return;
+      }
       std::vector<std::string> args{"occ", name};
-      for (const std::string& a : cmd->remaining()) args.push_back(a);
+      for (const std::string& a : rest) args.push_back(a);
       status = run_model_command(std::move(args));
     });
   }

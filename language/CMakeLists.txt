@@ -3,6 +3,8 @@
 # SentencePiece stays private: its headers appear only in text_tokenizer.cpp.
 add_library(occ_language STATIC
   actions.cpp
+  captions.cpp
+  instructions.cpp
   qa_generate.cpp
   qa_program.cpp
   qa_templates.cpp

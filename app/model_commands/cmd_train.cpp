@@ -77,6 +77,9 @@ void add_train_command(CLI::App& app) {
   CLI::App* train = app.add_subcommand(
       "train", "Train a model stage (tokenizer; thresholds: tune its decision rule)");
   train->require_subcommand(1);
+  train->footer(
+      "occ train text-tokenizer (SentencePiece on captions and questions) runs in occ itself, "
+      "without this plugin: see occ train text-tokenizer --help.");
 
   auto args = std::make_shared<TrainTokenizerArgs>();
   auto& o = args->options;

@@ -4,3 +4,14 @@ occ_add_test(test_language_actions SOURCES test_actions.cpp LIBS occ_language TI
 occ_add_test(test_language_vocabulary SOURCES test_vocabulary.cpp LIBS occ_language TIMEOUT 60)
 
 occ_add_test(test_language_qa_program SOURCES test_qa_program.cpp LIBS occ_language TIMEOUT 60)
+occ_add_test(test_language_qa_generate SOURCES test_qa_generate.cpp LIBS occ_language TIMEOUT 120)
+# The commands through the occ binary (built first).
+occ_add_test(test_language_cli SOURCES test_language_cli.cpp LIBS occ_language TIMEOUT 300)
+if(TARGET occ)
+  add_dependencies(test_language_cli occ)
+endif()
+# On a converted real nuScenes info file (python3-numpy writes the pickle).
+occ_add_test(test_language_nuscenes SOURCES test_language_nuscenes.cpp LIBS occ_language LABEL python TIMEOUT 300)
+if(TARGET occ)
+  add_dependencies(test_language_nuscenes occ)
+endif()

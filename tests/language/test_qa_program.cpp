@@ -1,5 +1,8 @@
 // NuScenes-QA programs on a hand-built scene with known answers: every type and hop, the
 // uniqueness and impossibility rules, unknown statuses, relations and phrasing.
+#include <cmath>
+#include <set>
+
 #include <gtest/gtest.h>
 
 #include "language/qa_program.h"

@@ -1,0 +1,92 @@
+// occ train text-tokenizer: a SentencePiece BPE model on the caption, question and instruction
+// text. `occ train` goes to the torch plugin, but this stage needs no torch: the launcher
+// (model_commands_launcher.cpp) hands `train text-tokenizer ...` here instead, so it starts in
+// milliseconds and works in builds without libtorch.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "analysis/qa_metrics.h"
+#include "app/commands.h"
+#include "app/run_cli.h"
+#include "language/captions.h"
+#include "language/instructions.h"
+#include "language/text_tokenizer.h"
+#include "scenes/atomic_file.h"
+#include "scenes/error.h"
+
+namespace occ::app {
+namespace {
+namespace fs = std::filesystem;
+
+struct TextTokenizerArgs {
+  std::vector<std::string> captions, questions;
+  std::string out;
+  language::TextTokenizerTrainOptions options;
+};
+
+void train(const TextTokenizerArgs& a) {
+  if (a.captions.empty() && a.questions.empty())
+    throw Error("occ train text-tokenizer", "give --captions and/or --questions");
+  std::vector<std::string> text = language::all_instruction_texts();
+  size_t captions = 0, questions = 0;
+  for (const std::string& c : a.captions) {
+    for (std::string& s : language::read_caption_texts(c)) text.push_back(std::move(s));
+    captions = text.size();
+  }
+  captions -= std::min(captions, language::all_instruction_texts().size());
+  for (const std::string& q : a.questions) {
+    const auto qs = read_qa_questions(q);
+    if (qs.empty()) throw Error(q, "holds no questions");
+    for (const QaQuestion& x : qs) {
+      text.push_back(x.question);
+      text.push_back(x.answer);
+    }
+    questions += qs.size();
+  }
+  language::train_text_tokenizer(text, a.options, a.out);
+  const language::TextTokenizer tok = language::TextTokenizer::load(a.out);
+  std::printf("Trained %s on %zu captions, %zu questions and %zu instruction templates\n",
+              a.options.model_type.c_str(), captions, questions,
+              language::all_instruction_texts().size());
+  std::printf("  %d pieces (unk %d, bos %d, eos %d), fingerprint %s\n", tok.size(), tok.unk(),
+              tok.bos(), tok.eos(), tok.fingerprint().c_str());
+  const std::string sample = text.size() > language::all_instruction_texts().size()
+                                 ? text[language::all_instruction_texts().size()]
+                                 : text.front();
+  std::printf("  e.g. %zu tokens for \"%s\"\n", tok.encode(sample).size(), sample.c_str());
+  std::printf("Wrote %s\n", a.out.c_str());
+}
+
+}  // namespace
+
+int run_train_text_tokenizer(const std::vector<std::string>& args) {
+  CLI::App app{
+      "Train the text tokenizer: SentencePiece (BPE by default) on the caption, question and "
+      "instruction-template text, LLaMA-2's id layout (0 <unk>, 1 <s>, 2 </s>), byte fallback, "
+      "digits split. The result loads like LLaMA-2's tokenizer.model (language/text_tokenizer.h).",
+      "occ train text-tokenizer"};
+  TextTokenizerArgs a;
+  app.add_option("--captions,-c", a.captions, "captions.jsonl of occ caption (repeatable)");
+  app.add_option("--questions,-q", a.questions, "qa.json of occ qa-generate (repeatable)");
+  app.add_option("--out,-o", a.out, "SentencePiece .model to write (atomically)")->required();
+  app.add_option("--vocab-size", a.options.vocab_size,
+                 "Pieces, incl. 3 specials and 256 byte pieces")
+      ->capture_default_str();
+  app.add_option("--model-type", a.options.model_type, "bpe, unigram, word or char")
+      ->check(CLI::IsMember({"bpe", "unigram", "word", "char"}))
+      ->capture_default_str();
+  app.callback([&a] { train(a); });
+  // CLI11 wants argv with the program name first; args are what follows `text-tokenizer`.
+  std::vector<std::string> argv_store{"occ train text-tokenizer"};
+  argv_store.insert(argv_store.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : argv_store) argv.push_back(s.data());
+  return run_cli(app, int(argv.size()), argv.data());
+}
+
+}  // namespace occ::app

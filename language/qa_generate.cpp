@@ -63,6 +63,28 @@ ObjectFilter random_filter(const SceneGraph& g, Rng& rng, bool want_class, bool 
   return f;
 }
 
+// A comparison needs two objects each named uniquely by a filter that does not give the compared
+// attribute away (status comparisons name the class, class comparisons the status): mostly drawn
+// from the objects such a filter singles out, else at random.
+ObjectFilter unique_object_filter(const SceneGraph& g, Rng& rng, Attribute compared) {
+  const bool by_class = compared == Attribute::Status;
+  std::vector<ObjectFilter> unique;
+  for (const GraphObject& o : g.objects) {
+    ObjectFilter f;
+    if (by_class)
+      f.category = o.category;
+    else if (o.status != AgentStatus::None)
+      f.status = o.status;
+    else
+      continue;
+    int n = 0;
+    for (const GraphObject& other : g.objects) n += f.matches(other);
+    if (n == 1) unique.push_back(f);
+  }
+  if (!unique.empty() && rng.chance(0.8)) return unique[rng.below(unique.size())];
+  return random_filter(g, rng, by_class, !by_class);
+}
+
 // A program of type `t`: filters by type (object: status only; status: class only; comparison of
 // classes: statuses only, of statuses: classes only), optional parts dropped at random.
 QaProgram random_program(QaType t, const SceneGraph& g, Rng& rng) {
@@ -82,10 +104,8 @@ QaProgram random_program(QaType t, const SceneGraph& g, Rng& rng) {
       break;
     case QaType::Comparison:
       p.attribute = rng.chance(0.5) ? Attribute::Class : Attribute::Status;
-      p.target =
-          random_filter(g, rng, p.attribute == Attribute::Status, p.attribute == Attribute::Class);
-      p.other =
-          random_filter(g, rng, p.attribute == Attribute::Status, p.attribute == Attribute::Class);
+      p.target = unique_object_filter(g, rng, p.attribute);
+      p.other = unique_object_filter(g, rng, p.attribute);
       break;
   }
   if (p.hop == 1) {
@@ -223,7 +243,9 @@ QaSet generate_questions(const Dataset& dataset, const QaGenerateOptions& o,
         std::array<std::vector<Candidate>, kNumQaTypes> by_type;
         std::set<std::string> seen;
         for (QaType t : kTypes) {
-          for (int a = 0; a < o.attempts; ++a) {
+          // Comparisons need two uniquely named objects: most random ones fail, so try more.
+          const int attempts = t == QaType::Comparison ? 4 * o.attempts : o.attempts;
+          for (int a = 0; a < attempts; ++a) {
             const QaProgram p = random_program(t, g, rng);
             const auto answer = answer_program(p, g);
             if (!answer) continue;

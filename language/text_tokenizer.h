@@ -43,7 +43,7 @@ class TextTokenizer {
 };
 
 struct TextTokenizerTrainOptions {
-  int vocab_size = 2000;
+  int vocab_size = 1000;           // small corpora (a few generated scenes) support about 1200
   std::string model_type = "bpe";  // bpe | unigram | word | char
   double character_coverage = 1.0;
 };

@@ -4,6 +4,12 @@
 file(GLOB occ_command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(occ main.cpp progress.cpp model_commands_launcher.cpp ${occ_command_sources})
 target_link_libraries(occ PRIVATE occ_scenes CLI11::CLI11 occ_warnings ${CMAKE_DL_LIBS})
+# occ train text-tokenizer: its own executable, run by the launcher, because SentencePiece's
+# protobuf-lite and libtorch's protobuf cannot share a process (language/CMakeLists.txt).
+add_executable(occ_text_tokenizer_exe text_tokenizer_main.cpp)
+set_target_properties(occ_text_tokenizer_exe PROPERTIES OUTPUT_NAME occ-text-tokenizer)
+target_link_libraries(occ_text_tokenizer_exe PRIVATE occ_text_tokenizer occ_analysis CLI11::CLI11 occ_warnings)
+add_dependencies(occ occ_text_tokenizer_exe)
 # Later layers link in when they exist.
 foreach(lib occ_analysis occ_language occ_render occ_exports occ_views occ_studio)
   if(TARGET ${lib})

@@ -2,9 +2,6 @@
 // A command's callback throws occ::Error on bad input; main() prints it and exits non-zero.
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include <CLI/CLI.hpp>
 
 namespace occ::app {
@@ -23,8 +20,6 @@ void add_studio_command(CLI::App& app);  // app/cmd_studio.cpp
 void add_actions_command(CLI::App& app);
 void add_qa_generate_command(CLI::App& app);
 void add_caption_command(CLI::App& app);
-// occ train text-tokenizer runs here, without the torch plugin (model_commands_launcher.cpp).
-int run_train_text_tokenizer(const std::vector<std::string>& args);
 // The model commands, built into the occ-model-commands plugin (app/model_commands/).
 void add_train_command(CLI::App& app);
 void add_train_thresholds_command(CLI::App& train);  // occ train thresholds, a subcommand of `train`

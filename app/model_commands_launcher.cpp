@@ -1,12 +1,13 @@
 // `occ train|tokenize|reconstruct`: hands the arguments to the model-commands plugin.
 #include <dlfcn.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
 #include "app/model_commands/model_commands.h"
 #ifdef OCC_WITH_THREAD_ENVIRONMENT
 #include "model/thread_environment.h"
@@ -55,6 +56,26 @@ int run_model_command(std::vector<std::string> args) {
   return main_fn(int(args.size()), argv.data());
 }
 
+namespace {
+
+// Replaces this process with occ-text-tokenizer (next to the executable); returns only by
+// throwing when that cannot be started.
+void run_text_tokenizer(std::vector<std::string> args) {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const fs::path program = (ec ? fs::path(".") : exe.parent_path()) / "occ-text-tokenizer";
+  std::vector<std::string> all{"occ train text-tokenizer"};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(nullptr);
+  execv(program.c_str(), argv.data());
+  throw Error(program.string(), "cannot run the text tokenizer trainer (build the occ target)");
+}
+
+}  // namespace
+
 void add_model_commands(CLI::App& app, int& status) {
   struct Entry {
     const char* name;
@@ -80,9 +101,10 @@ void add_model_commands(CLI::App& app, int& status) {
     const std::string name = e.name;
     cmd->callback([cmd, name, &status] {
       const std::vector<std::string> rest = cmd->remaining();
-      // The text tokenizer needs no torch: it runs here, without loading the plugin.
+      // The text tokenizer needs no torch, and SentencePiece's protobuf-lite must not meet
+      // libtorch's protobuf in one process: it is a program of its own, run in place of occ.
       if (name == "train" && !rest.empty() && rest[0] == "text-tokenizer") {
-        status = run_train_text_tokenizer({rest.begin() + 1, rest.end()});
+        run_text_tokenizer({rest.begin() + 1, rest.end()});
         return;
       }
       std::vector<std::string> args{"occ", name};

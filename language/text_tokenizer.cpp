@@ -95,6 +95,11 @@ TextVocabularyInfo TextTokenizer::info() const {
   return t;
 }
 
+// Defined here, not in vocabulary.cpp: it is the only part of Vocabulary that needs SentencePiece.
+void Vocabulary::check_text_tokenizer_file(const std::filesystem::path& model) const {
+  check_text(TextTokenizer::load(model).info(), model.string());
+}
+
 namespace {
 
 class VectorIterator : public sentencepiece::SentenceIterator {

@@ -2,7 +2,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "language/text_tokenizer.h"
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
 
@@ -177,10 +176,6 @@ void Vocabulary::check_actions(const ActionBins& a, const std::string& where) co
   if (a.fingerprint() != action_fingerprint_)
     throw Error(where, "action bins differ from the vocabulary's (fingerprint " + a.fingerprint() +
                            ", expected " + action_fingerprint_ + ")");
-}
-
-void Vocabulary::check_text_tokenizer_file(const std::filesystem::path& model) const {
-  check_text(TextTokenizer::load(model).info(), model.string());
 }
 
 void Vocabulary::check_action_file(const std::filesystem::path& actions_json) const {

@@ -86,7 +86,7 @@ class Vocabulary {
   void check_text(const TextVocabularyInfo& text, const std::string& where) const;
   void check_scene(const SceneVocabularyInfo& scene, const std::string& where) const;
   void check_actions(const ActionBins& actions, const std::string& where) const;
-  // File conveniences: a SentencePiece model, an actions.json.
+  // File conveniences: a SentencePiece model (link occ_text_tokenizer), an actions.json.
   void check_text_tokenizer_file(const std::filesystem::path& model) const;
   void check_action_file(const std::filesystem::path& actions_json) const;
 

@@ -1,7 +1,8 @@
-// occ train text-tokenizer: a SentencePiece BPE model on the caption, question and instruction
-// text. `occ train` goes to the torch plugin, but this stage needs no torch: the launcher
-// (model_commands_launcher.cpp) hands `train text-tokenizer ...` here instead, so it starts in
-// milliseconds and works in builds without libtorch.
+// occ-text-tokenizer, what `occ train text-tokenizer` runs: a SentencePiece BPE model on the
+// caption, question and instruction text. `occ train` goes to the torch plugin, but this stage
+// needs no torch, and SentencePiece's protobuf-lite cannot share a process with libtorch's
+// protobuf (language/CMakeLists.txt): the launcher (model_commands_launcher.cpp) executes this
+// program, next to `occ`, with the arguments after `text-tokenizer`.
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -11,7 +12,6 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/qa_metrics.h"
-#include "app/commands.h"
 #include "app/run_cli.h"
 #include "language/captions.h"
 #include "language/instructions.h"
@@ -64,7 +64,7 @@ void train(const TextTokenizerArgs& a) {
 
 }  // namespace
 
-int run_train_text_tokenizer(const std::vector<std::string>& args) {
+int run_train_text_tokenizer(int argc, char** argv) {
   CLI::App app{
       "Train the text tokenizer: SentencePiece (BPE by default) on the caption, question and "
       "instruction-template text, LLaMA-2's id layout (0 <unk>, 1 <s>, 2 </s>), byte fallback, "
@@ -81,12 +81,11 @@ int run_train_text_tokenizer(const std::vector<std::string>& args) {
       ->check(CLI::IsMember({"bpe", "unigram", "word", "char"}))
       ->capture_default_str();
   app.callback([&a] { train(a); });
-  // CLI11 wants argv with the program name first; args are what follows `text-tokenizer`.
-  std::vector<std::string> argv_store{"occ train text-tokenizer"};
-  argv_store.insert(argv_store.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& s : argv_store) argv.push_back(s.data());
-  return run_cli(app, int(argv.size()), argv.data());
+  return run_cli(app, argc, argv);
 }
 
 }  // namespace occ::app
+
+int main(int argc, char** argv) {
+  return occ::app::run_train_text_tokenizer(argc, argv);
+}

@@ -418,10 +418,11 @@ SafeTensors world_model_weights(LlamaNet& net, DType float_dtype,
   return st;
 }
 
-LlamaNet load_world_model_weights(const SafeTensors& st, const std::string& where) {
+WorldModelConfig world_model_config_from_metadata(
+    const std::map<std::string, std::string>& metadata, const std::string& where) {
   auto get = [&](const char* key) {
-    auto it = st.metadata.find(key);
-    if (it == st.metadata.end())
+    auto it = metadata.find(key);
+    if (it == metadata.end())
       throw Error(
           where, std::string("not a world-model weight file: __metadata__ has no \"") + key + "\"");
     return it->second;
@@ -433,8 +434,11 @@ LlamaNet load_world_model_weights(const SafeTensors& st, const std::string& wher
     throw Error(where, "format_version " + get("format_version") +
                            " is not supported (this build reads " +
                            std::to_string(kWorldModelFormatVersion) + ")");
-  const WorldModelConfig config =
-      WorldModelConfig::from_json(get("config"), where + " (__metadata__ config)");
+  return WorldModelConfig::from_json(get("config"), where + " (__metadata__ config)");
+}
+
+LlamaNet load_world_model_weights(const SafeTensors& st, const std::string& where) {
+  const WorldModelConfig config = world_model_config_from_metadata(st.metadata, where);
   LlamaNet net(config);
   load_module_state(*net, st, where);
   return net;

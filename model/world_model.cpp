@@ -245,22 +245,7 @@ WorldModel WorldModel::create(const WorldModelConfig& config, const ModelOptions
 WorldModel WorldModel::load(const fs::path& weights, const ModelOptions& options) {
   const std::string where = weights.string();
   const MappedSafeTensors st(weights);
-  auto get = [&](const char* key) {
-    auto it = st.metadata().find(key);
-    if (it == st.metadata().end())
-      throw Error(
-          where, std::string("not a world-model weight file: __metadata__ has no \"") + key + "\"");
-    return it->second;
-  };
-  if (get("format") != kWorldModelFormat)
-    throw Error(where, "__metadata__ format is \"" + get("format") + "\", expected \"" +
-                           kWorldModelFormat + "\"");
-  if (get("format_version") != std::to_string(kWorldModelFormatVersion))
-    throw Error(where, "format_version " + get("format_version") +
-                           " is not supported (this build reads " +
-                           std::to_string(kWorldModelFormatVersion) + ")");
-  const WorldModelConfig config =
-      WorldModelConfig::from_json(get("config"), where + " (__metadata__ config)");
+  const WorldModelConfig config = world_model_config_from_metadata(st.metadata(), where);
   const auto dtype = parse_dtype_option(options.dtype);
   LlamaNet net(config, torch::TensorOptions(dtype == torch::kHalf ? torch::kFloat : dtype), false);
   std::map<std::string, fs::path> files;

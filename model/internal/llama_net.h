@@ -215,6 +215,10 @@ SafeTensors world_model_weights(LlamaNet& net, DType float_dtype,
                                 const std::map<std::string, std::string>& extra);
 // Checks format and version, builds the network from the stored config and loads it strictly;
 // errors name `where` and the tensor.
+// The config stored in a world-model weight file's __metadata__, after checking its format name
+// and version; errors name `where`.
+WorldModelConfig world_model_config_from_metadata(
+    const std::map<std::string, std::string>& metadata, const std::string& where);
 LlamaNet load_world_model_weights(const SafeTensors& st, const std::string& where);
 // The network behind a WorldModel, e.g. to run validation generation on the network being
 // trained: wrap shares the parameters (no copy) and requires `options` to name the network's

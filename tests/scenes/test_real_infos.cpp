@@ -96,7 +96,8 @@ Converted convert_fixture(const std::string& python, const fs::path& dir, bool w
 
 TEST(RealInfos, NuScenesMiniStyleInfosOpen) {
   const std::string python = test::python_with_numpy();
-  if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy not available";
+  ASSERT_FALSE(python.empty()) << "/usr/bin/python3 with numpy not available "
+                                  "(scripts/install-deps.sh installs python3-numpy)";
   test::TempDir dir;
   Converted c = convert_fixture(python, dir.path(), false);
   EXPECT_NE(c.output.find("2 scenes, 12 frames"), std::string::npos) << c.output;

@@ -23,6 +23,26 @@ target_compile_options(occ_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unus
 
 option(OCC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(OCC_BUILD_BENCH "Build the Google Benchmark targets" ON)
+option(OCC_WITH_TORCH "Build the libtorch model (off: only its torch-free file formats)" ON)
+# docs/ROBUSTNESS.md: AddressSanitizer + UndefinedBehaviorSanitizer over everything built, and
+# libFuzzer targets for every parser (clang only; a separate build folder, see scripts/fuzz.sh).
+option(OCC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(OCC_FUZZ "Build only the parsers and their libFuzzer targets (tests/fuzz)" OFF)
+if(OCC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "OCC_FUZZ needs clang (libFuzzer): CXX=clang++ CC=clang")
+  endif()
+  set(OCC_WITH_TORCH OFF)
+  set(OCC_BUILD_TESTS OFF)
+  set(OCC_BUILD_BENCH OFF)
+  # Coverage instrumentation and the sanitizers in the libraries; the targets link libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=address,undefined)
+elseif(OCC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Shared third-party packages (Debian) ----------------------------------------------------------
 find_package(PkgConfig REQUIRED)
@@ -35,7 +55,11 @@ find_package(Threads REQUIRED)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # Libraries, in dependency order: scenes <- {render, analysis, language, exports, model} <- views <- studio <- app.
-foreach(dir scenes analysis language render exports model views studio app)
+set(occ_library_dirs scenes analysis language render exports model views studio app)
+if(OCC_FUZZ)
+  set(occ_library_dirs scenes analysis model)  # the parsers only
+endif()
+foreach(dir ${occ_library_dirs})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
@@ -44,6 +68,9 @@ endforeach()
 if(OCC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(OCC_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(OCC_BUILD_BENCH)
   add_subdirectory(bench)

@@ -9,6 +9,7 @@
 
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
+#include "scenes/json_limits.h"
 #include "scenes/npy.h"
 
 namespace occ {
@@ -54,31 +55,51 @@ ForecastManifest read_forecast_manifest(const std::filesystem::path& forecast_di
   const std::string where = path.string();
   if (!std::filesystem::exists(path))
     throw Error(where, "no forecast manifest (is this a forecast folder written by occ forecast?)");
+  return parse_forecast_manifest(read_json_file(path), where);
+}
+
+namespace {
+
+// An integer field; a float or out-of-range value is an error (nlohmann's get<int> would convert
+// 1e20 with undefined behaviour).
+int int_value(const nlohmann::json& v, const char* key, const std::string& where) {
+  if (!v.is_number_integer() || v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX)
+    throw Error(where, std::string("\"") + key + "\" must be an integer, found " + v.dump());
+  return int(v.get<int64_t>());
+}
+
+}  // namespace
+
+ForecastManifest parse_forecast_manifest(std::string_view text, const std::string& where) {
+  check_json_limits(text, where);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(read_file(path));
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw Error(where, std::string("not valid JSON: ") + e.what());
   }
+  if (!j.is_object()) throw Error(where, "the manifest must be a JSON object");
   ForecastManifest m;
   try {
     if (j.value("format", std::string()) != kFormatName)
       throw Error(where, "\"format\" is not \"" + std::string(kFormatName) + "\"");
-    if (j.value("version", 0) != kFormatVersion)
+    if (!j.contains("version") || !j["version"].is_number_integer() ||
+        j["version"].get<int64_t>() != kFormatVersion)
       throw Error(where, "unsupported forecast format version");
     m.method = j.at("method").get<std::string>();
-    m.horizon = j.at("horizon").get<int>();
+    m.horizon = int_value(j.at("horizon"), "horizon", where);
     m.step_seconds = j.value("step_seconds", kStepSeconds);
-    m.history_frames = j.value("history_frames", 5);
+    if (j.contains("history_frames"))
+      m.history_frames = int_value(j["history_frames"], "history_frames", where);
     if (j.contains("grid")) {
       const auto& g = j["grid"];
-      const auto shape = g.at("shape").get<std::vector<int>>();
+      const auto& shape = g.at("shape");
       const auto origin = g.at("origin").get<std::vector<float>>();
-      if (shape.size() != 3 || origin.size() != 3)
+      if (!shape.is_array() || shape.size() != 3 || origin.size() != 3)
         throw Error(where, "grid shape/origin need 3 values");
-      m.grid.nx = shape[0];
-      m.grid.ny = shape[1];
-      m.grid.nz = shape[2];
+      m.grid.nx = int_value(shape[0], "grid.shape", where);
+      m.grid.ny = int_value(shape[1], "grid.shape", where);
+      m.grid.nz = int_value(shape[2], "grid.shape", where);
       m.grid.voxel_size = g.at("voxel_size").get<float>();
       m.grid.origin = Eigen::Vector3f(origin[0], origin[1], origin[2]);
     }
@@ -91,6 +112,13 @@ ForecastManifest read_forecast_manifest(const std::filesystem::path& forecast_di
   if (m.horizon <= 0 || m.horizon > 64) throw Error(where, "horizon must be 1..64");
   if (m.grid.nx <= 0 || m.grid.ny <= 0 || m.grid.nz <= 0)
     throw Error(where, "grid shape must be positive");
+  if (m.grid.nx > kMaxForecastGridAxis || m.grid.ny > kMaxForecastGridAxis ||
+      m.grid.nz > kMaxForecastGridAxis)
+    throw Error(where, "grid shape is over the limit of " + std::to_string(kMaxForecastGridAxis) +
+                           " voxels per axis");
+  if (!(m.grid.voxel_size > 0) || !std::isfinite(m.grid.voxel_size) || !m.grid.origin.allFinite() ||
+      !std::isfinite(m.step_seconds))
+    throw Error(where, "grid voxel_size, origin and step_seconds must be finite (voxel_size > 0)");
   return m;
 }
 
@@ -132,11 +160,10 @@ void write_forecast(const std::filesystem::path& forecast_dir, const Forecast& f
   write_npz(path, {{"semantics", std::move(sem)}, {"ego_traj", std::move(traj)}}, true);
 }
 
-Forecast read_forecast_file(const std::filesystem::path& path, int horizon, const GridSpec& grid) {
-  const std::string where = path.string();
-  if (!std::filesystem::exists(path)) throw Error(where, "forecast file is missing");
-  std::map<std::string, NpyArray> members = read_npz(path);  // names the file on damage
+namespace {
 
+Forecast forecast_from_members(std::map<std::string, NpyArray> members, int horizon,
+                               const GridSpec& grid, const std::string& where) {
   auto member = [&](const char* name) -> NpyArray& {
     auto it = members.find(name);
     if (it == members.end()) throw Error(where, std::string("missing member ") + name + ".npy");
@@ -201,6 +228,19 @@ Forecast read_forecast_file(const std::filesystem::path& path, int horizon, cons
     f.ego_trajectory.valid.push_back(true);
   }
   return f;
+}
+
+}  // namespace
+
+Forecast read_forecast_file(const std::filesystem::path& path, int horizon, const GridSpec& grid) {
+  const std::string where = path.string();
+  if (!std::filesystem::exists(path)) throw Error(where, "forecast file is missing");
+  return forecast_from_members(read_npz(path), horizon, grid, where);  // names the file on damage
+}
+
+Forecast parse_forecast(const void* bytes, size_t size, const std::string& where, int horizon,
+                        const GridSpec& grid) {
+  return forecast_from_members(parse_npz(bytes, size, where), horizon, grid, where);
 }
 
 Forecast read_forecast(const std::filesystem::path& forecast_dir, const std::string& scene,

@@ -15,6 +15,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "scenes/grid.h"
@@ -52,6 +53,10 @@ std::filesystem::path forecast_sample_path(const std::filesystem::path& forecast
 void write_forecast_manifest(const std::filesystem::path& forecast_dir, const ForecastManifest& m);
 // Reads and checks forecast.json; errors name the file.
 ForecastManifest read_forecast_manifest(const std::filesystem::path& forecast_dir);
+// The same from the manifest's text; `where` names it in errors.
+ForecastManifest parse_forecast_manifest(std::string_view text, const std::string& where);
+// Largest grid axis a manifest may declare (Occ3D's is 200).
+constexpr int kMaxForecastGridAxis = 4096;
 
 // Writes one sample atomically (deflate, as numpy.savez_compressed). Throws occ::Error when the
 // forecast's grids disagree with each other or the trajectory length differs from the step count.
@@ -66,5 +71,8 @@ Forecast read_forecast(const std::filesystem::path& forecast_dir, const std::str
 // Same, from an explicit file path (scene and token are left empty).
 Forecast read_forecast_file(const std::filesystem::path& path, int horizon = kFutureSteps,
                             const GridSpec& grid = GridSpec::occ3d());
+// Same, from an archive in memory; `where` names it in errors.
+Forecast parse_forecast(const void* bytes, size_t size, const std::string& where,
+                        int horizon = kFutureSteps, const GridSpec& grid = GridSpec::occ3d());
 
 }  // namespace occ

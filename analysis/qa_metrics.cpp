@@ -8,6 +8,7 @@
 
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
+#include "scenes/json_limits.h"
 
 namespace occ {
 namespace {
@@ -15,11 +16,12 @@ namespace {
 constexpr std::array<std::string_view, kNumQaTypes> kTypeNames = {"exist", "count", "object",
                                                                   "status", "comparison"};
 
-nlohmann::json parse_json_file(const std::filesystem::path& path) {
+nlohmann::json parse_json_text(std::string_view text, const std::string& where) {
+  check_json_limits(text, where);
   try {
-    return nlohmann::json::parse(read_file(path));
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
-    throw Error(path.string(), std::string("not valid JSON: ") + e.what());
+    throw Error(where, std::string("not valid JSON: ") + e.what());
   }
 }
 
@@ -44,13 +46,21 @@ std::optional<QaType> parse_qa_type(std::string_view name) {
 }
 
 std::vector<QaQuestion> read_qa_questions(const std::filesystem::path& path) {
-  const nlohmann::json j = parse_json_file(path);
+  return parse_qa_questions(read_json_file(path), path.string());
+}
+
+std::vector<QaPrediction> read_qa_predictions(const std::filesystem::path& path) {
+  return parse_qa_predictions(read_json_file(path), path.string());
+}
+
+std::vector<QaQuestion> parse_qa_questions(std::string_view text, const std::string& file) {
+  const nlohmann::json j = parse_json_text(text, file);
   if (!j.is_object() || !j.contains("questions") || !j["questions"].is_array())
-    throw Error(path.string(), "expected an object with a \"questions\" array");
+    throw Error(file, "expected an object with a \"questions\" array");
   std::vector<QaQuestion> out;
   const auto& qs = j["questions"];
   for (size_t i = 0; i < qs.size(); ++i) {
-    const std::string where = path.string() + " question " + std::to_string(i);
+    const std::string where = file + " question " + std::to_string(i);
     try {
       const auto& q = qs[i];
       QaQuestion x;
@@ -61,8 +71,10 @@ std::vector<QaQuestion> read_qa_questions(const std::filesystem::path& path) {
       const auto t = parse_qa_type(type);
       if (!t) throw Error(where, "unknown template_type \"" + type + "\"");
       x.type = *t;
-      x.num_hop = q.at("num_hop").get<int>();
-      if (x.num_hop != 0 && x.num_hop != 1) throw Error(where, "num_hop must be 0 or 1");
+      // Compared as a JSON value: get<int>() of a float such as 1e20 is undefined behaviour.
+      const nlohmann::json& hop = q.at("num_hop");
+      if (hop != 0 && hop != 1) throw Error(where, "num_hop must be 0 or 1");
+      x.num_hop = hop == 1 ? 1 : 0;
       x.split = q.value("split", std::string());
       out.push_back(std::move(x));
     } catch (const nlohmann::json::exception& e) {
@@ -75,15 +87,14 @@ std::vector<QaQuestion> read_qa_questions(const std::filesystem::path& path) {
   return out;
 }
 
-std::vector<QaPrediction> read_qa_predictions(const std::filesystem::path& path) {
-  const nlohmann::json j = parse_json_file(path);
+std::vector<QaPrediction> parse_qa_predictions(std::string_view text, const std::string& file) {
+  const nlohmann::json j = parse_json_text(text, file);
   const nlohmann::json* list = &j;
   if (j.is_object() && j.contains("predictions")) list = &j["predictions"];
-  if (!list->is_array())
-    throw Error(path.string(), "expected a \"predictions\" array (or a bare array)");
+  if (!list->is_array()) throw Error(file, "expected a \"predictions\" array (or a bare array)");
   std::vector<QaPrediction> out;
   for (size_t i = 0; i < list->size(); ++i) {
-    const std::string where = path.string() + " prediction " + std::to_string(i);
+    const std::string where = file + " prediction " + std::to_string(i);
     try {
       const auto& p = (*list)[i];
       out.push_back({p.at("sample_token").get<std::string>(), p.at("question").get<std::string>(),

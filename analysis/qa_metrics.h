@@ -38,6 +38,9 @@ struct QaPrediction {
 std::vector<QaQuestion> read_qa_questions(const std::filesystem::path& path);
 // {"predictions": [{"sample_token", "question", "answer"}]}, or a bare list of such objects.
 std::vector<QaPrediction> read_qa_predictions(const std::filesystem::path& path);
+// The same from a file's text; `file` names it in errors.
+std::vector<QaQuestion> parse_qa_questions(std::string_view text, const std::string& file);
+std::vector<QaPrediction> parse_qa_predictions(std::string_view text, const std::string& file);
 
 // Lower case, surrounding white space and a final '.' removed, inner runs of spaces collapsed:
 // "  Yes. " -> "yes". Exact match is applied after this.

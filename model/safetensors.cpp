@@ -13,6 +13,7 @@
 
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
+#include "scenes/json_limits.h"
 
 namespace occ::model {
 namespace {
@@ -107,6 +108,7 @@ void parse_views(const uint8_t* data, size_t size, const std::string& where, std
   if (len > kMaxHeader || len > size - 8)
     throw Error(where, "header length " + std::to_string(len) + " exceeds the file (" +
                            std::to_string(size) + " bytes)");
+  check_json_limits(std::string_view(reinterpret_cast<const char*>(data + 8), size_t(len)), where);
   json header;
   try {
     header = json::parse(data + 8, data + 8 + len);

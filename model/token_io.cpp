@@ -6,6 +6,7 @@
 
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
+#include "scenes/json_limits.h"
 #include "scenes/npy.h"
 
 namespace occ::model {
@@ -62,12 +63,20 @@ void write_token_npy(const std::filesystem::path& path, const TokenGrid& t, int 
 }
 
 TokenGrid read_token_npy(const std::filesystem::path& path) {
-  const NpyArray a = read_npy(path);
-  if (a.shape.size() != 2) throw Error(path.string(), "a token grid must be 2-D (H/r x W/r)");
+  const std::string bytes = read_file(path, kMaxArrayBytes, "arrays (.npy and .npz)");
+  return parse_token_npy(bytes.data(), bytes.size(), path.string());
+}
+
+TokenGrid parse_token_npy(const void* bytes, size_t size, const std::string& where) {
+  const NpyArray a = parse_npy(bytes, size, where);
+  if (a.shape.size() != 2) throw Error(where, "a token grid must be 2-D (H/r x W/r)");
+  if (a.shape[0] > size_t(kMaxTokenGridSide) || a.shape[1] > size_t(kMaxTokenGridSide))
+    throw Error(where, "token grid is over the limit of " + std::to_string(kMaxTokenGridSide) +
+                           " tokens per side");
   TokenGrid t;
   t.height = int(a.shape[0]);
   t.width = int(a.shape[1]);
-  t.codes = array_codes(a, path.string());
+  t.codes = array_codes(a, where);
   return t;
 }
 
@@ -105,20 +114,43 @@ void write_token_cache(const std::filesystem::path& dir, const TokenCache& c) {
 }
 
 TokenCache read_token_cache(const std::filesystem::path& dir) {
-  const std::filesystem::path index = dir / kTokenCacheIndex;
+  const std::filesystem::path index = dir / kTokenCacheIndex, array = dir / kTokenCacheArray;
+  const std::string text = read_json_file(index);
+  const std::string bytes = read_file(array, kMaxArrayBytes, "arrays (.npy and .npz)");
+  return parse_token_cache(text, index.string(), bytes.data(), bytes.size(), array.string());
+}
+
+namespace {
+
+// A positive integer no larger than `limit`; get<int>() of a float such as 1e20 is undefined
+// behaviour, so the type is checked first.
+int positive_int(const nlohmann::json& j, const char* key, int64_t limit, const std::string& where) {
+  const nlohmann::json& v = j.at(key);
+  if (!v.is_number_integer() || v.get<int64_t>() <= 0 || v.get<int64_t>() > limit)
+    throw Error(where, std::string("\"") + key + "\" must be an integer in 1.." +
+                           std::to_string(limit) + ", found " + v.dump());
+  return int(v.get<int64_t>());
+}
+
+}  // namespace
+
+TokenCache parse_token_cache(std::string_view index_text, const std::string& index_where,
+                             const void* array_bytes, size_t array_size,
+                             const std::string& array_where) {
+  check_json_limits(index_text, index_where);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(read_file(index));
+    j = nlohmann::json::parse(index_text);
   } catch (const nlohmann::json::exception& e) {
-    throw Error(index.string(), std::string("not valid JSON: ") + e.what());
+    throw Error(index_where, std::string("not valid JSON: ") + e.what());
   }
   TokenCache c;
   try {
     if (j.at("format").get<std::string>() != "occllama-token-cache")
-      throw Error(index.string(), "not a token cache index");
-    c.height = j.at("height").get<int>();
-    c.width = j.at("width").get<int>();
-    c.codebook_size = j.at("codebook_size").get<int>();
+      throw Error(index_where, "not a token cache index");
+    c.height = positive_int(j, "height", kMaxTokenGridSide, index_where);
+    c.width = positive_int(j, "width", kMaxTokenGridSide, index_where);
+    c.codebook_size = positive_int(j, "codebook_size", INT32_MAX, index_where);
     c.tokenizer = j.value("tokenizer", "");
     c.tokenizer_step = j.value("tokenizer_step", "");
     for (const auto& f : j.at("frames")) {
@@ -126,15 +158,16 @@ TokenCache read_token_cache(const std::filesystem::path& dir) {
       c.samples.push_back(f.at("sample").get<std::string>());
     }
   } catch (const nlohmann::json::exception& e) {
-    throw Error(index.string(), std::string("malformed token cache index: ") + e.what());
+    throw Error(index_where, std::string("malformed token cache index: ") + e.what());
   }
-  const std::filesystem::path array = dir / kTokenCacheArray;
-  const NpyArray a = read_npy(array);
-  if (a.shape.size() != 3 || a.shape[0] != c.rows() || a.shape[1] != size_t(c.height) || a.shape[2] != size_t(c.width))
-    throw Error(array.string(), "shape does not match " + index.string());
-  c.codes = array_codes(a, array.string());
+  const NpyArray a = parse_npy(array_bytes, array_size, array_where);
+  if (a.shape.size() != 3 || a.shape[0] != c.rows() || a.shape[1] != size_t(c.height) ||
+      a.shape[2] != size_t(c.width))
+    throw Error(array_where, "shape does not match " + index_where);
+  c.codes = array_codes(a, array_where);
   for (int32_t v : c.codes)
-    if (v >= c.codebook_size) throw Error(array.string(), "token " + std::to_string(v) + " is outside the codebook");
+    if (v >= c.codebook_size)
+      throw Error(array_where, "token " + std::to_string(v) + " is outside the codebook");
   return c;
 }
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "model/tokenizer.h"
@@ -15,6 +16,10 @@ namespace occ::model {
 void write_token_npy(const std::filesystem::path& path, const TokenGrid& tokens, int codebook_size);  // atomic
 // Accepts int16/int32/int64 2-D arrays; errors name the file.
 TokenGrid read_token_npy(const std::filesystem::path& path);
+// The same from a .npy image in memory; `where` names it in errors.
+TokenGrid parse_token_npy(const void* bytes, size_t size, const std::string& where);
+// Largest token grid side read (the paper's is 50, the default tokenizer's 25).
+constexpr int kMaxTokenGridSide = 4096;
 
 struct TokenCache {
   int height = 0, width = 0, codebook_size = 0;
@@ -33,5 +38,9 @@ constexpr const char* kTokenCacheIndex = "tokens.json";
 constexpr const char* kTokenCacheArray = "tokens.npy";
 void write_token_cache(const std::filesystem::path& dir, const TokenCache& cache);  // both files atomic
 TokenCache read_token_cache(const std::filesystem::path& dir);
+// The same from the index's text and the array's .npy image; the names are used in errors.
+TokenCache parse_token_cache(std::string_view index_text, const std::string& index_where,
+                             const void* array_bytes, size_t array_size,
+                             const std::string& array_where);
 
 }  // namespace occ::model

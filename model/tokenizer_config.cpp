@@ -4,12 +4,15 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <stdexcept>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
 #include "scenes/atomic_file.h"
 #include "scenes/classes.h"
 #include "scenes/error.h"
+#include "scenes/json_limits.h"
 
 #ifndef OCC_MODEL_DIR
 #error "OCC_MODEL_DIR must point at the model/ source folder"
@@ -26,9 +29,31 @@ struct Field {
   std::function<json(const TokenizerConfig&)> write;
 };
 
+// nlohmann's get<int>() converts a float such as 1e20 with undefined behaviour: integers are
+// checked for type and range first.
+int int_value(const json& j) {
+  if (!j.is_number_integer() || j.get<int64_t>() < INT32_MIN || j.get<int64_t>() > INT32_MAX)
+    throw std::domain_error("expected an integer, found " + j.dump());
+  return int(j.get<int64_t>());
+}
+
+template <typename T>
+T value_of(const json& j) {
+  if constexpr (std::is_same_v<T, int>) {
+    return int_value(j);
+  } else if constexpr (std::is_same_v<T, std::vector<int>>) {
+    if (!j.is_array()) throw std::domain_error("expected a list of integers, found " + j.dump());
+    std::vector<int> out;
+    for (const json& v : j) out.push_back(int_value(v));
+    return out;
+  } else {
+    return j.get<T>();
+  }
+}
+
 template <typename T>
 Field field(T TokenizerConfig::*member) {
-  return Field{[member](const json& j, TokenizerConfig& c) { c.*member = j.get<T>(); },
+  return Field{[member](const json& j, TokenizerConfig& c) { c.*member = value_of<T>(j); },
                [member](const TokenizerConfig& c) { return json(c.*member); }};
 }
 
@@ -81,8 +106,12 @@ int TokenizerConfig::stages() const {
 }
 
 void TokenizerConfig::validate(const std::string& where) const {
+  // The upper bound refuses a hostile config before the network is allocated from it.
   auto positive = [&](int v, const char* key) {
     require(v > 0, where, std::string(key) + " must be positive, got " + std::to_string(v));
+    require(v <= kMaxTokenizerSize, where,
+            std::string(key) + " is " + std::to_string(v) + ", over the limit of " +
+                std::to_string(kMaxTokenizerSize));
   };
   positive(grid_x, "grid_x");
   positive(grid_y, "grid_y");
@@ -96,7 +125,8 @@ void TokenizerConfig::validate(const std::string& where) const {
   positive(codebook_size, "codebook_size");
   positive(voxel_channels, "voxel_channels");
   positive(class_hidden, "class_hidden");
-  require(swin_blocks >= 0, where, "swin_blocks must be >= 0");
+  require(swin_blocks >= 0 && swin_blocks <= kMaxTokenizerSize, where,
+          "swin_blocks must be in 0.." + std::to_string(kMaxTokenizerSize));
   require(revive_every >= 0, where, "revive_every must be >= 0");
   require(downsample >= 1 && (downsample & (downsample - 1)) == 0, where,
           "downsample must be a power of two (1, 2, 4, 8, ...), got " + std::to_string(downsample));
@@ -120,7 +150,7 @@ void TokenizerConfig::validate(const std::string& where) const {
     require(tokens_x() % swin_window == 0 && tokens_y() % swin_window == 0, where,
             "token grid " + std::to_string(tokens_x()) + " x " + std::to_string(tokens_y()) +
                 " is not divisible by swin_window " + std::to_string(swin_window));
-    require(swin_mlp_ratio > 0, where, "swin_mlp_ratio must be positive");
+    require(swin_mlp_ratio > 0 && swin_mlp_ratio <= 64, where, "swin_mlp_ratio must be in (0, 64]");
   }
   require(codebook_size <= 65536, where, "codebook_size must be <= 65536");
   require(commitment >= 0 && revive_threshold >= 0, where,
@@ -170,6 +200,7 @@ std::string TokenizerConfig::to_json() const {
 }
 
 TokenizerConfig TokenizerConfig::from_json(const std::string& text, const std::string& where) {
+  check_json_limits(text, where);
   json j;
   try {
     j = json::parse(text);
@@ -189,7 +220,7 @@ TokenizerConfig TokenizerConfig::from_json(const std::string& text, const std::s
     }
     try {
       f->second.read(it.value(), config);
-    } catch (const json::exception& e) {
+    } catch (const std::exception& e) {  // json::exception or value_of's domain_error
       throw Error(where, "key \"" + it.key() + "\" has the wrong type: " + e.what());
     }
   }
@@ -208,7 +239,7 @@ TokenizerConfig load_tokenizer_config(const std::string& name_or_path) {
                                     (model_data_dir() / "configs").string());
     path = shipped;
   }
-  return TokenizerConfig::from_json(read_file(path), path.string());
+  return TokenizerConfig::from_json(read_json_file(path), path.string());
 }
 
 std::filesystem::path default_tokenizer_weights() {

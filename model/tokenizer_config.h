@@ -14,6 +14,9 @@ struct DecisionRule {
   float class_prior_correction = 0;  // see TokenizerConfig::class_prior_correction
 };
 
+// Largest grid axis, layer width, head or block count a config may ask for.
+constexpr int kMaxTokenizerSize = 16384;
+
 struct TokenizerConfig {
   std::string name = "default";
 

@@ -8,6 +8,7 @@ add_library(occ_scenes STATIC
   grid.cpp
   info_derive.cpp
   info_json_fields.cpp
+  json_limits.cpp
   npy.cpp
   npz.cpp
   occ3d_io.cpp

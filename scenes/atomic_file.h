@@ -37,5 +37,8 @@ void write_text_atomic(const std::filesystem::path& path, std::string_view text)
 
 // Reads a whole file; throws occ::Error naming the file when it cannot be read.
 std::string read_file(const std::filesystem::path& path);
+// The same, refusing (before reading) a file larger than `max_bytes`: the error names the limit
+// and `what` it is for ("JSON files", ...).
+std::string read_file(const std::filesystem::path& path, uint64_t max_bytes, std::string_view what);
 
 }  // namespace occ

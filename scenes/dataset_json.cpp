@@ -4,6 +4,7 @@
 // infos read like generated ones.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <unordered_set>
 
@@ -13,6 +14,7 @@
 #include "scenes/error.h"
 #include "scenes/info_derive.h"
 #include "scenes/info_json_fields.h"
+#include "scenes/json_limits.h"
 #include "scenes/occ3d_io.h"
 #include "scenes/vad_infos.h"
 
@@ -79,7 +81,13 @@ json write_trajectory(const Trajectory& tr, const std::string& where) {
 AgentBox read_agent(const json& a, const Context& ctx) {
   AgentBox box;
   if (!a.is_object()) ctx.fail("agent must be an object");
-  box.track_id = a.contains("track_id") ? int(finite_number(a["track_id"], ctx, "track_id")) : -1;
+  box.track_id = -1;
+  if (a.contains("track_id")) {
+    // Range-checked first: converting a double outside int's range is undefined behaviour.
+    const double id = finite_number(a["track_id"], ctx, "track_id");
+    if (!(id >= INT32_MIN && id <= INT32_MAX)) ctx.fail("track_id is out of range");
+    box.track_id = int(id);
+  }
   std::string category = string_field(a, "category", ctx);
   auto cat = parse_category(category);
   if (!cat) ctx.fail("unknown category '" + category + "'");
@@ -181,22 +189,37 @@ Dataset read_dataset(const fs::path& root) {
                             "(scripts/convert_nuscenes_infos.py, see docs/DATA.md)");
     throw Error(file, "dataset info file not found (is " + root.string() + " a dataset folder?)");
   }
+  Dataset ds = parse_dataset_info(read_json_file(info_path), file);
+  ds.root = root.string();
+
+  // Every listed frame must exist on disk: a dataset with holes fails here, not mid-training.
+  for (const auto& scene : ds.scenes)
+    for (size_t i = 0; i < scene.frames.size(); ++i) {
+      fs::path labels = frame_labels_path(root, scene, scene.frames[i]);
+      if (!fs::is_regular_file(labels, ec))
+        throw Error(labels.string(), "missing on disk: frame " + std::to_string(i) + " of scene " +
+                                         scene.name + " is listed in " + kDatasetInfoFile);
+    }
+  return ds;
+}
+
+Dataset parse_dataset_info(std::string_view text, const std::string& file) {
+  check_json_limits(text, file);
   json doc;
   try {
-    doc = json::parse(read_file(info_path));
-  } catch (const json::parse_error& e) {
+    doc = json::parse(text);
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
     throw Error(file, std::string("invalid JSON: ") + e.what());
   }
 
   Dataset ds;
-  ds.root = root.string();
   Context top{&file, "$"};
   try {
     if (!doc.is_object()) top.fail("the info file must hold a JSON object");
     if (doc.contains("format") && doc["format"] != kFormatName)
       top.fail("'format' is " + doc["format"].dump() + ", expected \"" + kFormatName + "\"");
     if (doc.contains("version") &&
-        (!doc["version"].is_number_integer() || doc["version"].get<int>() > kFormatVersion))
+        (!doc["version"].is_number_integer() || doc["version"].get<int64_t>() > kFormatVersion))
       top.fail("'version' " + doc["version"].dump() + " is newer than this reader (" +
                std::to_string(kFormatVersion) + ")");
     BoxFormat box_format = BoxFormat::WlhSecond;
@@ -270,15 +293,6 @@ Dataset read_dataset(const fs::path& root) {
   } catch (const json::exception& e) {
     throw Error(file, std::string("malformed info file: ") + e.what());
   }
-
-  // Every listed frame must exist on disk: a dataset with holes fails here, not mid-training.
-  for (const auto& scene : ds.scenes)
-    for (size_t i = 0; i < scene.frames.size(); ++i) {
-      fs::path labels = frame_labels_path(root, scene, scene.frames[i]);
-      if (!fs::is_regular_file(labels, ec))
-        throw Error(labels.string(), "missing on disk: frame " + std::to_string(i) + " of scene " +
-                                         scene.name + " is listed in " + kDatasetInfoFile);
-    }
   return ds;
 }
 

@@ -19,6 +19,12 @@ constexpr size_t kMagicLen = 6;
 constexpr size_t kArrayAlign = 64;
 // numpy >= 1.23 leaves room so the growth axis can reach 21 digits without rewriting the file.
 constexpr size_t kGrowthAxisMaxDigits = 21;
+// numpy.load refuses headers over 10000 bytes (max_header_size, numpy >= 1.24) and arrays of more
+// than 64 dimensions (NPY_MAXDIMS in numpy 2); we allow the same dimensions and a larger header.
+constexpr size_t kMaxHeaderBytes = 65536;
+constexpr size_t kMaxDims = 64;
+// Errors quote the header, cut to this many characters.
+constexpr size_t kQuotedHeaderChars = 200;
 
 // Parses the header dict, a restricted Python literal: {'key': value, ...} where value is a
 // string, True/False, or a tuple of non-negative integers.
@@ -68,7 +74,9 @@ class HeaderParser {
 
  private:
   [[noreturn]] void fail(const std::string& what) const {
-    throw Error(where_, "bad .npy header: " + what + " (header: " + std::string(s_) + ")");
+    const std::string quoted(s_.substr(0, kQuotedHeaderChars));
+    throw Error(where_, "bad .npy header: " + what + " (header: " + quoted +
+                            (s_.size() > kQuotedHeaderChars ? "..." : "") + ")");
   }
   char peek() const { return pos_ < s_.size() ? s_[pos_] : '\0'; }
   void skip_space() {
@@ -117,6 +125,8 @@ class HeaderParser {
         ++pos_;
       }
       if (peek() == 'L') ++pos_;  // Python 2 long literal
+      if (shape.size() == kMaxDims)
+        fail("more than the limit of " + std::to_string(kMaxDims) + " dimensions");
       shape.push_back(v);
       skip_space();
       if (peek() == ',') {
@@ -201,6 +211,9 @@ NpyArray parse_npy_header(const void* bytes, size_t size, const std::string& whe
   size_t prefix = kMagicLen + 2 + size_t(len_bytes);
   if (size < prefix) throw Error(where, "truncated .npy header");
   size_t header_len = read_le(p + kMagicLen + 2, len_bytes);
+  if (header_len > kMaxHeaderBytes)
+    throw Error(where, "bad .npy header: it declares " + std::to_string(header_len) +
+                           " bytes, over the limit of " + std::to_string(kMaxHeaderBytes));
   if (size < prefix + header_len)
     throw Error(where, "truncated .npy header: it declares " + std::to_string(header_len) +
                            " bytes, the file has " + std::to_string(size - prefix));
@@ -300,7 +313,7 @@ std::vector<uint8_t> serialize_npy(const NpyArray& array) {
 }
 
 NpyArray read_npy(const std::filesystem::path& path) {
-  std::string bytes = read_file(path);
+  std::string bytes = read_file(path, kMaxArrayBytes, "arrays (.npy and .npz)");
   return parse_npy(bytes.data(), bytes.size(), path.string());
 }
 

@@ -46,16 +46,6 @@ std::string archive_error(zip_t* z) {
   return zip_error_strerror(zip_get_error(z));
 }
 
-// Looks at the first bytes to tell "not a zip at all" from "a damaged zip".
-bool starts_like_zip(const std::filesystem::path& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
-  char head[4] = {};
-  size_t n = std::fread(head, 1, 4, f);
-  std::fclose(f);
-  return n == 4 && std::memcmp(head, "PK\x03\x04", 4) == 0;
-}
-
 bool ends_with(const std::string& s, const char* suffix) {
   size_t n = std::strlen(suffix);
   return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
@@ -125,21 +115,40 @@ constexpr int kDeflateLevel = 4;
 
 }  // namespace
 
-std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
-  const std::string where = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(where, "file does not exist");
-  int code = 0;
-  Archive za(zip_open(path.c_str(), ZIP_RDONLY, &code));
+std::map<std::string, NpyArray> parse_npz(const void* bytes, size_t size,
+                                          const std::string& where) {
+  if (size > kMaxArrayBytes)
+    throw Error(where, "archive of " + std::to_string(size) + " bytes is over the " +
+                           std::to_string(kMaxArrayBytes >> 20) + " MiB limit for arrays");
+  zip_error_t error;
+  zip_error_init(&error);
+  zip_source_t* source = zip_source_buffer_create(bytes, size, 0, &error);
+  if (!source) {
+    std::string text = zip_error_strerror(&error);
+    zip_error_fini(&error);
+    throw Error(where, "cannot read the archive: " + text);
+  }
+  Archive za(zip_open_from_source(source, ZIP_RDONLY, &error));
   if (!za) {
-    if (code == ZIP_ER_NOZIP && !starts_like_zip(path))
+    zip_source_free(source);  // still ours when the open fails
+    const int code = zip_error_code_zip(&error);
+    zip_error_fini(&error);
+    if (code == ZIP_ER_NOZIP && !(size >= 4 && std::memcmp(bytes, "PK\x03\x04", 4) == 0))
       throw Error(where, "not a zip archive (an .npz must be a zip of .npy members)");
     throw Error(where, "damaged or truncated zip archive: " + zip_error_text(code));
   }
-  std::map<std::string, NpyArray> out;
+  zip_error_fini(&error);
   zip_int64_t n = zip_get_num_entries(za.get(), 0);
-  std::vector<uint8_t> compressed;
-  std::unique_ptr<libdeflate_decompressor, DecompressorFree> inflater;
+  // Pass 1: every member's sizes, from the (untrusted) directory, are checked before anything is
+  // allocated or inflated; the limit is on the total, since members may share one bomb's data.
+  struct Entry {
+    zip_uint64_t index;
+    zip_stat_t st;
+    std::string name;
+    bool deflated;
+  };
+  std::vector<Entry> entries;
+  uint64_t inflated_total = 0;
   for (zip_int64_t i = 0; i < n; ++i) {
     zip_stat_t st;
     zip_stat_init(&st);
@@ -153,16 +162,46 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
     if (!(st.valid & ZIP_STAT_SIZE)) throw Error(member_where, "zip entry has no size");
     const bool deflated = (st.valid & ZIP_STAT_COMP_METHOD) && st.comp_method == ZIP_CM_DEFLATE &&
                           (st.valid & ZIP_STAT_COMP_SIZE) && (st.valid & ZIP_STAT_CRC);
+    // Sizes come from the (untrusted) directory: check them before allocating anything.
+    if ((st.valid & ZIP_STAT_COMP_SIZE) && st.comp_size > size)
+      throw Error(member_where, "damaged zip entry: it declares " + std::to_string(st.comp_size) +
+                                    " compressed bytes in a " + std::to_string(size) +
+                                    "-byte archive");
+    // numpy writes stored (savez) and deflated (savez_compressed) members only. Other methods
+    // would let a tiny entry declare any size, with no bound to check it against.
+    const bool stored = (st.valid & ZIP_STAT_COMP_METHOD) && st.comp_method == ZIP_CM_STORE &&
+                        (st.valid & ZIP_STAT_COMP_SIZE);
+    if (!deflated && !stored)
+      throw Error(member_where, "unsupported zip compression method " +
+                                    std::to_string(int(st.comp_method)) +
+                                    " (numpy writes stored or deflated members)");
     // Deflate expands at most ~1032:1; a larger declared size is a damaged (or hostile) header.
     const zip_uint64_t max_size = deflated ? st.comp_size * 1032 + 1024 : st.comp_size;
-    if ((st.valid & ZIP_STAT_COMP_SIZE) && (deflated || st.comp_method == ZIP_CM_STORE) &&
-        st.size > max_size)
+    if (st.size > max_size)
       throw Error(member_where, "damaged zip entry: it declares " + std::to_string(st.size) +
                                     " bytes from " + std::to_string(st.comp_size) + " compressed");
+    inflated_total += st.size;
+    if (inflated_total > kMaxArrayBytes)
+      throw Error(where, "members declare " + std::to_string(inflated_total) +
+                             " bytes or more, over the " + std::to_string(kMaxArrayBytes >> 20) +
+                             " MiB limit for arrays (a zip bomb?)");
+    entries.push_back({zip_uint64_t(i), st, name, deflated});
+  }
+
+  // Pass 2: read and check each member.
+  std::map<std::string, NpyArray> out;
+  std::vector<uint8_t> compressed;
+  std::unique_ptr<libdeflate_decompressor, DecompressorFree> inflater;
+  for (const Entry& e : entries) {
+    const zip_stat_t& st = e.st;
+    const zip_uint64_t i = e.index;
+    const std::string& name = e.name;
+    const bool deflated = e.deflated;
+    const std::string member_where = where + " (member " + name + ")";
     std::vector<uint8_t> buffer(size_t(st.size));  // becomes the array's data
     if (deflated) {
       // Raw deflate stream -> libdeflate -> CRC check against the central directory.
-      Member f(zip_fopen_index(za.get(), zip_uint64_t(i), ZIP_FL_COMPRESSED));
+      Member f(zip_fopen_index(za.get(), i, ZIP_FL_COMPRESSED));
       if (!f) throw Error(member_where, "cannot open: " + archive_error(za.get()));
       compressed.resize(size_t(st.comp_size));
       zip_int64_t got = st.comp_size ? zip_fread(f.get(), compressed.data(), st.comp_size) : 0;
@@ -179,8 +218,8 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
       if (uint32_t(libdeflate_crc32(0, buffer.data(), buffer.size())) != st.crc)
         throw Error(member_where, "CRC mismatch: the member is damaged");
     } else {
-      // Stored (numpy.savez) or another method: libzip decodes and checks it.
-      Member f(zip_fopen_index(za.get(), zip_uint64_t(i), 0));
+      // Stored (numpy.savez): libzip reads it and checks the CRC.
+      Member f(zip_fopen_index(za.get(), i, 0));
       if (!f) throw Error(member_where, "cannot open: " + archive_error(za.get()));
       zip_int64_t got = st.size ? zip_fread(f.get(), buffer.data(), st.size) : 0;
       if (got < 0)
@@ -193,6 +232,14 @@ std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
     out[name.substr(0, name.size() - 4)] = parse_npy(std::move(buffer), member_where);
   }
   return out;
+}
+
+std::map<std::string, NpyArray> read_npz(const std::filesystem::path& path) {
+  const std::string where = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(where, "file does not exist");
+  const std::string bytes = read_file(path, kMaxArrayBytes, "arrays (.npy and .npz)");
+  return parse_npz(bytes.data(), bytes.size(), where);
 }
 
 void write_npz(const std::filesystem::path& path, const std::map<std::string, NpyArray>& members,

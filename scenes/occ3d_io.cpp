@@ -63,11 +63,8 @@ std::vector<uint8_t> take_member(std::map<std::string, NpyArray>& members, const
   return std::move(a.data);
 }
 
-}  // namespace
-
-OccupancyGrid read_labels_npz(const std::filesystem::path& path, const GridSpec& spec) {
-  const std::string where = path.string();
-  std::map<std::string, NpyArray> members = read_npz(path);
+OccupancyGrid labels_from_members(std::map<std::string, NpyArray> members, const GridSpec& spec,
+                                  const std::string& where) {
   if (!members.count("semantics")) {
     std::string names;
     for (const auto& [name, a] : members) names += (names.empty() ? "" : ", ") + name + ".npy";
@@ -82,6 +79,17 @@ OccupancyGrid read_labels_npz(const std::filesystem::path& path, const GridSpec&
   if (members.count("mask_camera"))
     grid.mask_camera = take_member(members, "mask_camera", spec, where, true);
   return grid;
+}
+
+}  // namespace
+
+OccupancyGrid read_labels_npz(const std::filesystem::path& path, const GridSpec& spec) {
+  return labels_from_members(read_npz(path), spec, path.string());
+}
+
+OccupancyGrid parse_labels_npz(const void* bytes, size_t size, const std::string& where,
+                               const GridSpec& spec) {
+  return labels_from_members(parse_npz(bytes, size, where), spec, where);
 }
 
 void write_labels_npz(const std::filesystem::path& path, const OccupancyGrid& grid) {

@@ -26,6 +26,9 @@ packages=(
   # the studio: Boost.Beast serves the page and the WebSocket (header-only), libturbojpeg encodes
   # the streamed frames, Debian's chromium runs the end-to-end test (playwright-core drives it)
   libboost-dev libturbojpeg0-dev chromium
+  # robustness (docs/ROBUSTNESS.md): clang's libFuzzer and sanitizer runtimes for tests/fuzz and
+  # scripts/fuzz.sh; zlib writes the zip-bomb fixture of tests/robustness
+  clang libclang-rt-14-dev
 )
 
 # The Khronos glTF validator is an npm package, not a Debian one: installed into the test folder

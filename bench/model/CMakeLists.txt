@@ -1,3 +1,7 @@
+# Needs libtorch (OCC_WITH_TORCH).
+if(NOT TARGET occ_model)
+  return()
+endif()
 add_executable(bench_model bench_tokenizer.cpp)
 target_link_libraries(bench_model PRIVATE occ_model occ_malloc occ_thread_environment benchmark::benchmark occ_warnings)
 get_filename_component(OCC_BENCH_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
+#include <type_traits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -10,6 +12,7 @@
 #include "model/tokenizer_config.h"
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
+#include "scenes/json_limits.h"
 
 namespace occ::model {
 namespace {
@@ -26,9 +29,26 @@ struct Field {
 template <typename S>
 using Table = std::vector<std::pair<std::string, Field<S>>>;
 
+// nlohmann's get<int>() converts a float such as 1e20 with undefined behaviour: integers are
+// checked for type and range first (a json::type_error, so that read_object names the key).
+int int_value(const json& j) {
+  if (!j.is_number_integer() || j.get<int64_t>() < INT32_MIN || j.get<int64_t>() > INT32_MAX)
+    throw json::type_error::create(302, "expected an integer in int range, found " + j.dump(),
+                                   &j);
+  return int(j.get<int64_t>());
+}
+
+template <typename T>
+T value_of(const json& j) {
+  if constexpr (std::is_same_v<T, int>)
+    return int_value(j);
+  else
+    return j.get<T>();
+}
+
 template <typename S, typename T>
 Field<S> field(T S::*member) {
-  return Field<S>{[member](const json& j, S& s, const std::string&) { s.*member = j.get<T>(); },
+  return Field<S>{[member](const json& j, S& s, const std::string&) { s.*member = value_of<T>(j); },
                   [member](const S& s) { return json(s.*member); }};
 }
 
@@ -151,6 +171,9 @@ void WorldModelConfig::validate(const std::string& where) const {
   positive(scene_tokens_x, "scene_tokens_x");
   positive(scene_tokens_y, "scene_tokens_y");
   positive(attention_chunk, "attention_chunk");
+  // tokens_per_scene() multiplies these as ints: bounded so that it cannot overflow.
+  require(scene_tokens_x <= 4096 && scene_tokens_y <= 4096, where,
+          "scene_tokens_x and scene_tokens_y are over the limit of 4096");
   require(head_dim >= 0, where, "head_dim must be >= 0 (0: dim / heads)");
   require(head_dim > 0 || dim % heads == 0, where,
           "dim " + std::to_string(dim) + " is not divisible by heads " + std::to_string(heads) +
@@ -228,6 +251,7 @@ std::string WorldModelConfig::to_json() const {
 }
 
 WorldModelConfig WorldModelConfig::from_json(const std::string& text, const std::string& where) {
+  check_json_limits(text, where);
   json j;
   try {
     j = json::parse(text);
@@ -275,14 +299,20 @@ WorldModelConfig load_world_model_config(const std::string& name_or_path) {
                                     ".json in " + dir.string());
     path = shipped;
   }
-  return WorldModelConfig::from_json(read_file(path), path.string());
+  return WorldModelConfig::from_json(read_json_file(path), path.string());
 }
 
 WorldModelConfig world_model_config_from_hf(const std::filesystem::path& config_json) {
-  const std::string where = config_json.string();
+  return world_model_config_from_hf_text(read_json_file(config_json), config_json.string(),
+                                         "hf-" + config_json.parent_path().filename().string());
+}
+
+WorldModelConfig world_model_config_from_hf_text(const std::string& text, const std::string& where,
+                                                 const std::string& name) {
+  check_json_limits(text, where);
   json j;
   try {
-    j = json::parse(read_file(config_json));
+    j = json::parse(text);
   } catch (const json::exception& e) {
     throw Error(where, std::string("not valid JSON: ") + e.what());
   }
@@ -297,9 +327,10 @@ WorldModelConfig world_model_config_from_hf(const std::filesystem::path& config_
       require(!required, where, std::string("missing key \"") + key + "\"");
       return fallback;
     }
-    require(j[key].is_number_integer(), where,
-            std::string("key \"") + key + "\" must be an integer");
-    return j[key].get<int>();
+    require(j[key].is_number_integer() && j[key].get<int64_t>() >= INT32_MIN &&
+                j[key].get<int64_t>() <= INT32_MAX,
+            where, std::string("key \"") + key + "\" must be an integer");
+    return int(j[key].get<int64_t>());
   };
   auto get_float = [&](const json& obj, const char* key, float fallback) -> float {
     if (!obj.contains(key) || obj[key].is_null()) return fallback;
@@ -307,7 +338,7 @@ WorldModelConfig world_model_config_from_hf(const std::filesystem::path& config_
     return obj[key].get<float>();
   };
   WorldModelConfig c;
-  c.name = "hf-" + config_json.parent_path().filename().string();
+  c.name = name;
   c.dim = get_int("hidden_size", true, 0);
   c.layers = get_int("num_hidden_layers", true, 0);
   c.heads = get_int("num_attention_heads", true, 0);
@@ -341,8 +372,11 @@ WorldModelConfig world_model_config_from_hf(const std::filesystem::path& config_
       c.rope_scaling.factor = get_float(rs, "factor", 8.0f);
       c.rope_scaling.low_freq_factor = get_float(rs, "low_freq_factor", 1.0f);
       c.rope_scaling.high_freq_factor = get_float(rs, "high_freq_factor", 4.0f);
-      c.rope_scaling.original_max_positions =
-          int(get_float(rs, "original_max_position_embeddings", 8192.0f));
+      // Range-checked: converting a float outside int's range is undefined behaviour.
+      const float original = get_float(rs, "original_max_position_embeddings", 8192.0f);
+      require(original >= 1 && original <= float(INT32_MAX / 2), where,
+              "rope_scaling.original_max_position_embeddings is out of range");
+      c.rope_scaling.original_max_positions = int(original);
     }
   }
   c.scene_tokens_x = c.scene_tokens_y = 1;  // no scenes: a plain causal LLaMA
@@ -351,7 +385,9 @@ WorldModelConfig world_model_config_from_hf(const std::filesystem::path& config_
   c.vocab.text_tokens = c.vocab_size;
   for (const auto& [key, dst] :
        {std::pair{"bos_token_id", &c.vocab.bos}, std::pair{"eos_token_id", &c.vocab.eos}})
-    if (j.contains(key) && j[key].is_number_integer()) *dst = j[key].get<int>();
+    if (j.contains(key) && j[key].is_number_integer() && j[key].get<int64_t>() >= -1 &&
+        j[key].get<int64_t>() <= INT32_MAX)
+      *dst = int(j[key].get<int64_t>());
   c.validate(where);
   return c;
 }

@@ -86,5 +86,8 @@ WorldModelConfig load_world_model_config(const std::string& name_or_path);
 // rope_scaling, max_position_embeddings, vocab_size, tie_word_embeddings). The vocabulary layout
 // is text only (vocab.text_tokens = vocab_size). Errors name the file and the key.
 WorldModelConfig world_model_config_from_hf(const std::filesystem::path& config_json);
+// The same from the file's text; `where` names it in errors, `name` becomes the config's name.
+WorldModelConfig world_model_config_from_hf_text(const std::string& text, const std::string& where,
+                                                 const std::string& name);
 
 }  // namespace occ::model

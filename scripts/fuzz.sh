@@ -2,7 +2,7 @@
 # Builds the libFuzzer targets (tests/fuzz, clang, ASan + UBSan) in build-fuzz/ and runs them.
 #   scripts/fuzz.sh [TARGET...] [--seconds N] [--runs N] [--seeds] [--build-only]
 # TARGET: npy npz dataset_info forecast_manifest forecast_archive safetensors tokenizer_config qa
-# token_cache (default: all, one after another). --seconds N: run each for N s (default 20);
+# token_cache world_model_config (default: all, one after another). --seconds N: run each for N s (default 20);
 # --runs N: stop each after N executions instead (whichever comes first). --seeds: regenerate the
 # committed seed corpora (tests/fuzz/seeds) and exit. Each run starts from the seeds and the
 # inputs earlier runs found (build-fuzz/corpus/<target>); a finding is written to
@@ -26,7 +26,8 @@ while [ $# -gt 0 ]; do
     *) targets+=("$1"); shift ;;
   esac
 done
-all=(npy npz dataset_info forecast_manifest forecast_archive safetensors tokenizer_config qa token_cache)
+all=(npy npz dataset_info forecast_manifest forecast_archive safetensors tokenizer_config qa token_cache
+  world_model_config)
 [ ${#targets[@]} -eq 0 ] && targets=("${all[@]}")
 
 build=build-fuzz

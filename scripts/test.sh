@@ -21,7 +21,7 @@ targets=(test_scenes_io test_scenes_gen test_analysis_occupancy test_analysis_pl
   test_analysis_forecast_io test_analysis_qa test_analysis_baselines model_io_test test_limits
   fuzz_npy_replay fuzz_npz_replay fuzz_dataset_info_replay fuzz_forecast_manifest_replay
   fuzz_forecast_archive_replay fuzz_safetensors_replay fuzz_tokenizer_config_replay
-  fuzz_qa_replay fuzz_token_cache_replay)
+  fuzz_qa_replay fuzz_token_cache_replay fuzz_world_model_config_replay)
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCC_SANITIZE=ON \
   -DOCC_WITH_TORCH=OFF -DOCC_BUILD_BENCH=OFF >/dev/null
 cmake --build build-sanitize -j"$jobs" --target "${targets[@]}"

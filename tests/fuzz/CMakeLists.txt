@@ -3,7 +3,7 @@
 # replay test over its committed seeds and regression inputs (replay_main.cpp).
 set(occ_fuzz_targets
   npy npz dataset_info forecast_manifest forecast_archive safetensors tokenizer_config qa
-  token_cache)
+  token_cache world_model_config)
 set(occ_fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
 
 function(occ_fuzz_libs name)

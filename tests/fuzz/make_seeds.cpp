@@ -249,6 +249,19 @@ void model_seeds(const fs::path& tmp) {
           R"({"name": "tiny", "grid_x": 16, "grid_y": 16, "grid_z": 4, "downsample": 4,)"
           R"( "encoder_channels": [8, 8, 8], "decoder_channels": [8, 8], "swin_window": 2})"));
 
+  for (const char* name : {"wm-default", "wm-paper-qa", "wm-paper"})
+    put("world_model_config", std::string(name) + ".json",
+        read_file(model::model_data_dir() / "configs" / (std::string(name) + ".json")));
+  // A Hugging Face LLaMA config.json (Llama-3.1-8B's keys, shrunk).
+  put("world_model_config", "hf_config.json", std::string(R"({
+  "architectures": ["LlamaForCausalLM"], "model_type": "llama", "hidden_size": 64,
+  "intermediate_size": 128, "num_hidden_layers": 2, "num_attention_heads": 4,
+  "num_key_value_heads": 2, "head_dim": 16, "max_position_embeddings": 512, "vocab_size": 300,
+  "rms_norm_eps": 1e-05, "rope_theta": 500000.0, "tie_word_embeddings": false,
+  "attention_bias": false, "mlp_bias": false, "bos_token_id": 1, "eos_token_id": 2,
+  "rope_scaling": {"rope_type": "llama3", "factor": 8.0, "low_freq_factor": 1.0,
+                   "high_freq_factor": 4.0, "original_max_position_embeddings": 256}})"));
+
   model::TokenCache c;
   c.height = 2;
   c.width = 3;

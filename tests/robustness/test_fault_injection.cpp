@@ -269,7 +269,7 @@ TEST(FaultInjection, KilledWritersLeaveOldOrCompleteFiles) {
     for (int trial = 0; trial < 4; ++trial) {
       // Back to the old output, then kill the new run somewhere in its duration.
       fs::remove_all(w.out);
-      ASSERT_EQ(run_occ(w.old_args).status, 0);
+      for (const auto& [path, bytes] : old_files) occ::write_text_atomic(path, bytes);
       const double at = std::uniform_real_distribution<double>(0.02, 1.0)(rng) * ref.seconds;
       Result killed = run_occ(w.new_args, at);
       const std::string context = w.name + " killed after " + std::to_string(at) + " s of " +
@@ -286,7 +286,7 @@ namespace {
 
 // Where a full disk is made: a 512 kB tmpfs in a private mount namespace when this process may
 // make one (root, or an unprivileged user namespace); otherwise RLIMIT_FSIZE makes every write
-// past 512 kB fail (EFBIG, the same code path as ENOSPC).
+// past 16 kB fail (EFBIG, the same code path as ENOSPC).
 struct FullDisk {
   fs::path dir;
   bool tmpfs = false;
@@ -306,7 +306,7 @@ FullDisk make_full_disk(const fs::path& dir) {
   } else {
     d.limit = [] {
       ::signal(SIGXFSZ, SIG_IGN);
-      rlimit r{512 * 1024, 512 * 1024};
+      rlimit r{16 * 1024, 16 * 1024};
       ::setrlimit(RLIMIT_FSIZE, &r);
     };
   }
@@ -319,7 +319,7 @@ TEST(FaultInjection, FullDiskGivesAClearErrorAndNoPartialFile) {
   const Fixture& f = fixture();
   const std::string D = f.data.string(), FC = f.forecast.string();
   FullDisk disk = make_full_disk(f.dir / "full");
-  std::printf("[ disk     ] %s\n", disk.tmpfs ? "512 kB tmpfs" : "RLIMIT_FSIZE 512 kB");
+  std::printf("[ disk     ] %s\n", disk.tmpfs ? "512 kB tmpfs" : "RLIMIT_FSIZE 16 kB");
   const fs::path o = disk.dir;
   const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
       {"generate", {"generate", "-o", (o / "gen").string(), "-n", "1", "--frames", "12", "-q"}},

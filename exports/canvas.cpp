@@ -4,7 +4,9 @@
 #include "exports/canvas.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 
@@ -142,8 +144,36 @@ std::vector<int> classes_present(const std::vector<ClassHistogram>& histograms) 
   return ids;
 }
 
+// A vector canvas's output: cairo writes through this (not to a file name of its own) so that a
+// failed write keeps its errno: cairo's own status says only "error while writing to output
+// stream", where the user needs "No space left on device".
+struct VectorStream {
+  std::FILE* f = nullptr;
+  int error_number = 0;  // of the first failed write
+  ~VectorStream() {
+    if (f) std::fclose(f);
+  }
+  static cairo_status_t write(void* closure, const unsigned char* data, unsigned int length) {
+    auto* s = static_cast<VectorStream*>(closure);
+    if (s->error_number != 0) return CAIRO_STATUS_WRITE_ERROR;
+    errno = 0;
+    if (std::fwrite(data, 1, length, s->f) != length) {
+      s->error_number = errno ? errno : EIO;
+      return CAIRO_STATUS_WRITE_ERROR;
+    }
+    return CAIRO_STATUS_SUCCESS;
+  }
+  // Closes the file; the errno of the first failure, or 0.
+  int close() {
+    if (f && std::fclose(f) != 0 && error_number == 0) error_number = errno ? errno : EIO;
+    f = nullptr;
+    return error_number;
+  }
+};
+
 struct Canvas::Impl {
   std::optional<AtomicFile> file;  // vector canvases; declared first so it outlives the surface
+  VectorStream stream;             // the temporary file the surface writes to
   SurfacePtr surface;
   ContextPtr cr;
   double width = 0, height = 0;  // user units
@@ -322,8 +352,13 @@ Canvas Canvas::make_vector(const std::filesystem::path& path, double w, double h
   auto impl = std::make_unique<Impl>();
   impl->file.emplace(path);
   const std::string temp = impl->file->temp_path().string();
-  impl->surface.reset(pdf ? cairo_pdf_surface_create(temp.c_str(), w, h)
-                          : cairo_svg_surface_create(temp.c_str(), w, h));
+  impl->stream.f = std::fopen(temp.c_str(), "wb");
+  if (!impl->stream.f)
+    throw Error(path.string(), std::string("cannot open for writing: ") + std::strerror(errno));
+  VectorStream* stream = &impl->stream;
+  impl->surface.reset(
+      pdf ? cairo_pdf_surface_create_for_stream(&VectorStream::write, stream, w, h)
+          : cairo_svg_surface_create_for_stream(&VectorStream::write, stream, w, h));
   const cairo_status_t status = cairo_surface_status(impl->surface.get());
   if (status != CAIRO_STATUS_SUCCESS)
     throw Error(path.string(), std::string("cannot create: ") + cairo_status_to_string(status));
@@ -537,6 +572,8 @@ void Canvas::finish() {
   cairo_surface_finish(impl_->surface.get());
   const cairo_status_t status = cairo_surface_status(impl_->surface.get());
   impl_->surface.reset();
+  if (const int error_number = impl_->stream.close())
+    throw Error(where, std::string("write failed: ") + std::strerror(error_number));
   if (status != CAIRO_STATUS_SUCCESS)
     throw Error(where, std::string("cannot write: ") + cairo_status_to_string(status));
   impl_->file->commit();

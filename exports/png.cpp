@@ -4,6 +4,7 @@
 #include <png.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -29,11 +30,17 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 // setjmp in the caller with the message saved here (C++ exceptions must not cross libpng).
 struct PngErrorState {
   std::string message;
+  int error_number =
+      0;  // errno when libpng gave up: why a write failed ("Write Error" does not say)
 };
 
 void on_png_error(png_structp png, png_const_charp msg) {
+  const int error_number = errno;
   auto* state = static_cast<PngErrorState*>(png_get_error_ptr(png));
-  if (state) state->message = msg ? msg : "unknown libpng error";
+  if (state) {
+    state->message = msg ? msg : "unknown libpng error";
+    state->error_number = error_number;
+  }
   png_longjmp(png, 1);
 }
 void on_png_warning(png_structp, png_const_charp) {}
@@ -148,6 +155,9 @@ void write_png(const std::filesystem::path& path, const ImageRGBA& image,
 
     if (!info || setjmp(png_jmpbuf(png))) {
       png_destroy_write_struct(&png, info ? &info : nullptr);
+      // A failed fwrite (a full disk) leaves the stream's error flag set and errno saying why.
+      if (std::ferror(file.get()) && state.error_number != 0)
+        throw Error(where, "PNG write failed: " + std::string(std::strerror(state.error_number)));
       throw Error(where, "PNG write failed: " + state.message);
     }
     png_init_io(png, file.get());
@@ -165,8 +175,10 @@ void write_png(const std::filesystem::path& path, const ImageRGBA& image,
     }
     png_destroy_write_struct(&png, &info);
 
+    errno = 0;
     if (std::fflush(file.get()) != 0 || std::ferror(file.get()))
-      throw Error(where, "write error (disk full?)");
+      throw Error(where,
+                  std::string("write failed: ") + (errno ? std::strerror(errno) : "stream error"));
   }
   out.commit();
 }

@@ -58,10 +58,14 @@ void write_file_atomic(const fs::path& path, const void* data, size_t size) {
     std::FILE* f = std::fopen(file.temp_path().c_str(), "wb");
     if (!f)
       throw Error(path.string(), std::string("cannot open for writing: ") + std::strerror(errno));
-    size_t written = size ? std::fwrite(data, 1, size, f) : 0;
-    bool ok = written == size;
-    ok = (std::fclose(f) == 0) && ok;
-    if (!ok) throw Error(path.string(), "write failed (disk full?)");
+    // The error says why (ENOSPC "No space left on device", EFBIG, EIO): the first failure's
+    // errno, from the write or from the flush in fclose.
+    int err = 0;
+    errno = 0;
+    const size_t written = size ? std::fwrite(data, 1, size, f) : 0;
+    if (written != size) err = errno ? errno : EIO;
+    if (std::fclose(f) != 0 && err == 0) err = errno ? errno : EIO;
+    if (err != 0) throw Error(path.string(), std::string("write failed: ") + std::strerror(err));
   }
   file.commit();
 }

@@ -42,10 +42,10 @@ struct Result {
   double seconds = 0;
 };
 
-// Runs occ with `args`; kills it with SIGKILL after `kill_after` seconds when that is > 0.
+// Runs `exe` with `args`; kills it with SIGKILL after `kill_after` seconds when that is > 0.
 // `before_exec` runs in the child (resource limits).
-Result run_occ(const std::vector<std::string>& args, double kill_after = 0,
-               const std::function<void()>& before_exec = {}) {
+Result run_program(const fs::path& exe, const std::vector<std::string>& args, double kill_after = 0,
+                   const std::function<void()>& before_exec = {}) {
   const fs::path log = fs::temp_directory_path() / ("occ_fault_log_" + std::to_string(::getpid()));
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = ::fork();
@@ -54,10 +54,10 @@ Result run_occ(const std::vector<std::string>& args, double kill_after = 0,
     ::dup2(fd, 1);
     ::dup2(fd, 2);
     if (before_exec) before_exec();
-    std::vector<char*> argv{const_cast<char*>(kOcc.c_str())};
+    std::vector<char*> argv{const_cast<char*>(exe.c_str())};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    ::execv(kOcc.c_str(), argv.data());
+    ::execv(exe.c_str(), argv.data());
     std::_Exit(127);
   }
   int status = 0;
@@ -79,6 +79,11 @@ Result run_occ(const std::vector<std::string>& args, double kill_after = 0,
   r.log = occ::read_file(log);
   fs::remove(log);
   return r;
+}
+
+Result run_occ(const std::vector<std::string>& args, double kill_after = 0,
+               const std::function<void()>& before_exec = {}) {
+  return run_program(kOcc, args, kill_after, before_exec);
 }
 
 bool is_temporary(const fs::path& p) {
@@ -105,13 +110,16 @@ bool ends_with(const std::string& s, const std::string& tail) {
 // reproducible (video encoders, timings in reports).
 std::string incomplete_reason(const fs::path& p, const std::string& bytes) {
   const std::string ext = p.extension().string();
+  // train.log is a progress log opened for appending (a resumed run adds to it), line by line:
+  // never replaced, so not written atomically, and a kill can only cut its last line.
+  if (ext == ".log") return "";
   try {
     if (ext == ".npz") {
       occ::parse_npz(bytes.data(), bytes.size(), p.string());
     } else if (ext == ".npy") {
       occ::parse_npy(bytes.data(), bytes.size(), p.string());
     } else if (ext == ".json") {
-      (void)nlohmann::json::parse(bytes);
+      if (!nlohmann::json::accept(bytes)) return "not valid JSON";
     } else if (ext == ".safetensors") {
       occ::model::parse_safetensors(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(),
                                     p.string());
@@ -152,18 +160,29 @@ std::string incomplete_reason(const fs::path& p, const std::string& bytes) {
   return "";
 }
 
-// Every file under a final name is the old file, the uninterrupted run's file, or complete.
-void expect_old_or_complete(const fs::path& out, const std::map<fs::path, std::string>& old_files,
-                            const std::map<fs::path, std::string>& new_files,
-                            const std::string& context) {
+// The files under final names in `out` that are neither the old file, nor the uninterrupted
+// run's file, nor complete: one line for each (empty when the writer kept its promise).
+std::vector<std::string> partial_files(const fs::path& out,
+                                       const std::map<fs::path, std::string>& old_files,
+                                       const std::map<fs::path, std::string>& new_files) {
+  std::vector<std::string> partial;
   for (const auto& [path, bytes] : snapshot(out)) {
     auto o = old_files.find(path), n = new_files.find(path);
     if ((o != old_files.end() && o->second == bytes) ||
         (n != new_files.end() && n->second == bytes))
       continue;
     const std::string why = incomplete_reason(path, bytes);
-    EXPECT_EQ(why, "") << context << ": " << path << " (" << bytes.size() << " bytes) is partial";
+    if (!why.empty())
+      partial.push_back(path.string() + " (" + std::to_string(bytes.size()) + " bytes): " + why);
   }
+  return partial;
+}
+
+void expect_old_or_complete(const fs::path& out, const std::map<fs::path, std::string>& old_files,
+                            const std::map<fs::path, std::string>& new_files,
+                            const std::string& context) {
+  for (const std::string& p : partial_files(out, old_files, new_files))
+    ADD_FAILURE() << context << ": partial file " << p;
 }
 
 struct Fixture {
@@ -198,11 +217,13 @@ struct Writer {
   std::vector<std::string> old_args, new_args;  // an older output, then the run that is killed
 };
 
-std::vector<Writer> writers() {
+// Every writing command with its output under `o`.
+std::vector<Writer> writers(const fs::path& o) {
   const Fixture& f = fixture();
   const std::string D = f.data.string(), FC = f.forecast.string();
-  const fs::path o = f.dir / "out";
   const std::string sample = f.scene + "/6";
+  // The forecast covers the frames with 5 of history and 6 of horizon: 4 and 5 of the 12.
+  const std::string forecast_sample = f.scene + "/5";
   std::vector<Writer> w;
   w.push_back(
       {"generate",
@@ -224,16 +245,24 @@ std::vector<Writer> writers() {
         "-q"}});
   w.push_back({"video",
                o / "v.mp4",
-               {"video", "--data", D, "--scene", f.scene, "--forecast", FC, "--size", "320x180", "-o",
-                (o / "v.mp4").string(), "-q"},
-               {"video", "--data", D, "--scene", f.scene, "--forecast", FC, "--size", "480x270", "--layout",
-                "triple", "-o", (o / "v.mp4").string(), "-q"}});
-  w.push_back({"figure",
-               o / "fig",
-               {"figure", "--data", D, "--sample", sample, "-f", FC, "--width", "4", "--dpi", "60", "-o",
-                (o / "fig" / "f.png").string(), "-o", (o / "fig" / "f.pdf").string(), "-q"},
-               {"figure", "--data", D, "--sample", sample, "-f", FC, "--width", "6", "--dpi", "80", "-o",
-                (o / "fig" / "f.png").string(), "-o", (o / "fig" / "f.pdf").string(), "-q"}});
+               {"video", "--data", D, "--scene", f.scene, "--forecast", FC, "--size", "320x180",
+                "-o", (o / "v.mp4").string(), "-q"},
+               {"video", "--data", D, "--scene", f.scene, "--forecast", FC, "--size", "480x270",
+                "--layout", "triple", "-o", (o / "v.mp4").string(), "-q"}});
+  w.push_back(
+      {"figure",
+       o / "fig",
+       {"figure", "--data", D, "--sample", forecast_sample, "-f", FC, "--width", "4", "--dpi", "60",
+        "-o", (o / "fig" / "f.png").string(), "-o", (o / "fig" / "f.pdf").string(), "-q"},
+       {"figure", "--data", D, "--sample", forecast_sample, "-f", FC, "--width", "6", "--dpi", "80",
+        "-o", (o / "fig" / "f.png").string(), "-o", (o / "fig" / "f.pdf").string(), "-q"}});
+  // The PDF alone: with the PNG first, a full disk stops the command before the vector file.
+  w.push_back({"figure-pdf",
+               o / "pdf",
+               {"figure", "--data", D, "--sample", forecast_sample, "-f", FC, "--width", "4",
+                "--dpi", "60", "-o", (o / "pdf" / "f.pdf").string(), "-q"},
+               {"figure", "--data", D, "--sample", forecast_sample, "-f", FC, "--width", "6",
+                "--dpi", "80", "--theme", "dark", "-o", (o / "pdf" / "f.pdf").string(), "-q"}});
   w.push_back({"export-mesh",
                o / "m.glb",
                {"export-mesh", f.scene + "/2", "--data", D, "-o", (o / "m.glb").string()},
@@ -251,117 +280,317 @@ std::vector<Writer> writers() {
 
 }  // namespace
 
-// Each writer: an old output, an uninterrupted new one (the reference), then runs killed at
-// random points of the new run; the seed is fixed so that a failure reproduces.
-TEST(FaultInjection, KilledWritersLeaveOldOrCompleteFiles) {
-  ASSERT_TRUE(fs::exists(kOcc)) << kOcc;
-  std::mt19937 rng(20261219);
-  for (const Writer& w : writers()) {
-    SCOPED_TRACE(w.name);
-    fs::remove_all(w.out);
-    Result old_run = run_occ(w.old_args);
-    ASSERT_EQ(old_run.status, 0) << old_run.log;
-    const auto old_files = snapshot(w.out);
-    Result ref = run_occ(w.new_args);
-    ASSERT_EQ(ref.status, 0) << ref.log;
-    const auto new_files = snapshot(w.out);
-    ASSERT_FALSE(new_files.empty());
-    for (int trial = 0; trial < 4; ++trial) {
-      // Back to the old output, then kill the new run somewhere in its duration.
-      fs::remove_all(w.out);
-      for (const auto& [path, bytes] : old_files) occ::write_text_atomic(path, bytes);
-      const double at = std::uniform_real_distribution<double>(0.02, 1.0)(rng) * ref.seconds;
-      Result killed = run_occ(w.new_args, at);
-      const std::string context = w.name + " killed after " + std::to_string(at) + " s of " +
-                                  std::to_string(ref.seconds) + " s (status " +
-                                  std::to_string(killed.status) + ")";
-      expect_old_or_complete(w.out, old_files, new_files, context);
-    }
-    std::printf("[ fault    ] %-12s %zu files, killed 4 times within %.2f s\n", w.name.c_str(),
-                new_files.size(), ref.seconds);
-  }
-}
-
 namespace {
 
-// Where a full disk is made: a 512 kB tmpfs in a private mount namespace when this process may
-// make one (root, or an unprivileged user namespace); otherwise RLIMIT_FSIZE makes every write
-// past 16 kB fail (EFBIG, the same code path as ENOSPC).
-struct FullDisk {
-  fs::path dir;
-  bool tmpfs = false;
-  std::function<void()> limit;  // for the child, when not tmpfs
+using Runner = std::function<Result(const std::vector<std::string>& args, double kill_after)>;
+
+struct KillReport {
+  size_t files = 0;    // in the uninterrupted run's output
+  double seconds = 0;  // its duration
+  int killed = 0;      // trials in which the process was killed (not finished before the kill)
+  std::vector<std::string> partial;  // partial files under final names, with the trial
 };
 
-FullDisk make_full_disk(const fs::path& dir) {
-  FullDisk d{dir};
-  fs::create_directories(dir);
-  static bool in_namespace = [] {
-    if (::geteuid() != 0 && ::unshare(CLONE_NEWUSER | CLONE_NEWNS) != 0) return false;
-    if (::geteuid() == 0 && ::unshare(CLONE_NEWNS) != 0) return false;
-    return ::mount("none", "/", nullptr, MS_REC | MS_PRIVATE, nullptr) == 0;
-  }();
-  if (in_namespace && ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=512k") == 0) {
-    d.tmpfs = true;
-  } else {
-    d.limit = [] {
-      ::signal(SIGXFSZ, SIG_IGN);
-      rlimit r{16 * 1024, 16 * 1024};
-      ::setrlimit(RLIMIT_FSIZE, &r);
-    };
+// An old output, an uninterrupted new one (the reference), then `trials` times: the old output
+// restored and the new run SIGKILLed at a random point of its duration.
+KillReport kill_at_random_points(const Runner& run, const fs::path& out,
+                                 const std::vector<std::string>& old_args,
+                                 const std::vector<std::string>& new_args, int trials,
+                                 std::mt19937& rng) {
+  KillReport report;
+  fs::remove_all(out);
+  Result old_run = run(old_args, 0);
+  EXPECT_EQ(old_run.status, 0) << old_run.log;
+  const auto old_files = snapshot(out);
+  Result ref = run(new_args, 0);
+  EXPECT_EQ(ref.status, 0) << ref.log;
+  const auto new_files = snapshot(out);
+  EXPECT_FALSE(new_files.empty()) << "no output in " << out;
+  if (old_run.status != 0 || ref.status != 0 || new_files.empty()) return report;
+  report.files = new_files.size();
+  report.seconds = ref.seconds;
+  for (int trial = 0; trial < trials; ++trial) {
+    fs::remove_all(out);
+    for (const auto& [path, bytes] : old_files) occ::write_text_atomic(path, bytes);
+    const double at = std::uniform_real_distribution<double>(0.02, 1.0)(rng) * ref.seconds;
+    Result killed = run(new_args, at);
+    if (killed.status == 128 + SIGKILL) ++report.killed;
+    for (const std::string& p : partial_files(out, old_files, new_files))
+      report.partial.push_back("killed after " + std::to_string(at) + " s of " +
+                               std::to_string(ref.seconds) + " s (status " +
+                               std::to_string(killed.status) + "): " + p);
   }
-  return d;
+  return report;
 }
 
 }  // namespace
 
-TEST(FaultInjection, FullDiskGivesAClearErrorAndNoPartialFile) {
-  const Fixture& f = fixture();
-  const std::string D = f.data.string(), FC = f.forecast.string();
-  FullDisk disk = make_full_disk(f.dir / "full");
-  std::printf("[ disk     ] %s\n", disk.tmpfs ? "512 kB tmpfs" : "RLIMIT_FSIZE 16 kB");
-  const fs::path o = disk.dir;
-  const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
-      {"generate", {"generate", "-o", (o / "gen").string(), "-n", "1", "--frames", "12", "-q"}},
-      {"forecast",
-       {"forecast", "--method", "warp", "--data", D, "--split", "val", "-o", (o / "fc").string(),
-        "-q"}},
-      {"video",
-       {"video", "--data", D, "--scene", f.scene, "--forecast", FC, "--size", "1280x720", "-o",
-        (o / "v.mp4").string(), "-q"}},
-      {"figure",
-       {"figure", "--data", D, "--sample", f.scene + "/6", "-f", FC, "--width", "20", "--dpi", "300", "-o",
-        (o / "f.png").string(), "-q"}},
-      {"export-mesh", {"export-mesh", f.scene + "/6", "--data", D, "-o", (o / "m.ply").string()}},
-      {"reconstruct", {"reconstruct", D, "--split", "val", "-o", (o / "recon").string(), "-q"}},
+// Each writer is killed at random points of its run; the seed is fixed so that a failure
+// reproduces.
+TEST(FaultInjection, KilledWritersLeaveOldOrCompleteFiles) {
+  ASSERT_TRUE(fs::exists(kOcc)) << kOcc;
+  std::mt19937 rng(20261219);
+  const Runner occ = [](const std::vector<std::string>& args, double at) {
+    return run_occ(args, at);
   };
-  for (const auto& [name, args] : commands) {
-    SCOPED_TRACE(name);
-    // Fill the disk up to all but a few kB, so the command's output cannot fit.
-    for (const auto& e : fs::directory_iterator(o)) fs::remove_all(e.path());
-    if (disk.tmpfs) {
-      std::FILE* filler = std::fopen((o / "filler").c_str(), "wb");
-      std::vector<char> block(4096, 'x');
-      while (std::fwrite(block.data(), 1, block.size(), filler) == block.size()) {
-      }
-      std::fclose(filler);
-      fs::resize_file(o / "filler", fs::file_size(o / "filler") - 16 * 1024);
-    }
-    Result r = run_occ(args, 0, disk.limit);
-    EXPECT_NE(r.status, 0) << name << " succeeded on a full disk:\n" << r.log;
-    EXPECT_LT(r.status, 128) << name << " crashed on a full disk:\n" << r.log;
-    const bool clear = r.log.find("No space left") != std::string::npos ||
-                       r.log.find("File too large") != std::string::npos ||
-                       r.log.find("disk full") != std::string::npos;
-    EXPECT_TRUE(clear) << name << ": the error does not say the disk is full:\n" << r.log;
-    for (const auto& [path, bytes] : snapshot(o)) {
-      if (path.filename() == "filler") continue;
-      EXPECT_EQ(incomplete_reason(path, bytes), "") << name << " left a partial " << path;
-    }
-    for (const auto& e : fs::recursive_directory_iterator(o))
-      EXPECT_FALSE(is_temporary(e.path())) << name << " left its temporary " << e.path();
+  for (const Writer& w : writers(fixture().dir / "out")) {
+    SCOPED_TRACE(w.name);
+    const KillReport r = kill_at_random_points(occ, w.out, w.old_args, w.new_args, 4, rng);
+    for (const std::string& p : r.partial) ADD_FAILURE() << w.name << " " << p;
+    std::printf("[ fault    ] %-12s %zu files, %.2f s, killed %d of 4 times, %zu partial\n",
+                w.name.c_str(), r.files, r.seconds, r.killed, r.partial.size());
   }
-  if (disk.tmpfs) ::umount(disk.dir.c_str());
+}
+
+// The check above can fail: a writer that writes under the final name is caught, and the same
+// writer going through occ::AtomicFile passes (tests/robustness/fault_probe_writer.cpp).
+TEST(FaultInjection, TheKillCheckCatchesAWriterThatWritesInPlace) {
+  const fs::path probe = FAULT_PROBE_WRITER;
+  const fs::path out =
+      fs::temp_directory_path() / ("occ_fault_probe_" + std::to_string(::getpid())) / "data.bin";
+  std::mt19937 rng(5);
+  for (const std::string mode : {"inplace", "atomic"}) {
+    SCOPED_TRACE(mode);
+    const Runner run = [&](const std::vector<std::string>& args, double at) {
+      return run_program(probe, args, at);
+    };
+    const KillReport r = kill_at_random_points(run, out, {"atomic", out.string(), "1"},
+                                               {mode, out.string(), "2"}, 6, rng);
+    EXPECT_GE(r.killed, 4) << "the probe finished before most kills";
+    if (mode == "inplace")
+      EXPECT_GE(r.partial.size(), size_t(1)) << "an in-place writer went unnoticed";
+    else
+      EXPECT_TRUE(r.partial.empty()) << r.partial.front();
+    std::printf("[ probe    ] %-8s killed %d of 6 times, %zu partial\n", mode.c_str(), r.killed,
+                r.partial.size());
+  }
+  fs::remove_all(out.parent_path());
+}
+
+namespace {
+
+// Two ways to fill the disk under a command, each sized from the command's uninterrupted output
+// so that it fails in the middle of writing its largest file. "tmpfs": a 64 MiB tmpfs in a
+// private mount namespace (root, or an unprivileged user namespace mapping this user), filled
+// until half the largest new file is free: writes fail with ENOSPC. "fsize": RLIMIT_FSIZE of half
+// the largest new file in the child: writes past it fail with EFBIG (the injected write error;
+// works anywhere). EIO is not injected: that needs root's device mapper (dm-error), and an
+// LD_PRELOAD shim over write() would miss what glibc's stdio writes through its internal __write
+// (fwrite, and libzip and libpng on top of it).
+struct FullDisk {
+  std::string name;
+  fs::path dir;
+  bool tmpfs = false;
+};
+
+bool write_proc(const char* path, const std::string& text) {
+  const int fd = ::open(path, O_WRONLY);
+  if (fd < 0) return false;
+  const bool ok = ::write(fd, text.data(), text.size()) == ssize_t(text.size());
+  ::close(fd);
+  return ok;
+}
+
+bool private_mount_namespace() {
+  static const bool ok = [] {
+    if (::geteuid() == 0) {
+      if (::unshare(CLONE_NEWNS) != 0) return false;
+    } else {
+      const uid_t uid = ::geteuid();
+      const gid_t gid = ::getegid();
+      if (::unshare(CLONE_NEWUSER | CLONE_NEWNS) != 0) return false;
+      // The same ids inside, so that files this process makes stay its user's.
+      if (!write_proc("/proc/self/setgroups", "deny") ||
+          !write_proc("/proc/self/uid_map",
+                      std::to_string(uid) + " " + std::to_string(uid) + " 1") ||
+          !write_proc("/proc/self/gid_map", std::to_string(gid) + " " + std::to_string(gid) + " 1"))
+        return false;
+    }
+    return ::mount("none", "/", nullptr, MS_REC | MS_PRIVATE, nullptr) == 0;
+  }();
+  return ok;
+}
+
+// The tmpfs when this process may mount one (printed either way), then the RLIMIT_FSIZE disk.
+std::vector<FullDisk> full_disks(const fs::path& root) {
+  std::vector<FullDisk> disks;
+  const fs::path tmpfs = root / "tmpfs";
+  fs::create_directories(tmpfs);
+  const bool mounted =
+      private_mount_namespace() && ::mount("tmpfs", tmpfs.c_str(), "tmpfs", 0, "size=64m") == 0;
+  std::printf("[ disk     ] tmpfs %s\n",
+              mounted ? "mounted" : "not available (no mount namespace)");
+  if (mounted) disks.push_back({"tmpfs", tmpfs, true});
+  fs::create_directories(root / "fsize");
+  disks.push_back({"fsize", root / "fsize", false});
+  return disks;
+}
+
+void clear(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) fs::remove_all(e.path());
+}
+
+// Fills the tmpfs until only `room` bytes are free.
+void fill(const FullDisk& disk, uint64_t room) {
+  const fs::path filler = disk.dir / "filler";
+  std::FILE* f = std::fopen(filler.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  std::vector<char> block(4096, 'x');
+  while (std::fwrite(block.data(), 1, block.size(), f) == block.size()) {
+  }
+  std::fclose(f);
+  const uint64_t size = fs::file_size(filler);
+  ASSERT_GT(size, room) << "the tmpfs is too small for the old output and the room";
+  fs::resize_file(filler, size - room);
+}
+
+uint64_t total_bytes(const std::map<fs::path, std::string>& files, bool largest_only) {
+  uint64_t n = 0;
+  for (const auto& [path, bytes] : files)
+    n = largest_only ? std::max<uint64_t>(n, bytes.size()) : n + bytes.size();
+  return n;
+}
+
+// What went wrong when a command ran out of disk: it succeeded or crashed; its error is not an
+// occ::Error ("occ: error: <file>: <what>") naming a file under `dir` and saying that the disk is
+// full; an earlier file is gone or changed into something that is neither the new file nor a
+// complete one; it left a partial file or a temporary.
+std::vector<std::string> full_disk_problems(const fs::path& dir, const Result& r,
+                                            const std::map<fs::path, std::string>& old_files,
+                                            const std::map<fs::path, std::string>& new_files) {
+  std::vector<std::string> problems;
+  if (r.status == 0) problems.push_back("succeeded on a full disk");
+  if (r.status >= 128) problems.push_back("crashed (status " + std::to_string(r.status) + ")");
+  if (r.status > 0 && r.status < 128) {
+    const std::string tag = "occ: error: ";
+    const size_t at = r.log.find(tag);
+    const std::string line =
+        at == std::string::npos
+            ? ""
+            : r.log.substr(at + tag.size(), r.log.find('\n', at) - at - tag.size());
+    if (line.empty())
+      problems.push_back("no \"occ: error:\" line");
+    else if (line.rfind(dir.string() + "/", 0) != 0 || line.find(": ") == std::string::npos)
+      problems.push_back("the error does not name the file it was writing: " + line);
+    else if (line.find("No space left on device") == std::string::npos &&
+             line.find("File too large") == std::string::npos)
+      problems.push_back("the error does not say the disk is full: " + line);
+  }
+  const auto now = snapshot(dir);
+  for (const auto& [path, bytes] : old_files)
+    if (!now.count(path)) problems.push_back("removed the earlier " + path.string());
+  for (const std::string& p : partial_files(dir, old_files, new_files))
+    if (p.rfind((dir / "filler").string() + " ", 0) != 0) problems.push_back("left a partial " + p);
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (is_temporary(e.path())) problems.push_back("left its temporary " + e.path().string());
+  return problems;
+}
+
+// One command on each full disk: its old output, its uninterrupted new output on an empty disk
+// (the reference, and the size of the fault), then the old output again and the new run on a disk
+// with room for half of it.
+std::vector<std::string> run_on_full_disks(const std::vector<FullDisk>& disks, const fs::path& exe,
+                                           const std::function<Writer(const fs::path&)>& writer) {
+  std::vector<std::string> all;
+  for (const FullDisk& disk : disks) {
+    clear(disk.dir);
+    const Writer w = writer(disk.dir);
+    const std::string& name = w.name;
+    const fs::path& out = w.out;
+    const std::vector<std::string>&old_args = w.old_args, &new_args = w.new_args;
+    const Result old_run = run_program(exe, old_args);
+    EXPECT_EQ(old_run.status, 0) << name << ": " << old_run.log;
+    const auto old_files = snapshot(out);
+    const Result ref = run_program(exe, new_args);
+    EXPECT_EQ(ref.status, 0) << name << ": " << ref.log;
+    const auto new_files = snapshot(out);
+    if (old_run.status != 0 || ref.status != 0 || new_files.empty()) {
+      all.push_back(disk.name + ": no reference output");
+      continue;
+    }
+    clear(disk.dir);
+    for (const auto& [path, bytes] : old_files) occ::write_text_atomic(path, bytes);
+    std::function<void()> child;
+    uint64_t room = 0;
+    if (disk.tmpfs) {
+      // Half the largest file: files written before it may free their old versions' space.
+      room = std::max<uint64_t>(4096, total_bytes(new_files, true) / 2);
+      fill(disk, room);
+    } else {
+      room = std::max<uint64_t>(1, total_bytes(new_files, true) / 2);
+      child = [room] {
+        ::signal(SIGXFSZ, SIG_IGN);
+        rlimit r{rlim_t(room), rlim_t(room)};
+        ::setrlimit(RLIMIT_FSIZE, &r);
+      };
+    }
+    const Result r = run_program(exe, new_args, 0, child);
+    const auto problems = full_disk_problems(disk.dir, r, old_files, new_files);
+    for (const std::string& p : problems) all.push_back(disk.name + ": " + p + "\n" + r.log);
+    std::printf("[ disk     ] %-5s %-12s room %8llu B (largest file %8llu B), status %d, %s\n",
+                disk.name.c_str(), name.c_str(), (unsigned long long)room,
+                (unsigned long long)total_bytes(new_files, true), r.status,
+                problems.empty() ? "clean" : "PROBLEMS");
+    clear(disk.dir);
+  }
+  return all;
+}
+
+void unmount(const std::vector<FullDisk>& disks) {
+  for (const FullDisk& d : disks)
+    if (d.tmpfs) ::umount(d.dir.c_str());
+}
+
+}  // namespace
+
+// Every writer, with an earlier output in place, runs out of disk in the middle of its new output.
+TEST(FaultInjection, FullDiskKeepsTheEarlierFileAndNamesTheFile) {
+  const Fixture& f = fixture();
+  const auto disks = full_disks(f.dir / "full");
+  for (const std::string name : {"generate", "forecast", "eval", "video", "figure", "figure-pdf",
+                                 "export-mesh", "tokenize", "reconstruct"}) {
+    SCOPED_TRACE(name);
+    const auto writer = [&](const fs::path& dir) {
+      for (const Writer& w : writers(dir))
+        if (w.name == name) return w;
+      ADD_FAILURE() << "no writer " << name;
+      return Writer{name, dir, {}, {}};
+    };
+    for (const std::string& p : run_on_full_disks(disks, kOcc, writer))
+      ADD_FAILURE() << name << " " << p;
+  }
+  unmount(disks);
+}
+
+// The check above can fail: the probe writing under the final name is caught on either full disk
+// (the earlier file is destroyed and a partial one left); through occ::AtomicFile it passes.
+TEST(FaultInjection, TheFullDiskCheckCatchesAWriterThatWritesInPlace) {
+  const fs::path root =
+      fs::temp_directory_path() / ("occ_fault_disk_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const auto disks = full_disks(root);
+  for (const std::string mode : {"inplace", "atomic"}) {
+    SCOPED_TRACE(mode);
+    const auto writer = [&](const fs::path& dir) {
+      const fs::path out = dir / "data.bin";
+      // An earlier file of 64 kB, then 4 MiB.
+      return Writer{"probe-" + mode,
+                    out,
+                    {"atomic", out.string(), "1", "1"},
+                    {mode, out.string(), "2", "64"}};
+    };
+    const auto problems = run_on_full_disks(disks, FAULT_PROBE_WRITER, writer);
+    if (mode == "atomic") {
+      for (const std::string& p : problems) ADD_FAILURE() << p;
+    } else {
+      // Both disks catch it, and only for what it does wrong.
+      EXPECT_GE(problems.size(), disks.size());
+      for (const std::string& p : problems)
+        EXPECT_TRUE(p.find("left a partial") != std::string::npos) << p;
+    }
+  }
+  unmount(disks);
+  fs::remove_all(root);
 }
 
 // occ train killed at random points after its first checkpoint, then resumed: the final

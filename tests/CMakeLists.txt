@@ -19,6 +19,9 @@ function(occ_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  if(OCC_SANITIZE)
+    math(EXPR T_TIMEOUT "${T_TIMEOUT} * 3")  # ASan + UBSan code runs 2-3x slower
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABEL}")
 endfunction()

@@ -24,6 +24,12 @@ foreach(t ${occ_fuzz_targets})
     endif()
     add_test(NAME fuzz_replay_${t} COMMAND fuzz_${t}_replay ${inputs})
     set_tests_properties(fuzz_replay_${t} PROPERTIES TIMEOUT 60 LABELS fuzz)
+    if(OCC_SANITIZE)
+      # As scripts/fuzz.sh's -malloc_limit_mb: one allocation over 256 MB from these inputs of a
+      # few kB is a hostile size that got through (the fixed npz bug allocated 905 MB).
+      set_tests_properties(fuzz_replay_${t} PROPERTIES ENVIRONMENT
+        "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:max_allocation_size_mb=256")
+    endif()
   endif()
 endforeach()
 

@@ -256,7 +256,11 @@ MeshExportResult export_mesh(const fs::path& path, const VoxelMesh& mesh,
   std::vector<std::unique_ptr<AtomicFile>> files;
   for (const auto& [file, bytes] : outputs) {
     files.push_back(std::make_unique<AtomicFile>(file));
-    write_file_atomic(files.back()->temp_path(), bytes->data(), bytes->size());
+    try {
+      write_file_atomic(files.back()->temp_path(), bytes->data(), bytes->size());
+    } catch (const Error& e) {
+      throw Error(file.string(), e.problem());  // the user's file, not our temporary
+    }
   }
   for (auto& f : files) f->commit();
   result.files.push_back(path);

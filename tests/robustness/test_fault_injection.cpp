@@ -451,6 +451,15 @@ uint64_t total_bytes(const std::map<fs::path, std::string>& files, bool largest_
   return n;
 }
 
+// The text after "occ: error: " (the what() of the exception that ended the command), or "".
+std::string error_line(const std::string& log) {
+  const std::string tag = "occ: error: ";
+  const size_t at = log.find(tag);
+  if (at == std::string::npos) return "";
+  const size_t end = log.find('\n', at);
+  return log.substr(at + tag.size(), end == std::string::npos ? end : end - at - tag.size());
+}
+
 // What went wrong when a command ran out of disk: it succeeded or crashed; its error is not an
 // occ::Error ("occ: error: <file>: <what>") naming a file under `dir` and saying that the disk is
 // full; an earlier file is gone or changed into something that is neither the new file nor a
@@ -462,16 +471,13 @@ std::vector<std::string> full_disk_problems(const fs::path& dir, const Result& r
   if (r.status == 0) problems.push_back("succeeded on a full disk");
   if (r.status >= 128) problems.push_back("crashed (status " + std::to_string(r.status) + ")");
   if (r.status > 0 && r.status < 128) {
-    const std::string tag = "occ: error: ";
-    const size_t at = r.log.find(tag);
-    const std::string line =
-        at == std::string::npos
-            ? ""
-            : r.log.substr(at + tag.size(), r.log.find('\n', at) - at - tag.size());
+    const std::string line = error_line(r.log);
     if (line.empty())
       problems.push_back("no \"occ: error:\" line");
     else if (line.rfind(dir.string() + "/", 0) != 0 || line.find(": ") == std::string::npos)
       problems.push_back("the error does not name the file it was writing: " + line);
+    else if (is_temporary(line.substr(0, line.find(": "))))
+      problems.push_back("the error names a temporary, not the user's file: " + line);
     else if (line.find("No space left on device") == std::string::npos &&
              line.find("File too large") == std::string::npos)
       problems.push_back("the error does not say the disk is full: " + line);
@@ -531,6 +537,10 @@ std::vector<std::string> run_on_full_disks(const std::vector<FullDisk>& disks, c
                 disk.name.c_str(), name.c_str(), (unsigned long long)room,
                 (unsigned long long)total_bytes(new_files, true), r.status,
                 problems.empty() ? "clean" : "PROBLEMS");
+    // Where the file is under the disk's folder, only the part below it.
+    std::string line = error_line(r.log);
+    if (line.rfind(disk.dir.string(), 0) == 0) line = "..." + line.substr(disk.dir.string().size());
+    std::printf("[ disk     ]   %s\n", line.c_str());
     clear(disk.dir);
   }
   return all;

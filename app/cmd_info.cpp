@@ -186,18 +186,24 @@ void info_dataset(const fs::path& root, int sample_frames) {
   // Agents by class and status.
   constexpr int kStatuses = 8;
   std::array<std::array<size_t, kStatuses>, kNumAgentCategories> table{};
-  size_t boxes = 0, no_velocity = 0;
+  size_t boxes = 0, no_velocity = 0, derived = 0, read = 0;
   for (const auto& s : ds.scenes)
     for (const auto& f : s.frames)
       for (const auto& a : f.agents) {
         ++table[size_t(a.category)][size_t(a.status)];
         ++boxes;
         no_velocity += !a.velocity_known;
+        derived += a.status_derived;
+        read += !a.status_derived && a.status != AgentStatus::None;
       }
   std::printf(
       "\n  agents: %zu boxes, %.1f per frame, %zu without a velocity (unknown in the info)\n",
       boxes, double(boxes) / double(frames), no_velocity);
   if (boxes) {
+    // Infos without nuScenes attributes get statuses derived from class and velocity.
+    std::printf("  statuses   %zu read from the info, %zu derived from class and velocity "
+                "(docs/DATA.md), %zu none\n",
+                read, derived, boxes - read - derived);
     std::array<bool, kStatuses> used{};
     for (const auto& row : table)
       for (int st = 0; st < kStatuses; ++st) used[size_t(st)] = used[size_t(st)] || row[size_t(st)];

@@ -88,6 +88,10 @@ AgentBox read_agent(const json& a, const Context& ctx) {
   auto st = parse_status(status);
   if (!st) ctx.fail("unknown status '" + status + "'");
   box.status = *st;
+  if (a.contains("status_derived")) {
+    if (!a["status_derived"].is_boolean()) ctx.fail("'status_derived' must be true or false");
+    box.status_derived = a["status_derived"].get<bool>();
+  }
   auto c = numbers(require(a, "center", ctx), 3, ctx, "center");
   auto s = numbers(require(a, "size", ctx), 3, ctx, "size");
   if (s[0] <= 0 || s[1] <= 0 || s[2] <= 0) ctx.fail("size must be positive");
@@ -119,6 +123,8 @@ json write_agent(const AgentBox& b, const std::string& where) {
       {"yaw", round_to(wrap_angle(b.yaw_ego), 1e5)},
       {"velocity", b.velocity_known ? json{round_m(b.velocity_ego.x()), round_m(b.velocity_ego.y())}
                                     : json(nullptr)}};
+  // Written only when set, so files without derived statuses read and write as before.
+  if (b.status_derived) a["status_derived"] = true;
   if (!b.future.points.empty()) a["future"] = write_trajectory(b.future, where);
   return a;
 }
@@ -222,7 +228,8 @@ Dataset read_dataset(const fs::path& root) {
       const json& frames = require(scenes[s], "frames", sctx);
       if (!frames.is_array()) sctx.fail("'frames' must be a list");
       VadSceneState vad;
-      std::vector<bool> derive_speed;  // frames whose info states no ego speed
+      // Per frame: what the info leaves for info_derive.h to fill in.
+      std::vector<bool> derive_speed, derive_status;
       for (size_t i = 0; i < frames.size(); ++i) {
         const json& f = frames[i];
         Context fctx = sctx.at(".frames[" + std::to_string(i) + "]");
@@ -234,9 +241,12 @@ Dataset read_dataset(const fs::path& root) {
         if (f.contains("ego_to_global")) {
           frame = read_native_frame(f, fctx);
           derive_speed.push_back(!f.contains("ego_speed") && !f.contains("ego_speed_source"));
+          derive_status.push_back(false);
         } else if (f.contains("ego2global_translation")) {
-          frame = read_vad_frame(f, box_format, vad, fctx);
-          derive_speed.push_back(frame.ego_speed_source == EgoSpeedSource::Unknown);
+          VadGaps gaps;
+          frame = read_vad_frame(f, box_format, vad, fctx, gaps);
+          derive_speed.push_back(gaps.speed);
+          derive_status.push_back(gaps.statuses);
         } else {
           fctx.fail("frame has neither 'ego_to_global' nor the VAD field 'ego2global_translation'");
         }
@@ -248,6 +258,7 @@ Dataset read_dataset(const fs::path& root) {
         scene.frames.push_back(std::move(frame));
       }
       derive_ego_speeds(scene, derive_speed);
+      derive_statuses(scene, derive_status);
       ds.scenes.push_back(std::move(scene));
     }
 

@@ -2,6 +2,7 @@
 #include "scenes/info_derive.h"
 
 #include <algorithm>
+#include <unordered_map>
 
 namespace occ::info_json {
 
@@ -25,6 +26,64 @@ void derive_ego_speeds(Scene& scene, const std::vector<bool>& derive) {
     } else {
       f.ego_speed = 0;
       f.ego_speed_source = EgoSpeedSource::Unknown;
+    }
+  }
+}
+
+namespace {
+
+AgentStatus status_rule(AgentCategory category, double speed, bool track_moves) {
+  const bool moving = speed > kMovingSpeed;
+  switch (category) {
+    case AgentCategory::Pedestrian:
+      // Sitting or lying down cannot be told from a velocity.
+      return moving ? AgentStatus::Moving : AgentStatus::Standing;
+    case AgentCategory::Bicycle:
+    case AgentCategory::Motorcycle:
+      // A moving cycle has a rider; a still one has one when its track moves elsewhere in the
+      // scene (waiting at a light), else it is taken as parked without one.
+      return moving || track_moves ? AgentStatus::WithRider : AgentStatus::WithoutRider;
+    case AgentCategory::Bus:
+      // mmdet3d's rule: a bus standing still is stopped (at a stop), not parked.
+      return moving ? AgentStatus::Moving : AgentStatus::Stopped;
+    case AgentCategory::Car:
+    case AgentCategory::Truck:
+    case AgentCategory::Trailer:
+    case AgentCategory::ConstructionVehicle:
+      if (moving) return AgentStatus::Moving;
+      return track_moves ? AgentStatus::Stopped : AgentStatus::Parked;
+    case AgentCategory::TrafficCone:
+    case AgentCategory::Barrier:
+      break;
+  }
+  return AgentStatus::None;
+}
+
+bool has_statuses(AgentCategory c) {
+  return c != AgentCategory::TrafficCone && c != AgentCategory::Barrier;
+}
+
+}  // namespace
+
+void derive_statuses(Scene& scene, const std::vector<bool>& derive) {
+  // Fastest known speed of each track over the scene.
+  std::unordered_map<int, double> track_speed;
+  for (size_t k = 0; k < scene.frames.size(); ++k) {
+    if (!derive[k]) continue;
+    for (const AgentBox& a : scene.frames[k].agents)
+      if (a.track_id >= 0 && a.velocity_known) {
+        double& s = track_speed[a.track_id];
+        s = std::max(s, a.velocity_ego.norm());
+      }
+  }
+  for (size_t k = 0; k < scene.frames.size(); ++k) {
+    if (!derive[k]) continue;
+    for (AgentBox& a : scene.frames[k].agents) {
+      if (!has_statuses(a.category) || !a.velocity_known) continue;
+      auto it = a.track_id >= 0 ? track_speed.find(a.track_id) : track_speed.end();
+      const bool track_moves = it != track_speed.end() && it->second > kTrackMovesSpeed;
+      a.status = status_rule(a.category, a.velocity_ego.norm(), track_moves);
+      a.status_derived = true;
     }
   }
 }

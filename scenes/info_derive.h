@@ -15,4 +15,17 @@ namespace occ::info_json {
 // Each frame's ego_speed_source says which.
 void derive_ego_speeds(Scene& scene, const std::vector<bool>& derive);
 
+// Speeds (m/s) of the status rule: above kMovingSpeed a box is moving (mmdet3d's threshold when
+// it turns nuScenes velocities into attributes); a track is "one that moves" when it is faster
+// than kTrackMovesSpeed in some frame of the scene (well above the jitter of estimated
+// velocities of parked cars).
+constexpr double kMovingSpeed = 0.2;
+constexpr double kTrackMovesSpeed = 1.0;
+
+// Gives a status to the agents of the frames flagged in `derive` (infos without attributes) from
+// class and velocity, by the rule of docs/DATA.md, and marks each with status_derived. Boxes of
+// classes without nuScenes attributes (traffic cone, barrier) and boxes whose velocity is unknown
+// keep no status.
+void derive_statuses(Scene& scene, const std::vector<bool>& derive);
+
 }  // namespace occ::info_json

@@ -72,6 +72,9 @@ struct AgentBox {
   int track_id = -1;  // stable across the frames of one scene
   AgentCategory category = AgentCategory::Car;
   AgentStatus status = AgentStatus::None;
+  // True when the reader derived `status` from class and velocity (an info without attributes;
+  // docs/DATA.md) instead of reading it.
+  bool status_derived = false;
   Eigen::Vector3d center_ego = Eigen::Vector3d::Zero();  // box centre, ego frame
   Eigen::Vector3d size = Eigen::Vector3d::Ones();        // length (x), width (y), height (z), metres
   double yaw_ego = 0;                                    // radians about z, ego frame

@@ -19,10 +19,11 @@ std::optional<AgentStatus> status_from_nuscenes_attribute(const std::string& a) 
   if (a == "vehicle.stopped") return AgentStatus::Stopped;
   if (a == "vehicle.parked") return AgentStatus::Parked;
   if (a == "pedestrian.standing") return AgentStatus::Standing;
-  if (a == "pedestrian.sitting_lying_down") return AgentStatus::NotStanding;
+  if (a == "pedestrian.sitting_lying_down" || a == "sitting_lying_down")
+    return AgentStatus::NotStanding;
   if (a == "cycle.with_rider") return AgentStatus::WithRider;
   if (a == "cycle.without_rider") return AgentStatus::WithoutRider;
-  return parse_status(a);
+  return parse_status(a);  // the short names some converters keep ("parked", "with_rider")
 }
 
 // Boxes of nuScenes categories outside the ten detection classes keep their raw taxonomy name
@@ -33,8 +34,8 @@ bool is_non_detection_name(const std::string& n) {
 
 }  // namespace
 
-Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state,
-                     const Context& ctx) {
+Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, const Context& ctx,
+                     VadGaps& gaps) {
   Frame frame;
   frame.token = string_field(f, "token", ctx);
 
@@ -104,7 +105,10 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state,
     }
   }
 
+  gaps.speed = frame.ego_speed_source == EgoSpeedSource::Unknown;
+
   // Agents.
+  gaps.statuses = !f.contains("gt_attrs");
   if (f.contains("gt_boxes")) {
     const json& boxes_json = f["gt_boxes"];
     size_t cols = boxes_json.is_array() && !boxes_json.empty() && boxes_json[0].is_array()

@@ -25,6 +25,13 @@ struct VadSceneState {
   std::optional<double> first_timestamp_us;
 };
 
-Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, const Context& ctx);
+// What the sample leaves for info_derive.h to fill in.
+struct VadGaps {
+  bool speed = false;     // no ego_speed and no usable can_bus
+  bool statuses = false;  // no attributes (gt_attrs)
+};
+
+Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, const Context& ctx,
+                     VadGaps& gaps);
 
 }  // namespace occ::info_json

@@ -50,6 +50,7 @@ Dataset small_dataset() {
       car.track_id = 8;
       car.category = AgentCategory::ConstructionVehicle;
       car.status = AgentStatus::Parked;
+      car.status_derived = s == 0;
       car.future = Trajectory{};
       if (s == 1 && i == 1) {  // a box whose velocity the source did not know
         car.velocity_known = false;
@@ -112,6 +113,8 @@ TEST(DatasetJson, RoundTrip) {
       EXPECT_LT((pa.future.points[5] - pb.future.points[5]).norm(), 1e-4);
       EXPECT_EQ(b.agents[1].category, AgentCategory::ConstructionVehicle);
       EXPECT_EQ(b.agents[1].status, AgentStatus::Parked);
+      EXPECT_EQ(b.agents[1].status_derived, s == 0);
+      EXPECT_FALSE(pb.status_derived);
       EXPECT_EQ(b.agents[1].velocity_known, a.agents[1].velocity_known);
       EXPECT_TRUE(pb.velocity_known);
       EXPECT_TRUE(b.agents[1].future.points.empty());
@@ -123,6 +126,8 @@ TEST(DatasetJson, RoundTrip) {
   EXPECT_NE(first.find("\"velocity\":null"), std::string::npos);
   EXPECT_NE(first.find("\"ego_speed_source\":\"poses\""), std::string::npos);
   EXPECT_EQ(first.find("\"ego_speed_source\":\"recorded\""), std::string::npos);
+  EXPECT_NE(first.find("\"status_derived\":true"), std::string::npos);
+  EXPECT_EQ(first.find("\"status_derived\":false"), std::string::npos);
   write_dataset_info(back, dir.path());
   EXPECT_EQ(read_file(dir.path() / kDatasetInfoFile), first);
 }
@@ -223,6 +228,9 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
        "velocity is NaN or null"},
       {"speed source", [](json& d) { d["scenes"][0]["frames"][0]["ego_speed_source"] = "guess"; },
        "unknown ego_speed_source"},
+      {"derived flag",
+       [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["status_derived"] = "yes"; },
+       "agents[0]: 'status_derived' must be true or false"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
@@ -474,6 +482,100 @@ TEST(DatasetJson, EgoSpeedFromPoses) {
   std::string first = read_file(out.path() / kDatasetInfoFile);
   write_dataset_info(back, out.path());
   EXPECT_EQ(read_file(out.path() / kDatasetInfoFile), first);
+}
+
+// A VAD frame with the given boxes (LiDAR velocities; NaN = unknown) and instance tokens.
+json vad_boxes_frame(const std::string& token, double timestamp_us,
+                     const std::vector<std::string>& names,
+                     const std::vector<std::pair<double, double>>& velocities) {
+  json f = vad_frame(token, timestamp_us);
+  json boxes = json::array(), velo = json::array(), inst = json::array(), fut = json::array(),
+       masks = json::array();
+  for (size_t k = 0; k < names.size(); ++k) {
+    boxes.push_back({double(k), 5.0, -1.0, 0.8, 1.9, 1.6, -M_PI});
+    if (std::isnan(velocities[k].first))
+      velo.push_back({nullptr, nullptr});
+    else
+      velo.push_back({velocities[k].first, velocities[k].second});
+    inst.push_back("inst-" + std::to_string(k));
+    fut.push_back(std::vector<double>(12, 0.0));
+    masks.push_back({1, 1, 1, 1, 1, 1});
+  }
+  f["gt_boxes"] = boxes;
+  f["gt_names"] = names;
+  f["gt_velocity"] = velo;
+  f["gt_ins_tokens"] = inst;
+  f["gt_agent_fut_trajs"] = fut;
+  f["gt_agent_fut_masks"] = masks;
+  f.erase("gt_attrs");
+  return f;
+}
+
+// Infos without attributes: statuses derived from class and velocity (docs/DATA.md), marked.
+TEST(DatasetJson, VadStatusesDerived) {
+  const double nan = std::nan("");
+  const std::vector<std::string> names = {"car",          "car",        "car",     "bus",
+                                          "pedestrian",   "pedestrian", "bicycle", "motorcycle",
+                                          "traffic_cone", "barrier",    "truck"};
+  // Per frame, LiDAR (vx, vy): the third car waits, then drives; the bicycle waits, then rides.
+  auto velocities = [&](int i) {
+    return std::vector<std::pair<double, double>>{
+        {0.0, 5.0},                 // car driving
+        {0.05, 0.1},                // car parked (velocity jitter)
+        {0.0, i == 2 ? 3.0 : 0.0},  // car stopped in frames 0, 1
+        {0.0, 0.1},                 // bus at a stop
+        {0.0, 1.2},                 // pedestrian walking
+        {nan, nan},                 // pedestrian without a velocity
+        {0.0, i == 0 ? 0.0 : 4.0},  // bicycle waiting in frame 0
+        {0.1, 0.0},                 // motorcycle parked
+        {0.0, 0.0},                 // cone
+        {0.0, 0.0},                 // barrier
+        {0.0, 0.15}};               // truck parked
+  };
+  test::TempDir dir;
+  std::vector<json> frames;
+  for (int i = 0; i < 3; ++i)
+    frames.push_back(
+        vad_boxes_frame("d" + std::to_string(i), 1e15 + 5e5 * i, names, velocities(i)));
+  json with_attrs = vad_boxes_frame("e0", 2e15, {"car", "pedestrian", "bicycle"},
+                                    {{0.0, 5.0}, {0.0, 0.0}, {0.0, 0.0}});
+  with_attrs["gt_attrs"] = {"vehicle.parked", "sitting_lying_down", "with_rider"};  // short names
+  json doc = {{"scenes", json::array({one_scene("s", frames), one_scene("t", {with_attrs})})}};
+  Dataset ds = read_dataset(dataset_with(dir, doc));
+  using S = AgentStatus;
+  const std::vector<std::vector<S>> want = {
+      {S::Moving, S::Parked, S::Stopped, S::Stopped, S::Moving, S::None, S::WithRider,
+       S::WithoutRider, S::None, S::None, S::Parked},
+      {S::Moving, S::Parked, S::Stopped, S::Stopped, S::Moving, S::None, S::WithRider,
+       S::WithoutRider, S::None, S::None, S::Parked},
+      {S::Moving, S::Parked, S::Moving, S::Stopped, S::Moving, S::None, S::WithRider,
+       S::WithoutRider, S::None, S::None, S::Parked}};
+  for (int i = 0; i < 3; ++i) {
+    const auto& agents = ds.scenes[0].frames[size_t(i)].agents;
+    ASSERT_EQ(agents.size(), names.size());
+    for (size_t k = 0; k < names.size(); ++k) {
+      SCOPED_TRACE("frame " + std::to_string(i) + " box " + std::to_string(k));
+      EXPECT_EQ(agents[k].status, want[size_t(i)][k]) << status_name(agents[k].status);
+      // No status for cones, barriers and boxes without a velocity, and none marked derived.
+      EXPECT_EQ(agents[k].status_derived, want[size_t(i)][k] != S::None);
+    }
+  }
+  // The bicycle waiting in frame 0 rides later: with rider. Attributes, when given, are read.
+  const auto& e = ds.scenes[1].frames[0].agents;
+  EXPECT_EQ(e[0].status, S::Parked);
+  EXPECT_EQ(e[1].status, S::NotStanding);
+  EXPECT_EQ(e[2].status, S::WithRider);
+  for (const auto& a : e) EXPECT_FALSE(a.status_derived);
+
+  // Derived statuses stay marked through our dialect.
+  test::TempDir out;
+  write_frames(out.path(), ds);
+  write_dataset_info(ds, out.path());
+  Dataset back = read_dataset(out.path());
+  EXPECT_TRUE(back.scenes[0].frames[0].agents[2].status_derived);
+  EXPECT_EQ(back.scenes[0].frames[0].agents[2].status, S::Stopped);
+  EXPECT_FALSE(back.scenes[0].frames[0].agents[8].status_derived);
+  EXPECT_FALSE(back.scenes[1].frames[0].agents[1].status_derived);
 }
 
 TEST(DatasetJson, VadDefaultsAndErrors) {

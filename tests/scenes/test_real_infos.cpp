@@ -142,6 +142,46 @@ TEST(RealInfos, NuScenesMiniStyleInfosOpen) {
   EXPECT_NE(out.find("speed from poses 12 frames"), std::string::npos) << out;
   EXPECT_NE(out.find("agents: 66 boxes, 5.5 per frame, 3 without a velocity"), std::string::npos)
       << out;
+
+  // No attributes: statuses derived from class and velocity, marked as derived. Not derived:
+  // the traffic cones (no nuScenes attribute) and the three boxes without a velocity.
+  using S = AgentStatus;
+  const std::vector<S> frame0 = {S::Moving,    S::Parked,       S::Stopped, S::Moving, S::Standing,
+                                 S::WithRider, S::WithoutRider, S::None,    S::Stopped};
+  for (size_t k = 0; k < frame0.size(); ++k) {
+    EXPECT_EQ(a->frames[0].agents[k].status, frame0[k]) << k;
+    EXPECT_EQ(a->frames[0].agents[k].status_derived, frame0[k] != S::None) << k;
+  }
+  EXPECT_EQ(a->frames[4].agents[2].status, S::Moving);  // the stopped car drives off
+  EXPECT_EQ(a->frames[1].agents[3].status, S::None);    // no velocity, no status
+  EXPECT_FALSE(a->frames[1].agents[3].status_derived);
+  EXPECT_NE(out.find("statuses   0 read from the info, 57 derived from class and velocity"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("9 none"), std::string::npos) << out;
+}
+
+// The same infos with nuScenes attributes (gt_attrs): statuses are read, none derived.
+TEST(RealInfos, AttributesAreRead) {
+  const std::string python = test::python_with_numpy();
+  if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy not available";
+  test::TempDir dir;
+  Converted c = convert_fixture(python, dir.path(), true);
+  Dataset ds = read_dataset(c.root);
+  const Scene* a = ds.find_scene("scene-0103");
+  ASSERT_TRUE(a);
+  using S = AgentStatus;
+  const std::vector<S> want = {S::Moving,    S::Parked,       S::Stopped, S::Moving, S::NotStanding,
+                               S::WithRider, S::WithoutRider, S::None,    S::Stopped};
+  for (const auto& f : a->frames)
+    for (size_t k = 0; k < want.size(); ++k) {
+      EXPECT_EQ(f.agents[k].status, want[k]) << f.token << " box " << k;
+      EXPECT_FALSE(f.agents[k].status_derived);
+    }
+  std::string out = test::run_info({c.root.string(), "--sample", "1"});
+  EXPECT_NE(out.find("statuses   60 read from the info, 0 derived from class and velocity"),
+            std::string::npos)
+      << out;
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# Reading occ_infos.json (dataset_json.cpp): On-Demand splitting and per-scene DOMs.
+find_package(simdjson REQUIRED)
 
 add_library(occ_scenes STATIC
   atomic_file.cpp
@@ -30,6 +32,6 @@ add_library(occ_scenes STATIC
 target_include_directories(occ_scenes PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_scenes
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::LIBZIP PkgConfig::LIBDEFLATE occ_warnings)
+  PRIVATE PkgConfig::LIBZIP PkgConfig::LIBDEFLATE simdjson::simdjson occ_warnings)
 # std::thread in the generator.
 target_link_libraries(occ_scenes PUBLIC Threads::Threads)

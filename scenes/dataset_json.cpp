@@ -3,10 +3,14 @@
 // dialect (LiDAR frame, per-step offsets) are converted by vad_infos.cpp, so that real nuScenes
 // infos read like generated ones.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <optional>
 #include <string>
 #include <unordered_set>
 
+#include <simdjson.h>
 #include <nlohmann/json.hpp>
 
 #include "scenes/atomic_file.h"
@@ -18,7 +22,7 @@
 
 namespace occ {
 namespace fs = std::filesystem;
-using nlohmann::json;
+using nlohmann::json;  // the writer
 using namespace info_json;
 
 namespace {
@@ -39,18 +43,19 @@ double round_m(double v) {
 
 // ---- Our dialect ------------------------------------------------------------------------------
 
-Trajectory read_trajectory(const json& v, const Context& ctx) {
+Trajectory read_trajectory(Value v, const Context& ctx) {
   Trajectory tr;
   tr.frame = CoordFrame::Ego;
-  if (v.contains("frame") && v["frame"] != "ego")
+  if (!v.is_object()) ctx.fail("a trajectory must be an object");
+  if (auto frame = find(v, "frame"); frame && !(frame->is_string() && as_string(*frame) == "ego"))
     ctx.fail("trajectories in the info file must be in the ego frame");
   auto pts = matrix(require(v, "points", ctx), 0, 2, ctx, "points");
   if (!pts.empty() && pts.size() != size_t(kFutureSteps))
     ctx.fail("trajectory has " + std::to_string(pts.size()) + " points, expected " +
              std::to_string(kFutureSteps) + " (or none)");
   for (const auto& p : pts) tr.points.emplace_back(p[0], p[1]);
-  tr.valid = v.contains("valid") ? flags(v["valid"], pts.size(), ctx, "valid")
-                                 : std::vector<bool>(pts.size(), true);
+  auto valid = find(v, "valid");
+  tr.valid = valid ? flags(*valid, pts.size(), ctx, "valid") : std::vector<bool>(pts.size(), true);
   return tr;
 }
 
@@ -76,21 +81,28 @@ json write_trajectory(const Trajectory& tr, const std::string& where) {
   return json{{"points", pts}, {"valid", valid}};
 }
 
-AgentBox read_agent(const json& a, const Context& ctx) {
+AgentBox read_agent(Value a, const Context& ctx) {
   AgentBox box;
   if (!a.is_object()) ctx.fail("agent must be an object");
-  box.track_id = a.contains("track_id") ? int(finite_number(a["track_id"], ctx, "track_id")) : -1;
+  auto track = find(a, "track_id");
+  box.track_id = track ? int(finite_number(*track, ctx, "track_id")) : -1;
   std::string category = string_field(a, "category", ctx);
   auto cat = parse_category(category);
   if (!cat) ctx.fail("unknown category '" + category + "'");
   box.category = *cat;
-  std::string status = a.contains("status") ? a["status"].get<std::string>() : "";
+  std::string status;
+  if (auto st_json = find(a, "status")) {
+    if (!st_json->is_string())
+      ctx.fail(std::string("'status' must be a string, found ") + type_name(*st_json));
+    status = as_string(*st_json);
+  }
   auto st = parse_status(status);
   if (!st) ctx.fail("unknown status '" + status + "'");
   box.status = *st;
-  if (a.contains("status_derived")) {
-    if (!a["status_derived"].is_boolean()) ctx.fail("'status_derived' must be true or false");
-    box.status_derived = a["status_derived"].get<bool>();
+  if (auto derived = find(a, "status_derived")) {
+    bool d;
+    if (derived->get_bool().get(d)) ctx.fail("'status_derived' must be true or false");
+    box.status_derived = d;
   }
   auto c = numbers(require(a, "center", ctx), 3, ctx, "center");
   auto s = numbers(require(a, "size", ctx), 3, ctx, "size");
@@ -99,14 +111,14 @@ AgentBox read_agent(const json& a, const Context& ctx) {
   box.size = Eigen::Vector3d(s[0], s[1], s[2]);
   box.yaw_ego = finite_number(require(a, "yaw", ctx), ctx, "yaw");
   // null = unknown velocity (write_agent); a missing field is 0 as in earlier files.
-  if (a.contains("velocity") && a["velocity"].is_null()) {
+  auto velocity = find(a, "velocity");
+  if (velocity && velocity->is_null()) {
     box.velocity_known = false;
-  } else {
-    auto v = a.contains("velocity") ? numbers(a["velocity"], 2, ctx, "velocity")
-                                    : std::vector<double>{0, 0};
+  } else if (velocity) {
+    auto v = numbers(*velocity, 2, ctx, "velocity");
     box.velocity_ego = Eigen::Vector2d(v[0], v[1]);
   }
-  if (a.contains("future")) box.future = read_trajectory(a["future"], ctx.at(".future"));
+  if (auto future = find(a, "future")) box.future = read_trajectory(*future, ctx.at(".future"));
   return box;
 }
 
@@ -135,43 +147,138 @@ std::optional<DrivingCommand> parse_command(const std::string& s) {
   return std::nullopt;
 }
 
-Frame read_native_frame(const json& f, const Context& ctx) {
+Frame read_native_frame(Value f, const Context& ctx) {
   Frame frame;
   frame.token = string_field(f, "token", ctx);
   frame.timestamp = finite_number(require(f, "timestamp", ctx), ctx, "timestamp");
-  const json& pose = require(f, "ego_to_global", ctx);
+  const Value pose = require(f, "ego_to_global", ctx);
   Context pctx = ctx.at(".ego_to_global");
   frame.ego_to_global =
       pose_from(numbers(require(pose, "translation", pctx), 3, pctx, "ego_to_global translation"),
                 numbers(require(pose, "rotation", pctx), 4, pctx, "ego_to_global rotation"), pctx);
-  frame.ego_speed = f.contains("ego_speed") ? finite_number(f["ego_speed"], ctx, "ego_speed") : 0;
+  auto speed = find(f, "ego_speed");
+  frame.ego_speed = speed ? finite_number(*speed, ctx, "ego_speed") : 0;
   // Written only when not "recorded"; a frame with neither field gets its speed from the poses.
-  frame.ego_speed_source =
-      f.contains("ego_speed") ? EgoSpeedSource::Recorded : EgoSpeedSource::Unknown;
-  if (f.contains("ego_speed_source")) {
-    std::string src =
-        f["ego_speed_source"].is_string() ? f["ego_speed_source"].get<std::string>() : "";
-    auto parsed = parse_speed_source(src);
-    if (!parsed) ctx.fail("unknown ego_speed_source '" + f["ego_speed_source"].dump() + "'");
+  frame.ego_speed_source = speed ? EgoSpeedSource::Recorded : EgoSpeedSource::Unknown;
+  if (auto src_json = find(f, "ego_speed_source")) {
+    auto parsed = parse_speed_source(src_json->is_string() ? as_string(*src_json) : "");
+    if (!parsed) ctx.fail("unknown ego_speed_source '" + dump(*src_json) + "'");
     frame.ego_speed_source = *parsed;
   }
-  if (f.contains("command")) {
-    std::string c = f["command"].is_string() ? f["command"].get<std::string>() : "";
-    auto cmd = parse_command(c);
+  if (auto cmd_json = find(f, "command")) {
+    auto cmd = parse_command(cmd_json->is_string() ? as_string(*cmd_json) : "");
     if (!cmd)
-      ctx.fail("unknown command '" + f["command"].dump() +
+      ctx.fail("unknown command '" + dump(*cmd_json) +
                "' (expected \"turn right\", \"turn left\" or \"go straight\")");
     frame.command = *cmd;
   }
-  if (f.contains("ego_future"))
-    frame.ego_future = read_trajectory(f["ego_future"], ctx.at(".ego_future"));
-  if (f.contains("agents")) {
-    const json& agents = f["agents"];
-    if (!agents.is_array()) ctx.fail("'agents' must be a list");
-    for (size_t i = 0; i < agents.size(); ++i)
-      frame.agents.push_back(read_agent(agents[i], ctx.at(".agents[" + std::to_string(i) + "]")));
+  if (auto future = find(f, "ego_future"))
+    frame.ego_future = read_trajectory(*future, ctx.at(".ego_future"));
+  if (auto agents = find(f, "agents")) {
+    if (!agents->is_array()) ctx.fail("'agents' must be a list");
+    size_t i = 0;
+    for (Value a : array_of(*agents))
+      frame.agents.push_back(read_agent(a, ctx.at(".agents[" + std::to_string(i++) + "]")));
   }
   return frame;
+}
+
+// ---- The file ---------------------------------------------------------------------------------
+
+// Top-level fields as raw JSON text pointing into the loaded file. One On-Demand pass over the
+// file finds them and splits `scenes` into one text per scene; each scene is then parsed into a
+// DOM of its own (a few hundred kB, parser memory reused), which keeps random access to fields
+// for the dialects without a DOM of the whole file (about 10x its size in memory for a
+// nuScenes-sized file, and slower to build than this file is to read).
+struct RawInfoFile {
+  std::optional<std::string_view> format, version, box_format, splits;
+  bool has_scenes = false;
+  std::optional<std::string_view> scenes_not_a_list;  // the value, when `scenes` is no array
+  std::vector<std::string_view> scenes;
+};
+
+// The raw JSON text of any On-Demand value (simdjson has raw_json for objects and arrays only).
+simdjson::simdjson_result<std::string_view> raw_json(simdjson::ondemand::value v) {
+  simdjson::ondemand::json_type type;
+  if (auto e = v.type().get(type)) return e;
+  if (type == simdjson::ondemand::json_type::object) {
+    simdjson::ondemand::object o;
+    if (auto e = v.get_object().get(o)) return e;
+    return o.raw_json();
+  }
+  if (type == simdjson::ondemand::json_type::array) {
+    simdjson::ondemand::array a;
+    if (auto e = v.get_array().get(a)) return e;
+    return a.raw_json();
+  }
+  return v.raw_json_token();
+}
+
+[[noreturn]] void invalid_json(const std::string& file, simdjson::error_code e,
+                               std::string_view where = {}) {
+  throw Error(file, "invalid JSON" + (where.empty() ? std::string() : " in " + std::string(where)) +
+                        ": " + simdjson::error_message(e));
+}
+
+RawInfoFile split_info_file(simdjson::ondemand::parser& parser, const simdjson::padded_string& text,
+                            const std::string& file, const Context& top) {
+  using namespace simdjson;
+  RawInfoFile raw;
+  ondemand::document doc;
+  if (auto e = parser.iterate(text).get(doc)) invalid_json(file, e);
+  ondemand::json_type type;
+  if (auto e = doc.type().get(type)) invalid_json(file, e);
+  if (type != ondemand::json_type::object) top.fail("the info file must hold a JSON object");
+  ondemand::object obj;
+  if (auto e = doc.get_object().get(obj)) invalid_json(file, e);
+  for (auto field_result : obj) {
+    ondemand::field field;
+    if (auto e = std::move(field_result).get(field)) invalid_json(file, e);
+    std::string_view key;
+    if (auto e = field.unescaped_key().get(key)) invalid_json(file, e);
+    ondemand::value value = field.value();
+    std::optional<std::string_view>* slot = key == "format"       ? &raw.format
+                                            : key == "version"    ? &raw.version
+                                            : key == "box_format" ? &raw.box_format
+                                            : key == "splits"     ? &raw.splits
+                                                                  : nullptr;
+    if (slot) {
+      std::string_view v;
+      if (auto e = raw_json(value).get(v)) invalid_json(file, e);
+      *slot = v;
+    } else if (key == "scenes") {
+      raw.has_scenes = true;
+      if (auto e = value.type().get(type)) invalid_json(file, e);
+      if (type != ondemand::json_type::array) {
+        std::string_view v;
+        if (auto e = raw_json(value).get(v)) invalid_json(file, e);
+        raw.scenes_not_a_list = v;
+        continue;
+      }
+      ondemand::array scenes;
+      if (auto e = value.get_array().get(scenes)) invalid_json(file, e);
+      for (auto scene_result : scenes) {
+        ondemand::value scene;
+        std::string_view v;
+        if (auto e = std::move(scene_result).get(scene)) invalid_json(file, e, "'scenes'");
+        if (auto e = raw_json(scene).get(v)) invalid_json(file, e, "'scenes'");
+        raw.scenes.push_back(v);
+      }
+    }
+    // Other fields are skipped unread, as the DOM reader ignored them.
+  }
+  const char* rest;
+  if (!doc.current_location().get(rest))  // still in bounds: something follows the object
+    throw Error(file, "invalid JSON: content after the top-level object");
+  return raw;
+}
+
+// Parses a piece of the file's text (inside `text`, whose padding makes it safe to read past).
+Value parse_piece(simdjson::dom::parser& parser, std::string_view piece, const std::string& file,
+                  const std::string& where) {
+  Value v;
+  if (auto e = parser.parse(piece.data(), piece.size(), false).get(v)) invalid_json(file, e, where);
+  return v;
 }
 
 }  // namespace
@@ -187,99 +294,106 @@ Dataset read_dataset(const fs::path& root) {
                             "(scripts/convert_nuscenes_infos.py, see docs/DATA.md)");
     throw Error(file, "dataset info file not found (is " + root.string() + " a dataset folder?)");
   }
-  json doc;
-  try {
-    doc = json::parse(read_file(info_path));
-  } catch (const json::parse_error& e) {
-    throw Error(file, std::string("invalid JSON: ") + e.what());
-  }
+  simdjson::padded_string text;
+  if (simdjson::padded_string::load(file).get(text))
+    throw Error(file, "cannot read the file (" + std::string(std::strerror(errno)) + ")");
 
   Dataset ds;
   ds.root = root.string();
   Context top{&file, "$"};
-  try {
-    if (!doc.is_object()) top.fail("the info file must hold a JSON object");
-    if (doc.contains("format") && doc["format"] != kFormatName)
-      top.fail("'format' is " + doc["format"].dump() + ", expected \"" + kFormatName + "\"");
-    if (doc.contains("version") &&
-        (!doc["version"].is_number_integer() || doc["version"].get<int>() > kFormatVersion))
-      top.fail("'version' " + doc["version"].dump() + " is newer than this reader (" +
+  simdjson::ondemand::parser ondemand;
+  const RawInfoFile raw = split_info_file(ondemand, text, file, top);
+  simdjson::dom::parser parser;
+
+  if (raw.format) {
+    Value v = parse_piece(parser, *raw.format, file, "'format'");
+    if (!v.is_string() || as_string(v) != kFormatName)
+      top.fail("'format' is " + dump(v) + ", expected \"" + kFormatName + "\"");
+  }
+  if (raw.version) {
+    Value v = parse_piece(parser, *raw.version, file, "'version'");
+    int64_t version;
+    if (v.get_int64().get(version) || version > kFormatVersion)
+      top.fail("'version' " + dump(v) + " is newer than this reader (" +
                std::to_string(kFormatVersion) + ")");
-    BoxFormat box_format = BoxFormat::WlhSecond;
-    if (doc.contains("box_format")) {
-      if (doc["box_format"] == "wlh_second")
-        box_format = BoxFormat::WlhSecond;
-      else if (doc["box_format"] == "lwh")
-        box_format = BoxFormat::Lwh;
-      else
-        top.fail("'box_format' must be \"wlh_second\" or \"lwh\"");
-    }
+  }
+  BoxFormat box_format = BoxFormat::WlhSecond;
+  if (raw.box_format) {
+    Value v = parse_piece(parser, *raw.box_format, file, "'box_format'");
+    const std::string f = v.is_string() ? as_string(v) : "";
+    if (f == "wlh_second")
+      box_format = BoxFormat::WlhSecond;
+    else if (f == "lwh")
+      box_format = BoxFormat::Lwh;
+    else
+      top.fail("'box_format' must be \"wlh_second\" or \"lwh\"");
+  }
 
-    const json& scenes = require(doc, "scenes", top);
-    if (!scenes.is_array()) top.fail("'scenes' must be a list");
-    std::unordered_set<std::string> scene_names, tokens;
-    for (size_t s = 0; s < scenes.size(); ++s) {
-      Context sctx = top.at(".scenes[" + std::to_string(s) + "]");
-      Scene scene;
-      scene.name = string_field(scenes[s], "name", sctx);
-      check_name(scene.name, sctx, "scene name");
-      sctx = top.at(".scenes[" + std::to_string(s) + "] (" + scene.name + ")");
-      if (!scene_names.insert(scene.name).second) sctx.fail("duplicate scene name");
-      const json& frames = require(scenes[s], "frames", sctx);
-      if (!frames.is_array()) sctx.fail("'frames' must be a list");
-      VadSceneState vad;
-      // Per frame: what the info leaves for info_derive.h to fill in.
-      std::vector<bool> derive_speed, derive_status;
-      for (size_t i = 0; i < frames.size(); ++i) {
-        const json& f = frames[i];
-        Context fctx = sctx.at(".frames[" + std::to_string(i) + "]");
-        if (!f.is_object()) fctx.fail("frame must be an object");
-        if (f.contains("token") && f["token"].is_string())
-          fctx = sctx.at(".frames[" + std::to_string(i) + "] (token " +
-                         f["token"].get<std::string>() + ")");
-        Frame frame;
-        if (f.contains("ego_to_global")) {
-          frame = read_native_frame(f, fctx);
-          derive_speed.push_back(!f.contains("ego_speed") && !f.contains("ego_speed_source"));
-          derive_status.push_back(false);
-        } else if (f.contains("ego2global_translation")) {
-          VadGaps gaps;
-          frame = read_vad_frame(f, box_format, vad, fctx, gaps);
-          derive_speed.push_back(gaps.speed);
-          derive_status.push_back(gaps.statuses);
-        } else {
-          fctx.fail("frame has neither 'ego_to_global' nor the VAD field 'ego2global_translation'");
-        }
-        check_name(frame.token, fctx, "token");
-        if (!tokens.insert(frame.token).second) fctx.fail("duplicate sample token");
-        if (!scene.frames.empty() && !(frame.timestamp > scene.frames.back().timestamp))
-          fctx.fail("frames are not in time order (timestamp " + std::to_string(frame.timestamp) +
-                    " s after " + std::to_string(scene.frames.back().timestamp) + " s)");
-        scene.frames.push_back(std::move(frame));
+  if (!raw.has_scenes) top.fail("missing field 'scenes'");
+  if (raw.scenes_not_a_list) top.fail("'scenes' must be a list");
+  std::unordered_set<std::string> scene_names, tokens;
+  for (size_t s = 0; s < raw.scenes.size(); ++s) {
+    Context sctx = top.at(".scenes[" + std::to_string(s) + "]");
+    const Value scene_json = parse_piece(parser, raw.scenes[s], file, sctx.path);
+    if (!scene_json.is_object()) sctx.fail("a scene must be an object");
+    Scene scene;
+    scene.name = string_field(scene_json, "name", sctx);
+    check_name(scene.name, sctx, "scene name");
+    sctx = top.at(".scenes[" + std::to_string(s) + "] (" + scene.name + ")");
+    if (!scene_names.insert(scene.name).second) sctx.fail("duplicate scene name");
+    const Value frames = require(scene_json, "frames", sctx);
+    if (!frames.is_array()) sctx.fail("'frames' must be a list");
+    VadSceneState vad;
+    // Per frame: what the info leaves for info_derive.h to fill in.
+    std::vector<bool> derive_speed, derive_status;
+    size_t i = 0;
+    for (Value f : array_of(frames)) {
+      Context fctx = sctx.at(".frames[" + std::to_string(i) + "]");
+      if (!f.is_object()) fctx.fail("frame must be an object");
+      if (auto token = find(f, "token"); token && token->is_string())
+        fctx = sctx.at(".frames[" + std::to_string(i) + "] (token " + as_string(*token) + ")");
+      Frame frame;
+      if (has(f, "ego_to_global")) {
+        frame = read_native_frame(f, fctx);
+        derive_speed.push_back(!has(f, "ego_speed") && !has(f, "ego_speed_source"));
+        derive_status.push_back(false);
+      } else if (has(f, "ego2global_translation")) {
+        VadGaps gaps;
+        frame = read_vad_frame(f, box_format, vad, fctx, gaps);
+        derive_speed.push_back(gaps.speed);
+        derive_status.push_back(gaps.statuses);
+      } else {
+        fctx.fail("frame has neither 'ego_to_global' nor the VAD field 'ego2global_translation'");
       }
-      derive_ego_speeds(scene, derive_speed);
-      derive_statuses(scene, derive_status);
-      ds.scenes.push_back(std::move(scene));
+      check_name(frame.token, fctx, "token");
+      if (!tokens.insert(frame.token).second) fctx.fail("duplicate sample token");
+      if (!scene.frames.empty() && !(frame.timestamp > scene.frames.back().timestamp))
+        fctx.fail("frames are not in time order (timestamp " + std::to_string(frame.timestamp) +
+                  " s after " + std::to_string(scene.frames.back().timestamp) + " s)");
+      scene.frames.push_back(std::move(frame));
+      ++i;
     }
+    derive_ego_speeds(scene, derive_speed);
+    derive_statuses(scene, derive_status);
+    ds.scenes.push_back(std::move(scene));
+  }
 
-    if (doc.contains("splits")) {
-      const json& splits = doc["splits"];
-      if (!splits.is_object()) top.fail("'splits' must map split names to lists of scene names");
-      for (auto it = splits.begin(); it != splits.end(); ++it) {
-        Context spctx = top.at(".splits." + it.key());
-        if (!it.value().is_array()) spctx.fail("a split must be a list of scene names");
-        std::vector<std::string> names;
-        for (const auto& n : it.value()) {
-          if (!n.is_string()) spctx.fail("scene names must be strings");
-          if (!scene_names.count(n.get<std::string>()))
-            spctx.fail("names unknown scene '" + n.get<std::string>() + "'");
-          names.push_back(n.get<std::string>());
-        }
-        ds.splits[it.key()] = std::move(names);
+  if (raw.splits) {
+    const Value splits = parse_piece(parser, *raw.splits, file, "'splits'");
+    if (!splits.is_object()) top.fail("'splits' must map split names to lists of scene names");
+    for (auto [key, members] : object_of(splits)) {
+      const std::string split(key);
+      Context spctx = top.at(".splits." + split);
+      if (!members.is_array()) spctx.fail("a split must be a list of scene names");
+      std::vector<std::string> names;
+      for (Value n : array_of(members)) {
+        if (!n.is_string()) spctx.fail("scene names must be strings");
+        std::string name = as_string(n);
+        if (!scene_names.count(name)) spctx.fail("names unknown scene '" + name + "'");
+        names.push_back(std::move(name));
       }
+      ds.splits[split] = std::move(names);
     }
-  } catch (const json::exception& e) {
-    throw Error(file, std::string("malformed info file: ") + e.what());
   }
 
   // Every listed frame must exist on disk: a dataset with holes fails here, not mid-training.

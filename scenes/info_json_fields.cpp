@@ -11,16 +11,74 @@ double wrap_angle(double a) {
   return a - M_PI;
 }
 
-const json& require(const json& obj, const char* key, const Context& ctx) {
-  auto it = obj.find(key);
-  if (it == obj.end()) ctx.fail(std::string("missing field '") + key + "'");
-  return *it;
+const char* type_name(Value v) {
+  switch (v.type()) {
+    case simdjson::dom::element_type::ARRAY:
+      return "array";
+    case simdjson::dom::element_type::OBJECT:
+      return "object";
+    case simdjson::dom::element_type::STRING:
+      return "string";
+    case simdjson::dom::element_type::BOOL:
+      return "boolean";
+    case simdjson::dom::element_type::NULL_VALUE:
+      return "null";
+    default:
+      return "number";
+  }
 }
 
-double finite_number(const json& v, const Context& ctx, const char* what) {
+std::string dump(Value v) {
+  return simdjson::minify(v);
+}
+
+std::vector<Value> elements(Value v) {
+  std::vector<Value> out;
+  simdjson::dom::array a;
+  if (v.get_array().get(a)) return out;
+  for (Value e : a) out.push_back(e);
+  return out;
+}
+
+simdjson::dom::array array_of(Value v) {
+  simdjson::dom::array a;
+  if (v.get_array().get(a)) return {};
+  return a;
+}
+
+simdjson::dom::object object_of(Value v) {
+  simdjson::dom::object o;
+  if (v.get_object().get(o)) return {};
+  return o;
+}
+
+std::optional<Value> find(Value obj, const char* key) {
+  Value v;
+  if (!obj.is_object() || object_of(obj).at_key(key).get(v)) return std::nullopt;
+  return v;
+}
+
+bool has(Value obj, const char* key) {
+  return find(obj, key).has_value();
+}
+
+Value require(Value obj, const char* key, const Context& ctx) {
+  auto v = find(obj, key);
+  if (!v) ctx.fail(std::string("missing field '") + key + "'");
+  return *v;
+}
+
+std::string as_string(Value v) {
+  std::string_view s;
+  if (v.get_string().get(s)) return {};
+  return std::string(s);
+}
+
+double finite_number(Value v, const Context& ctx, const char* what) {
   if (v.is_null()) ctx.fail(std::string(what) + " is NaN or null");
-  if (!v.is_number()) ctx.fail(std::string(what) + " must be a number, found " + v.type_name());
-  double d = v.get<double>();
+  double d;
+  if (v.get_double().get(d))
+    ctx.fail(std::string(what) + " must be a number, found " + type_name(v));
   if (!std::isfinite(d)) ctx.fail(std::string(what) + " is NaN or infinite");
   return d;
 }
@@ -28,31 +86,43 @@ double finite_number(const json& v, const Context& ctx, const char* what) {
 namespace {
 
 // Like numbers(), but entry i may be null (-> NaN) when i % period >= nullable_from.
-std::vector<double> numbers_with_nulls(const json& v, size_t n, const Context& ctx,
-                                       const char* what, size_t period, size_t nullable_from) {
+std::vector<double> numbers_with_nulls(Value v, size_t n, const Context& ctx, const char* what,
+                                       size_t period, size_t nullable_from) {
   if (!v.is_array()) ctx.fail(std::string(what) + " must be a list of numbers");
-  if (n != 0 && v.size() != n)
-    ctx.fail(std::string(what) + " has " + std::to_string(v.size()) + " values, expected " +
+  const simdjson::dom::array a = array_of(v);
+  const size_t size = a.size();
+  if (n != 0 && size != n)
+    ctx.fail(std::string(what) + " has " + std::to_string(size) + " values, expected " +
              std::to_string(n));
   std::vector<double> out;
-  out.reserve(v.size());
-  for (size_t i = 0; i < v.size(); ++i)
-    out.push_back(v[i].is_null() && i % period >= nullable_from ? std::nan("")
-                                                                : finite_number(v[i], ctx, what));
+  out.reserve(size);
+  size_t i = 0;
+  for (Value e : a) {
+    double d;
+    if (!e.get_double().get(d) && std::isfinite(d))  // the common case first
+      out.push_back(d);
+    else if (e.is_null() && i % period >= nullable_from)
+      out.push_back(std::nan(""));
+    else
+      out.push_back(finite_number(e, ctx, what));  // fails, naming what is wrong
+    ++i;
+  }
   return out;
 }
 
 }  // namespace
 
-std::vector<double> numbers(const json& v, size_t n, const Context& ctx, const char* what) {
+std::vector<double> numbers(Value v, size_t n, const Context& ctx, const char* what) {
   return numbers_with_nulls(v, n, ctx, what, 1, SIZE_MAX);
 }
 
-std::vector<std::vector<double>> matrix(const json& v, size_t rows, size_t cols, const Context& ctx,
+std::vector<std::vector<double>> matrix(Value v, size_t rows, size_t cols, const Context& ctx,
                                         const char* what, size_t nullable_from) {
   if (!v.is_array()) ctx.fail(std::string(what) + " must be a list");
+  const simdjson::dom::array a = array_of(v);
   std::vector<std::vector<double>> out;
-  if (!v.empty() && !v[0].is_array()) {
+  Value first;
+  if (!a.at(0).get(first) && !first.is_array()) {
     std::vector<double> flat = numbers_with_nulls(v, 0, ctx, what, cols, nullable_from);
     if (flat.size() % cols)
       ctx.fail(std::string(what) + " has " + std::to_string(flat.size()) +
@@ -60,7 +130,7 @@ std::vector<std::vector<double>> matrix(const json& v, size_t rows, size_t cols,
     for (size_t r = 0; r < flat.size() / cols; ++r)
       out.emplace_back(flat.begin() + long(r * cols), flat.begin() + long((r + 1) * cols));
   } else {
-    for (const auto& row : v)
+    for (Value row : a)
       out.push_back(numbers_with_nulls(row, cols, ctx, what, cols, nullable_from));
   }
   if (rows != 0 && out.size() != rows)
@@ -69,17 +139,20 @@ std::vector<std::vector<double>> matrix(const json& v, size_t rows, size_t cols,
   return out;
 }
 
-std::vector<bool> flags(const json& v, size_t n, const Context& ctx, const char* what) {
+std::vector<bool> flags(Value v, size_t n, const Context& ctx, const char* what) {
   if (!v.is_array()) ctx.fail(std::string(what) + " must be a list");
-  if (v.size() != n)
-    ctx.fail(std::string(what) + " has " + std::to_string(v.size()) + " entries, expected " +
+  const simdjson::dom::array a = array_of(v);
+  if (a.size() != n)
+    ctx.fail(std::string(what) + " has " + std::to_string(a.size()) + " entries, expected " +
              std::to_string(n));
   std::vector<bool> out;
-  for (const auto& f : v) {
-    if (f.is_boolean())
-      out.push_back(f.get<bool>());
-    else if (f.is_number())
-      out.push_back(f.get<double>() != 0);
+  for (Value f : a) {
+    bool b;
+    double d;
+    if (!f.get_bool().get(b))
+      out.push_back(b);
+    else if (!f.get_double().get(d))
+      out.push_back(d != 0);
     else
       ctx.fail(std::string(what) + " entries must be booleans or 0/1");
   }
@@ -105,10 +178,10 @@ void check_name(const std::string& name, const Context& ctx, const char* what) {
     ctx.fail(std::string(what) + " '" + name + "' cannot be used as a folder name");
 }
 
-std::string string_field(const json& obj, const char* key, const Context& ctx) {
-  const json& v = require(obj, key, ctx);
+std::string string_field(Value obj, const char* key, const Context& ctx) {
+  Value v = require(obj, key, ctx);
   if (!v.is_string()) ctx.fail(std::string("'") + key + "' must be a string");
-  return v.get<std::string>();
+  return as_string(v);
 }
 
 }  // namespace occ::info_json

@@ -34,15 +34,15 @@ bool is_non_detection_name(const std::string& n) {
 
 }  // namespace
 
-Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, const Context& ctx,
+Frame read_vad_frame(Value f, BoxFormat box_format, VadSceneState& state, const Context& ctx,
                      VadGaps& gaps) {
   Frame frame;
   frame.token = string_field(f, "token", ctx);
 
   // Timestamps: microseconds since the epoch in nuScenes; ours are seconds from scene start.
-  if (f.contains("timestamp_us") || f.contains("timestamp")) {
-    const char* key = f.contains("timestamp_us") ? "timestamp_us" : "timestamp";
-    double us = finite_number(f[key], ctx, key);
+  if (has(f, "timestamp_us") || has(f, "timestamp")) {
+    const char* key = has(f, "timestamp_us") ? "timestamp_us" : "timestamp";
+    double us = finite_number(*find(f, key), ctx, key);
     if (!state.first_timestamp_us) state.first_timestamp_us = us;
     frame.timestamp = (us - *state.first_timestamp_us) * 1e-6;
   } else {
@@ -53,7 +53,7 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
       numbers(require(f, "ego2global_translation", ctx), 3, ctx, "ego2global_translation"),
       numbers(require(f, "ego2global_rotation", ctx), 4, ctx, "ego2global_rotation"), ctx);
   Eigen::Isometry3d lidar_to_ego = Eigen::Isometry3d::Identity();
-  if (f.contains("lidar2ego_translation") || f.contains("lidar2ego_rotation")) {
+  if (has(f, "lidar2ego_translation") || has(f, "lidar2ego_rotation")) {
     lidar_to_ego = pose_from(
         numbers(require(f, "lidar2ego_translation", ctx), 3, ctx, "lidar2ego_translation"),
         numbers(require(f, "lidar2ego_rotation", ctx), 4, ctx, "lidar2ego_rotation"), ctx);
@@ -67,19 +67,18 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
   const Eigen::Matrix2d R2 = Eigen::Rotation2Dd(lidar_yaw).toRotationMatrix();
 
   // Ego future: per-step LiDAR-frame offsets -> cumulative ego-frame waypoints.
-  if (f.contains("gt_ego_fut_trajs")) {
-    auto offsets = matrix(f["gt_ego_fut_trajs"], size_t(kFutureSteps), 2, ctx, "gt_ego_fut_trajs");
+  if (auto trajs = find(f, "gt_ego_fut_trajs")) {
+    auto offsets = matrix(*trajs, size_t(kFutureSteps), 2, ctx, "gt_ego_fut_trajs");
     std::vector<Eigen::Vector2d> off;
     for (const auto& o : offsets) off.push_back(R2 * Eigen::Vector2d(o[0], o[1]));
     frame.ego_future = Trajectory::from_offsets(off, CoordFrame::Ego);
-    if (f.contains("gt_ego_fut_masks"))
-      frame.ego_future.valid =
-          flags(f["gt_ego_fut_masks"], size_t(kFutureSteps), ctx, "gt_ego_fut_masks");
+    if (auto masks = find(f, "gt_ego_fut_masks"))
+      frame.ego_future.valid = flags(*masks, size_t(kFutureSteps), ctx, "gt_ego_fut_masks");
   }
 
   // Command: VAD one-hot (right, left, straight), the same order as DrivingCommand.
-  if (f.contains("gt_ego_fut_cmd")) {
-    auto cmd = numbers(f["gt_ego_fut_cmd"], 3, ctx, "gt_ego_fut_cmd");
+  if (auto cmd_json = find(f, "gt_ego_fut_cmd")) {
+    auto cmd = numbers(*cmd_json, 3, ctx, "gt_ego_fut_cmd");
     int best = 0;
     for (int i = 1; i < 3; ++i)
       if (cmd[size_t(i)] > cmd[size_t(best)]) best = i;
@@ -94,39 +93,44 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
   // missing: that is no reading, and like a missing one leaves the speed to the poses
   // (info_derive.h), which the scene's other frames give.
   frame.ego_speed_source = EgoSpeedSource::Unknown;
-  if (f.contains("ego_speed")) {
-    frame.ego_speed = finite_number(f["ego_speed"], ctx, "ego_speed");
+  auto can_bus = find(f, "can_bus");
+  if (auto speed = find(f, "ego_speed")) {
+    frame.ego_speed = finite_number(*speed, ctx, "ego_speed");
     frame.ego_speed_source = EgoSpeedSource::Recorded;
-  } else if (f.contains("can_bus") && f["can_bus"].is_array() && f["can_bus"].size() >= 16) {
-    auto can = numbers(f["can_bus"], 0, ctx, "can_bus");
+  } else if (can_bus && can_bus->is_array() && array_of(*can_bus).size() >= 16) {
+    auto can = numbers(*can_bus, 0, ctx, "can_bus");
     if (std::any_of(can.begin(), can.end(), [](double c) { return c != 0; })) {
       frame.ego_speed = Eigen::Vector3d(can[13], can[14], can[15]).norm();
       frame.ego_speed_source = EgoSpeedSource::CanBus;
     }
   }
-
   gaps.speed = frame.ego_speed_source == EgoSpeedSource::Unknown;
 
   // Agents.
-  gaps.statuses = !f.contains("gt_attrs");
-  if (f.contains("gt_boxes")) {
-    const json& boxes_json = f["gt_boxes"];
-    size_t cols = boxes_json.is_array() && !boxes_json.empty() && boxes_json[0].is_array()
-                      ? boxes_json[0].size()
-                      : 7;
+  auto attrs_json = find(f, "gt_attrs");
+  gaps.statuses = !attrs_json;
+  if (auto boxes_field = find(f, "gt_boxes")) {
+    const Value boxes_json = *boxes_field;
+    Value first_row;
+    size_t cols = 7;
+    if (boxes_json.is_array() && !array_of(boxes_json).at(0).get(first_row) && first_row.is_array())
+      cols = array_of(first_row).size();
     if (cols < 7) ctx.fail("gt_boxes rows have " + std::to_string(cols) + " values, expected >= 7");
     // Columns 7, 8 (velocity, when present) may be null: nuScenes has boxes without a velocity.
     auto boxes = matrix(boxes_json, 0, cols, ctx, "gt_boxes", 7);
     const size_t n = boxes.size();
-    const json& names = require(f, "gt_names", ctx);
-    if (!names.is_array() || names.size() != n)
-      ctx.fail("gt_names has " + std::to_string(names.is_array() ? names.size() : 0) +
-               " entries for " + std::to_string(n) + " gt_boxes");
+    const Value names_json = require(f, "gt_names", ctx);
+    const std::vector<Value> names =
+        names_json.is_array() ? elements(names_json) : std::vector<Value>{};
+    if (!names_json.is_array() || names.size() != n)
+      ctx.fail("gt_names has " + std::to_string(names.size()) + " entries for " +
+               std::to_string(n) + " gt_boxes");
     std::vector<std::vector<double>> velocity, fut, fut_mask;
-    if (f.contains("gt_velocity")) velocity = matrix(f["gt_velocity"], n, 2, ctx, "gt_velocity", 0);
-    if (f.contains("gt_agent_fut_trajs")) {
+    if (auto v = find(f, "gt_velocity")) velocity = matrix(*v, n, 2, ctx, "gt_velocity", 0);
+    if (auto ft_json = find(f, "gt_agent_fut_trajs")) {
       // (N, 12) flat or (N, 6, 2) nested.
-      const json& ft = f["gt_agent_fut_trajs"];
+      if (!ft_json->is_array()) ctx.fail("gt_agent_fut_trajs must be a list");
+      const std::vector<Value> ft = elements(*ft_json);
       if (ft.size() != n)
         ctx.fail("gt_agent_fut_trajs has " + std::to_string(ft.size()) + " rows for " +
                  std::to_string(n) + " gt_boxes");
@@ -137,25 +141,28 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
         fut.push_back(std::move(flat));
       }
     }
-    if (f.contains("gt_agent_fut_masks"))
-      fut_mask =
-          matrix(f["gt_agent_fut_masks"], n, size_t(kFutureSteps), ctx, "gt_agent_fut_masks");
-    const json* attrs = f.contains("gt_attrs") ? &f["gt_attrs"] : nullptr;
-    if (attrs && (!attrs->is_array() || attrs->size() != n))
-      ctx.fail("gt_attrs must have one entry per gt_box");
-    const json* tracks = nullptr;
+    if (auto m = find(f, "gt_agent_fut_masks"))
+      fut_mask = matrix(*m, n, size_t(kFutureSteps), ctx, "gt_agent_fut_masks");
+    std::vector<Value> attrs;
+    if (attrs_json) {
+      if (attrs_json->is_array()) attrs = elements(*attrs_json);
+      if (!attrs_json->is_array() || attrs.size() != n)
+        ctx.fail("gt_attrs must have one entry per gt_box");
+    }
+    std::optional<Value> tracks_json;
     for (const char* key : {"instance_inds", "gt_ins_tokens", "instance_tokens"})
-      if (f.contains(key)) {
-        tracks = &f[key];
-        break;
-      }
-    if (tracks && (!tracks->is_array() || tracks->size() != n))
-      ctx.fail("instance ids must have one entry per gt_box");
+      if ((tracks_json = find(f, key))) break;
+    std::vector<Value> tracks;
+    if (tracks_json) {
+      if (tracks_json->is_array()) tracks = elements(*tracks_json);
+      if (!tracks_json->is_array() || tracks.size() != n)
+        ctx.fail("instance ids must have one entry per gt_box");
+    }
 
     for (size_t i = 0; i < n; ++i) {
       Context actx = ctx.at(".gt_boxes[" + std::to_string(i) + "]");
       if (!names[i].is_string()) actx.fail("gt_names entry is not a string");
-      std::string name = names[i].get<std::string>();
+      std::string name = as_string(names[i]);
       auto cat = parse_category(name);
       if (!cat) {
         if (is_non_detection_name(name)) continue;
@@ -198,19 +205,19 @@ Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, 
           for (int t = 0; t < kFutureSteps; ++t)
             box.future.valid[size_t(t)] = fut_mask[i][size_t(t)] != 0;
       }
-      if (attrs) {
-        std::string a = (*attrs)[i].is_string() ? (*attrs)[i].get<std::string>() : "";
+      if (!attrs.empty()) {
+        std::string a = attrs[i].is_string() ? as_string(attrs[i]) : "";
         auto st = status_from_nuscenes_attribute(a);
         if (!st) actx.fail("unknown attribute '" + a + "'");
         box.status = *st;
       }
-      if (tracks) {
-        const json& t = (*tracks)[i];
-        if (t.is_number_integer()) {
-          box.track_id = t.get<int>();
+      if (!tracks.empty()) {
+        const Value t = tracks[i];
+        int64_t id;
+        if (!t.get_int64().get(id)) {
+          box.track_id = int(id);
         } else if (t.is_string()) {
-          auto [it, inserted] =
-              state.track_ids.emplace(t.get<std::string>(), int(state.track_ids.size()));
+          auto [it, inserted] = state.track_ids.emplace(as_string(t), int(state.track_ids.size()));
           box.track_id = it->second;
         } else {
           actx.fail("instance id must be an integer or a token string");

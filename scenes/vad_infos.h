@@ -31,7 +31,7 @@ struct VadGaps {
   bool statuses = false;  // no attributes (gt_attrs)
 };
 
-Frame read_vad_frame(const json& f, BoxFormat box_format, VadSceneState& state, const Context& ctx,
+Frame read_vad_frame(Value f, BoxFormat box_format, VadSceneState& state, const Context& ctx,
                      VadGaps& gaps);
 
 }  // namespace occ::info_json

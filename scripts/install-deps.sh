@@ -16,6 +16,9 @@ packages=(
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libcairo2-dev fonts-dejavu-core ffmpeg
   # IO, CLI, serving
   nlohmann-json3-dev libcli11-dev libzip-dev libdeflate-dev zlib1g-dev libcpp-httplib-dev
+  # reading occ_infos.json: a nuScenes-sized file opens in ~2 s, not ~20 s (nlohmann-json's
+  # parser alone takes ~5 s to tokenise it; docs/PERFORMANCE.md)
+  libsimdjson-dev
   # PNG writes: ISA-L's igzip deflates 1080p image data ~5x faster than zlib level 1
   libisal-dev
   # tests and benchmarks

@@ -1,11 +1,14 @@
 // Scenes IO speed: reading and writing Occ3D frames (labels.npz) and the dataset info JSON.
 // Run: build-io/bin/bench_scenes_io (figures in docs/PERFORMANCE.md, "Scenes: IO").
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
 
 #include <benchmark/benchmark.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "scenes/atomic_file.h"
 #include "scenes/npy.h"
@@ -93,24 +96,113 @@ void BM_WriteDatasetInfo(benchmark::State& state) {
 }
 BENCHMARK(BM_WriteDatasetInfo)->Arg(85)->Unit(benchmark::kMillisecond)->Iterations(2);
 
-// Reading includes the check that every frame exists on disk (empty placeholder files here).
-void BM_ReadDataset(benchmark::State& state) {
-  Dataset ds = synthetic_dataset(int(state.range(0)));
-  fs::path root = scratch_dir();
-  write_dataset_info(ds, root);
+// Empty placeholder labels.npz files for every frame, so read_dataset's existence check passes.
+void touch_frames(const fs::path& root, const Dataset& ds) {
   for (const auto& s : ds.scenes)
     for (const auto& f : s.frames) {
       fs::path p = frame_labels_path(root, s, f);
       fs::create_directories(p.parent_path());
       std::ofstream(p).put('\0');
     }
+}
+
+// Reading includes the check that every frame exists on disk (empty placeholder files here).
+// 850 scenes is nuScenes' trainval (34,000 frames, ~230 MB in our dialect).
+void BM_ReadDataset(benchmark::State& state) {
+  Dataset ds = synthetic_dataset(int(state.range(0)));
+  fs::path root = scratch_dir();
+  write_dataset_info(ds, root);
+  touch_frames(root, ds);
   for (auto _ : state) {
     Dataset back = read_dataset(root);
     benchmark::DoNotOptimize(back.scenes.data());
   }
+  state.counters["MB"] = double(fs::file_size(root / kDatasetInfoFile)) / 1e6;
   fs::remove_all(root);
 }
-BENCHMARK(BM_ReadDataset)->Arg(85)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_ReadDataset)->Arg(85)->Arg(850)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+// The same dataset in the VAD/OccWorld dialect as scripts/convert_nuscenes_infos.py writes it:
+// LiDAR-frame fields copied from the pickle at full float64 precision (17 significant digits,
+// like Python's json), 32-character tokens, an 18-value can_bus; what a converted real nuScenes
+// info file looks like.
+void BM_ReadVadInfos(benchmark::State& state) {
+  const int scenes = int(state.range(0));
+  Dataset ds = synthetic_dataset(scenes);
+  fs::path root = scratch_dir();
+  {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    auto token = [&rng](const std::string& prefix) {
+      char hex[40];
+      std::snprintf(hex, sizeof hex, "%08x%08x%08x%08x", unsigned(rng()), unsigned(rng()),
+                    unsigned(rng()), unsigned(rng()));
+      return prefix + hex;
+    };
+    std::string text = "{\"format\":\"occ-infos\",\"version\":1,\"box_format\":\"wlh_second\",";
+    text += "\"splits\":{\"train\":[";
+    for (int s = 0; s < scenes; ++s) text += (s ? ",\"" : "\"") + ds.scenes[size_t(s)].name + "\"";
+    text += "]},\"scenes\":[";
+    for (int s = 0; s < scenes; ++s) {
+      Scene& scene = ds.scenes[size_t(s)];
+      nlohmann::json frames = nlohmann::json::array();
+      for (size_t i = 0; i < scene.frames.size(); ++i) {
+        const size_t n = scene.frames[i].agents.size();
+        nlohmann::json boxes = nlohmann::json::array(), velo = nlohmann::json::array(),
+                       fut = nlohmann::json::array(), masks = nlohmann::json::array(),
+                       names = nlohmann::json::array(), inst = nlohmann::json::array();
+        for (size_t k = 0; k < n; ++k) {
+          boxes.push_back({20 * u(rng), 20 * u(rng), -1 + u(rng), 1.9 + 0.1 * u(rng),
+                           4.5 + 0.2 * u(rng), 1.6 + 0.1 * u(rng), 3 * u(rng)});
+          velo.push_back({5 * u(rng), 5 * u(rng)});
+          nlohmann::json f = nlohmann::json::array();
+          for (int t = 0; t < 12; ++t) f.push_back(2 * u(rng));
+          fut.push_back(f);
+          masks.push_back({1.0, 1.0, 1.0, 1.0, 1.0, 1.0});
+          names.push_back("car");
+          inst.push_back(token("") + std::to_string(k));
+        }
+        nlohmann::json traj = nlohmann::json::array();
+        for (int t = 0; t < 6; ++t) traj.push_back({0.1 * u(rng), 3 + u(rng)});
+        nlohmann::json can = nlohmann::json::array();
+        for (int c = 0; c < 18; ++c) can.push_back(10 * u(rng));
+        // The token ends in 32 random hex digits like nuScenes', and the placeholder frames
+        // (touch_frames) follow it.
+        Frame& frame = ds.scenes[size_t(s)].frames[i];
+        frame.token = token(frame.token + "_");
+        frames.push_back(
+            {{"token", frame.token},
+             {"timestamp_us", int64_t(1533151603547590) + int64_t(i) * 500000},
+             {"ego2global_translation", {411 + 300 * u(rng), 1180 + 300 * u(rng), 0.0}},
+             {"ego2global_rotation", {0.57, -0.0016, 0.0114, -0.8201}},
+             {"lidar2ego_translation", {0.985793, 0.0, 1.84019}},
+             {"lidar2ego_rotation", {0.706749, -0.0153, 0.0173, -0.7070}},
+             {"gt_ego_fut_trajs", traj},
+             {"gt_ego_fut_masks", {1.0, 1.0, 1.0, 1.0, 1.0, 1.0}},
+             {"gt_ego_fut_cmd", {0.0, 0.0, 1.0}},
+             {"gt_boxes", boxes},
+             {"gt_names", names},
+             {"gt_velocity", velo},
+             {"gt_agent_fut_trajs", fut},
+             {"gt_agent_fut_masks", masks},
+             {"gt_ins_tokens", inst},
+             {"can_bus", can}});
+      }
+      text += std::string(s ? "," : "") + "{\"name\":\"" + scene.name +
+              "\",\"frames\":" + frames.dump() + "}";
+    }
+    text += "]}\n";
+    write_text_atomic(root / kDatasetInfoFile, text);
+  }
+  touch_frames(root, ds);
+  for (auto _ : state) {
+    Dataset back = read_dataset(root);
+    benchmark::DoNotOptimize(back.scenes.data());
+  }
+  state.counters["MB"] = double(fs::file_size(root / kDatasetInfoFile)) / 1e6;
+  fs::remove_all(root);
+}
+BENCHMARK(BM_ReadVadInfos)->Arg(850)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 }  // namespace occ

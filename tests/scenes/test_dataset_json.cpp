@@ -136,12 +136,15 @@ TEST(DatasetJson, RoundTrip) {
 std::filesystem::path dataset_with(const test::TempDir& dir, const json& doc) {
   write_text_atomic(dir.path() / kDatasetInfoFile, doc.dump(1));
   OccupancyGrid g = OccupancyGrid::empty();
-  for (const auto& s : doc["scenes"])
+  if (!doc.contains("scenes") || !doc["scenes"].is_array()) return dir.path();
+  for (const auto& s : doc["scenes"]) {
+    if (!s.is_object() || !s.contains("frames")) continue;
     for (const auto& f : s["frames"])
-      if (f.contains("token") && f["token"].is_string())
+      if (f.is_object() && f.contains("token") && f["token"].is_string())
         write_labels_npz(dir.path() / "gts" / s["name"].get<std::string>() /
                              f["token"].get<std::string>() / "labels.npz",
                          g);
+  }
   return dir.path();
 }
 
@@ -219,7 +222,23 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
       {"format", [](json& d) { d["format"] = "something-else"; }, "'format'"},
       {"version", [](json& d) { d["version"] = 99; }, "newer than this reader"},
       {"wrong type", [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["status"] = 3; },
-       "malformed"},
+       "agents[0]: 'status' must be a string, found number"},
+      {"scene type", [](json& d) { d["scenes"][1] = "scene-0002"; },
+       "$.scenes[1]: a scene must be an object"},
+      {"scenes type",
+       [](json& d) {
+         d["scenes"] = {{"name", "x"}};
+       },
+       "'scenes' must be a list"},
+      {"no scenes", [](json& d) { d.erase("scenes"); }, "missing field 'scenes'"},
+      {"frame type", [](json& d) { d["scenes"][0]["frames"][1] = 7; },
+       "scenes[0] (scene-0001).frames[1]: frame must be an object"},
+      {"box format", [](json& d) { d["box_format"] = "xyz"; }, "'box_format' must be"},
+      {"split type",
+       [](json& d) {
+         d["splits"] = {1, 2};
+       },
+       "'splits' must map split names"},
       {"null centre",
        [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["center"][0] = nullptr; },
        "agents[0]: center is NaN or null"},
@@ -249,6 +268,11 @@ TEST(DatasetJson, LiteralNaNIsRejected) {
   text.replace(at, text.find(',', at) - at, "NaN");
   write_text_atomic(dir.path() / kDatasetInfoFile, text);
   expect_dataset_error(dir.path(), kDatasetInfoFile, "invalid JSON");
+  // And so is anything after the top-level object, or a top level that is no object.
+  write_text_atomic(dir.path() / kDatasetInfoFile, native_doc().dump() + " {}");
+  expect_dataset_error(dir.path(), kDatasetInfoFile, "invalid JSON");
+  write_text_atomic(dir.path() / kDatasetInfoFile, "[1, 2]");
+  expect_dataset_error(dir.path(), kDatasetInfoFile, "must hold a JSON object");
 }
 
 TEST(DatasetJson, MissingFrameOnDisk) {

@@ -3,11 +3,15 @@
 // dialect (LiDAR frame, per-step offsets) are converted by vad_infos.cpp, so that real nuScenes
 // infos read like generated ones.
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <optional>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <unordered_set>
 
 #include <simdjson.h>
@@ -46,16 +50,39 @@ double round_m(double v) {
 Trajectory read_trajectory(Value v, const Context& ctx) {
   Trajectory tr;
   tr.frame = CoordFrame::Ego;
-  if (!v.is_object()) ctx.fail("a trajectory must be an object");
-  if (auto frame = find(v, "frame"); frame && !(frame->is_string() && as_string(*frame) == "ego"))
+  simdjson::dom::object obj;
+  if (v.get_object().get(obj)) ctx.fail("a trajectory must be an object");
+  std::optional<Value> frame, points, valid;
+  for (const auto field : obj) {
+    const std::string_view k = field.key;
+    std::optional<Value>* slot = k == "points"  ? &points
+                                 : k == "valid" ? &valid
+                                 : k == "frame" ? &frame
+                                                : nullptr;
+    if (slot && !*slot) *slot = field.value;
+  }
+  if (frame && !(frame->is_string() && as_string(*frame) == "ego"))
     ctx.fail("trajectories in the info file must be in the ego frame");
-  auto pts = matrix(require(v, "points", ctx), 0, 2, ctx, "points");
-  if (!pts.empty() && pts.size() != size_t(kFutureSteps))
-    ctx.fail("trajectory has " + std::to_string(pts.size()) + " points, expected " +
+  if (!points) ctx.fail("missing field 'points'");
+  simdjson::dom::array rows;
+  if (points->get_array().get(rows)) ctx.fail("points must be a list");
+  Value first;
+  if (!rows.at(0).get(first) && first.is_array()) {  // [[x, y], ...], as write_trajectory writes
+    tr.points.reserve(rows.size());
+    for (Value r : rows) {
+      double xy[2];
+      numbers_into(r, xy, 2, ctx, "points");
+      tr.points.emplace_back(xy[0], xy[1]);
+    }
+  } else {  // flat [x, y, ...]
+    const Matrix m = matrix(*points, 0, 2, ctx, "points");
+    for (size_t r = 0; r < m.rows; ++r) tr.points.emplace_back(m[r][0], m[r][1]);
+  }
+  const size_t n = tr.points.size();
+  if (n && n != size_t(kFutureSteps))
+    ctx.fail("trajectory has " + std::to_string(n) + " points, expected " +
              std::to_string(kFutureSteps) + " (or none)");
-  for (const auto& p : pts) tr.points.emplace_back(p[0], p[1]);
-  auto valid = find(v, "valid");
-  tr.valid = valid ? flags(*valid, pts.size(), ctx, "valid") : std::vector<bool>(pts.size(), true);
+  tr.valid = valid ? flags(*valid, n, ctx, "valid") : std::vector<bool>(n, true);
   return tr;
 }
 
@@ -83,42 +110,62 @@ json write_trajectory(const Trajectory& tr, const std::string& where) {
 
 AgentBox read_agent(Value a, const Context& ctx) {
   AgentBox box;
-  if (!a.is_object()) ctx.fail("agent must be an object");
-  auto track = find(a, "track_id");
-  box.track_id = track ? int(finite_number(*track, ctx, "track_id")) : -1;
-  std::string category = string_field(a, "category", ctx);
-  auto cat = parse_category(category);
-  if (!cat) ctx.fail("unknown category '" + category + "'");
-  box.category = *cat;
-  std::string status;
-  if (auto st_json = find(a, "status")) {
-    if (!st_json->is_string())
-      ctx.fail(std::string("'status' must be a string, found ") + type_name(*st_json));
-    status = as_string(*st_json);
+  simdjson::dom::object obj;
+  if (a.get_object().get(obj)) ctx.fail("agent must be an object");
+  // One pass over the fields (a nuScenes-sized file has a million agents; a lookup per field
+  // would compare every key again). The first of duplicate keys wins, as with a lookup.
+  std::optional<Value> track, category, status, derived, center, size, yaw, velocity, future;
+  for (const auto field : obj) {
+    const std::string_view k = field.key;
+    std::optional<Value>* slot = k == "track_id"         ? &track
+                                 : k == "category"       ? &category
+                                 : k == "status"         ? &status
+                                 : k == "status_derived" ? &derived
+                                 : k == "center"         ? &center
+                                 : k == "size"           ? &size
+                                 : k == "yaw"            ? &yaw
+                                 : k == "velocity"       ? &velocity
+                                 : k == "future"         ? &future
+                                                         : nullptr;
+    if (slot && !*slot) *slot = field.value;
   }
-  auto st = parse_status(status);
-  if (!st) ctx.fail("unknown status '" + status + "'");
+  box.track_id = track ? int(finite_number(*track, ctx, "track_id")) : -1;
+  std::string_view category_text;
+  if (!category) ctx.fail("missing field 'category'");
+  if (category->get_string().get(category_text)) ctx.fail("'category' must be a string");
+  auto cat = parse_category(category_text);
+  if (!cat) ctx.fail("unknown category '" + std::string(category_text) + "'");
+  box.category = *cat;
+  std::string_view status_text;
+  if (status && status->get_string().get(status_text))
+    ctx.fail(std::string("'status' must be a string, found ") + type_name(*status));
+  auto st = parse_status(status_text);
+  if (!st) ctx.fail("unknown status '" + std::string(status_text) + "'");
   box.status = *st;
-  if (auto derived = find(a, "status_derived")) {
+  if (derived) {
     bool d;
     if (derived->get_bool().get(d)) ctx.fail("'status_derived' must be true or false");
     box.status_derived = d;
   }
-  auto c = numbers(require(a, "center", ctx), 3, ctx, "center");
-  auto s = numbers(require(a, "size", ctx), 3, ctx, "size");
-  if (s[0] <= 0 || s[1] <= 0 || s[2] <= 0) ctx.fail("size must be positive");
+  if (!center) ctx.fail("missing field 'center'");
+  if (!size) ctx.fail("missing field 'size'");
+  if (!yaw) ctx.fail("missing field 'yaw'");
+  double c[3], sz[3];
+  numbers_into(*center, c, 3, ctx, "center");
+  numbers_into(*size, sz, 3, ctx, "size");
+  if (sz[0] <= 0 || sz[1] <= 0 || sz[2] <= 0) ctx.fail("size must be positive");
   box.center_ego = Eigen::Vector3d(c[0], c[1], c[2]);
-  box.size = Eigen::Vector3d(s[0], s[1], s[2]);
-  box.yaw_ego = finite_number(require(a, "yaw", ctx), ctx, "yaw");
+  box.size = Eigen::Vector3d(sz[0], sz[1], sz[2]);
+  box.yaw_ego = finite_number(*yaw, ctx, "yaw");
   // null = unknown velocity (write_agent); a missing field is 0 as in earlier files.
-  auto velocity = find(a, "velocity");
   if (velocity && velocity->is_null()) {
     box.velocity_known = false;
   } else if (velocity) {
-    auto v = numbers(*velocity, 2, ctx, "velocity");
+    double v[2];
+    numbers_into(*velocity, v, 2, ctx, "velocity");
     box.velocity_ego = Eigen::Vector2d(v[0], v[1]);
   }
-  if (auto future = find(a, "future")) box.future = read_trajectory(*future, ctx.at(".future"));
+  if (future) box.future = read_trajectory(*future, ctx.field(".future"));
   return box;
 }
 
@@ -152,7 +199,7 @@ Frame read_native_frame(Value f, const Context& ctx) {
   frame.token = string_field(f, "token", ctx);
   frame.timestamp = finite_number(require(f, "timestamp", ctx), ctx, "timestamp");
   const Value pose = require(f, "ego_to_global", ctx);
-  Context pctx = ctx.at(".ego_to_global");
+  const Context pctx = ctx.field(".ego_to_global");
   frame.ego_to_global =
       pose_from(numbers(require(pose, "translation", pctx), 3, pctx, "ego_to_global translation"),
                 numbers(require(pose, "rotation", pctx), 4, pctx, "ego_to_global rotation"), pctx);
@@ -173,12 +220,13 @@ Frame read_native_frame(Value f, const Context& ctx) {
     frame.command = *cmd;
   }
   if (auto future = find(f, "ego_future"))
-    frame.ego_future = read_trajectory(*future, ctx.at(".ego_future"));
+    frame.ego_future = read_trajectory(*future, ctx.field(".ego_future"));
   if (auto agents = find(f, "agents")) {
     if (!agents->is_array()) ctx.fail("'agents' must be a list");
+    const simdjson::dom::array list = array_of(*agents);
+    frame.agents.reserve(list.size());
     size_t i = 0;
-    for (Value a : array_of(*agents))
-      frame.agents.push_back(read_agent(a, ctx.at(".agents[" + std::to_string(i++) + "]")));
+    for (Value a : list) frame.agents.push_back(read_agent(a, ctx.item(".agents", i++)));
   }
   return frame;
 }
@@ -281,6 +329,73 @@ Value parse_piece(simdjson::dom::parser& parser, std::string_view piece, const s
   return v;
 }
 
+// One scene of the file, read by a worker thread: everything that concerns the scene alone. An
+// error is kept (with the frames read before it) for read_dataset to raise in file order.
+struct SceneRead {
+  Scene scene;
+  bool named = false;               // scene.name was read (and is a valid folder name)
+  std::exception_ptr error;         // the scene's first error
+  size_t missing_frame = SIZE_MAX;  // the first frame whose labels.npz is not on disk
+};
+
+void read_scene(simdjson::dom::parser& parser, std::string_view text, size_t s, const Context& top,
+                BoxFormat box_format, const fs::path& root, SceneRead& out) {
+  const std::string& file = *top.file;
+  Scene& scene = out.scene;
+  try {
+    Context sctx = top.at(".scenes[" + std::to_string(s) + "]");
+    const Value scene_json = parse_piece(parser, text, file, sctx.full_path());
+    if (!scene_json.is_object()) sctx.fail("a scene must be an object");
+    scene.name = string_field(scene_json, "name", sctx);
+    check_name(scene.name, sctx, "scene name");
+    out.named = true;
+    sctx = top.at(".scenes[" + std::to_string(s) + "] (" + scene.name + ")");
+    const Value frames = require(scene_json, "frames", sctx);
+    if (!frames.is_array()) sctx.fail("'frames' must be a list");
+    const simdjson::dom::array list = array_of(frames);
+    scene.frames.reserve(list.size());
+    VadSceneState vad;
+    // Per frame: what the info leaves for info_derive.h to fill in.
+    std::vector<bool> derive_speed, derive_status;
+    size_t i = 0;
+    for (Value f : list) {
+      Context fctx = sctx.at(".frames[" + std::to_string(i) + "]");
+      if (!f.is_object()) fctx.fail("frame must be an object");
+      if (auto token = find(f, "token"); token && token->is_string())
+        fctx = sctx.at(".frames[" + std::to_string(i) + "] (token " + as_string(*token) + ")");
+      Frame frame;
+      if (has(f, "ego_to_global")) {
+        frame = read_native_frame(f, fctx);
+        derive_speed.push_back(!has(f, "ego_speed") && !has(f, "ego_speed_source"));
+        derive_status.push_back(false);
+      } else if (has(f, "ego2global_translation")) {
+        VadGaps gaps;
+        frame = read_vad_frame(f, box_format, vad, fctx, gaps);
+        derive_speed.push_back(gaps.speed);
+        derive_status.push_back(gaps.statuses);
+      } else {
+        fctx.fail("frame has neither 'ego_to_global' nor the VAD field 'ego2global_translation'");
+      }
+      check_name(frame.token, fctx, "token");
+      if (!scene.frames.empty() && !(frame.timestamp > scene.frames.back().timestamp))
+        fctx.fail("frames are not in time order (timestamp " + std::to_string(frame.timestamp) +
+                  " s after " + std::to_string(scene.frames.back().timestamp) + " s)");
+      scene.frames.push_back(std::move(frame));
+      ++i;
+    }
+    derive_ego_speeds(scene, derive_speed);
+    derive_statuses(scene, derive_status);
+    std::error_code ec;
+    for (size_t k = 0; k < scene.frames.size(); ++k)
+      if (!fs::is_regular_file(frame_labels_path(root, scene, scene.frames[k]), ec)) {
+        out.missing_frame = k;
+        break;
+      }
+  } catch (...) {
+    out.error = std::current_exception();
+  }
+}
+
 }  // namespace
 
 Dataset read_dataset(const fs::path& root) {
@@ -331,53 +446,39 @@ Dataset read_dataset(const fs::path& root) {
 
   if (!raw.has_scenes) top.fail("missing field 'scenes'");
   if (raw.scenes_not_a_list) top.fail("'scenes' must be a list");
-  std::unordered_set<std::string> scene_names, tokens;
-  for (size_t s = 0; s < raw.scenes.size(); ++s) {
-    Context sctx = top.at(".scenes[" + std::to_string(s) + "]");
-    const Value scene_json = parse_piece(parser, raw.scenes[s], file, sctx.path);
-    if (!scene_json.is_object()) sctx.fail("a scene must be an object");
-    Scene scene;
-    scene.name = string_field(scene_json, "name", sctx);
-    check_name(scene.name, sctx, "scene name");
-    sctx = top.at(".scenes[" + std::to_string(s) + "] (" + scene.name + ")");
-    if (!scene_names.insert(scene.name).second) sctx.fail("duplicate scene name");
-    const Value frames = require(scene_json, "frames", sctx);
-    if (!frames.is_array()) sctx.fail("'frames' must be a list");
-    VadSceneState vad;
-    // Per frame: what the info leaves for info_derive.h to fill in.
-    std::vector<bool> derive_speed, derive_status;
-    size_t i = 0;
-    for (Value f : array_of(frames)) {
-      Context fctx = sctx.at(".frames[" + std::to_string(i) + "]");
-      if (!f.is_object()) fctx.fail("frame must be an object");
-      if (auto token = find(f, "token"); token && token->is_string())
-        fctx = sctx.at(".frames[" + std::to_string(i) + "] (token " + as_string(*token) + ")");
-      Frame frame;
-      if (has(f, "ego_to_global")) {
-        frame = read_native_frame(f, fctx);
-        derive_speed.push_back(!has(f, "ego_speed") && !has(f, "ego_speed_source"));
-        derive_status.push_back(false);
-      } else if (has(f, "ego2global_translation")) {
-        VadGaps gaps;
-        frame = read_vad_frame(f, box_format, vad, fctx, gaps);
-        derive_speed.push_back(gaps.speed);
-        derive_status.push_back(gaps.statuses);
-      } else {
-        fctx.fail("frame has neither 'ego_to_global' nor the VAD field 'ego2global_translation'");
-      }
-      check_name(frame.token, fctx, "token");
-      if (!tokens.insert(frame.token).second) fctx.fail("duplicate sample token");
-      if (!scene.frames.empty() && !(frame.timestamp > scene.frames.back().timestamp))
-        fctx.fail("frames are not in time order (timestamp " + std::to_string(frame.timestamp) +
-                  " s after " + std::to_string(scene.frames.back().timestamp) + " s)");
-      scene.frames.push_back(std::move(frame));
-      ++i;
+  // The scenes are converted on all cores (each worker takes the next scene and has a parser of
+  // its own); what spans scenes (unique names and tokens) is checked afterwards in file order, so
+  // the error raised for a bad file does not depend on the threads.
+  std::vector<SceneRead> reads(raw.scenes.size());
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    simdjson::dom::parser parser;
+    for (size_t s; (s = next.fetch_add(1)) < reads.size();)
+      read_scene(parser, raw.scenes[s], s, top, box_format, root, reads[s]);
+  };
+  const size_t threads =
+      std::min<size_t>({std::max(1u, std::thread::hardware_concurrency()), 8, reads.size()});
+  {
+    std::vector<std::thread> pool;
+    try {
+      while (pool.size() + 1 < threads) pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      // No more threads to be had: the ones started and this one do the work.
     }
-    derive_ego_speeds(scene, derive_speed);
-    derive_statuses(scene, derive_status);
-    ds.scenes.push_back(std::move(scene));
+    work();
+    for (std::thread& t : pool) t.join();
   }
-
+  std::unordered_set<std::string_view> scene_names, tokens;
+  for (size_t s = 0; s < reads.size(); ++s) {
+    SceneRead& r = reads[s];
+    const Context sctx = top.at(".scenes[" + std::to_string(s) + "] (" + r.scene.name + ")");
+    if (r.named && !scene_names.insert(r.scene.name).second) sctx.fail("duplicate scene name");
+    for (size_t i = 0; i < r.scene.frames.size(); ++i)
+      if (!tokens.insert(r.scene.frames[i].token).second)
+        sctx.at(".frames[" + std::to_string(i) + "] (token " + r.scene.frames[i].token + ")")
+            .fail("duplicate sample token");
+    if (r.error) std::rethrow_exception(r.error);
+  }
   if (raw.splits) {
     const Value splits = parse_piece(parser, *raw.splits, file, "'splits'");
     if (!splits.is_object()) top.fail("'splits' must map split names to lists of scene names");
@@ -396,14 +497,18 @@ Dataset read_dataset(const fs::path& root) {
     }
   }
 
-  // Every listed frame must exist on disk: a dataset with holes fails here, not mid-training.
-  for (const auto& scene : ds.scenes)
-    for (size_t i = 0; i < scene.frames.size(); ++i) {
-      fs::path labels = frame_labels_path(root, scene, scene.frames[i]);
-      if (!fs::is_regular_file(labels, ec))
-        throw Error(labels.string(), "missing on disk: frame " + std::to_string(i) + " of scene " +
-                                         scene.name + " is listed in " + kDatasetInfoFile);
+  // Every listed frame must exist on disk: a dataset with holes fails here, not mid-training (the
+  // workers looked; the first hole in file order is reported).
+  for (const SceneRead& r : reads)
+    if (r.missing_frame != SIZE_MAX) {
+      const size_t i = r.missing_frame;
+      throw Error(frame_labels_path(root, r.scene, r.scene.frames[i]).string(),
+                  "missing on disk: frame " + std::to_string(i) + " of scene " + r.scene.name +
+                      " is listed in " + kDatasetInfoFile);
     }
+  // Moved only now: scene_names and tokens point into the scenes' strings.
+  ds.scenes.reserve(reads.size());
+  for (SceneRead& r : reads) ds.scenes.push_back(std::move(r.scene));
   return ds;
 }
 

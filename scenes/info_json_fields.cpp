@@ -85,17 +85,16 @@ double finite_number(Value v, const Context& ctx, const char* what) {
 
 namespace {
 
-// Like numbers(), but entry i may be null (-> NaN) when i % period >= nullable_from.
-std::vector<double> numbers_with_nulls(Value v, size_t n, const Context& ctx, const char* what,
-                                       size_t period, size_t nullable_from) {
-  if (!v.is_array()) ctx.fail(std::string(what) + " must be a list of numbers");
-  const simdjson::dom::array a = array_of(v);
+// Like numbers(), but entry i may be null (-> NaN) when i % period >= nullable_from; appends
+// to `out`.
+void numbers_with_nulls(Value v, size_t n, const Context& ctx, const char* what, size_t period,
+                        size_t nullable_from, std::vector<double>& out) {
+  simdjson::dom::array a;
+  if (v.get_array().get(a)) ctx.fail(std::string(what) + " must be a list of numbers");
   const size_t size = a.size();
   if (n != 0 && size != n)
     ctx.fail(std::string(what) + " has " + std::to_string(size) + " values, expected " +
              std::to_string(n));
-  std::vector<double> out;
-  out.reserve(size);
   size_t i = 0;
   for (Value e : a) {
     double d;
@@ -107,34 +106,54 @@ std::vector<double> numbers_with_nulls(Value v, size_t n, const Context& ctx, co
       out.push_back(finite_number(e, ctx, what));  // fails, naming what is wrong
     ++i;
   }
-  return out;
 }
 
 }  // namespace
 
 std::vector<double> numbers(Value v, size_t n, const Context& ctx, const char* what) {
-  return numbers_with_nulls(v, n, ctx, what, 1, SIZE_MAX);
+  std::vector<double> out;
+  out.reserve(n);
+  numbers_with_nulls(v, n, ctx, what, 1, SIZE_MAX, out);
+  return out;
 }
 
-std::vector<std::vector<double>> matrix(Value v, size_t rows, size_t cols, const Context& ctx,
-                                        const char* what, size_t nullable_from) {
-  if (!v.is_array()) ctx.fail(std::string(what) + " must be a list");
-  const simdjson::dom::array a = array_of(v);
-  std::vector<std::vector<double>> out;
+void numbers_into(Value v, double* out, size_t n, const Context& ctx, const char* what) {
+  simdjson::dom::array a;
+  if (v.get_array().get(a)) ctx.fail(std::string(what) + " must be a list of numbers");
+  size_t i = 0;
+  for (Value e : a) {
+    if (i == n) break;
+    double d;
+    if (e.get_double().get(d) || !std::isfinite(d)) finite_number(e, ctx, what);  // fails
+    out[i++] = d;
+  }
+  if (i != n || a.size() != n)
+    ctx.fail(std::string(what) + " has " + std::to_string(a.size()) + " values, expected " +
+             std::to_string(n));
+}
+
+Matrix matrix(Value v, size_t rows, size_t cols, const Context& ctx, const char* what,
+              size_t nullable_from) {
+  simdjson::dom::array a;
+  if (v.get_array().get(a)) ctx.fail(std::string(what) + " must be a list");
+  Matrix out;
+  out.cols = cols;
   Value first;
   if (!a.at(0).get(first) && !first.is_array()) {
-    std::vector<double> flat = numbers_with_nulls(v, 0, ctx, what, cols, nullable_from);
-    if (flat.size() % cols)
-      ctx.fail(std::string(what) + " has " + std::to_string(flat.size()) +
+    numbers_with_nulls(v, 0, ctx, what, cols, nullable_from, out.values);
+    if (out.values.size() % cols)
+      ctx.fail(std::string(what) + " has " + std::to_string(out.values.size()) +
                " values, not a multiple of " + std::to_string(cols));
-    for (size_t r = 0; r < flat.size() / cols; ++r)
-      out.emplace_back(flat.begin() + long(r * cols), flat.begin() + long((r + 1) * cols));
+    out.rows = out.values.size() / cols;
   } else {
-    for (Value row : a)
-      out.push_back(numbers_with_nulls(row, cols, ctx, what, cols, nullable_from));
+    out.values.reserve(a.size() * cols);
+    for (Value row : a) {
+      numbers_with_nulls(row, cols, ctx, what, cols, nullable_from, out.values);
+      ++out.rows;
+    }
   }
-  if (rows != 0 && out.size() != rows)
-    ctx.fail(std::string(what) + " has " + std::to_string(out.size()) + " rows, expected " +
+  if (rows != 0 && out.rows != rows)
+    ctx.fail(std::string(what) + " has " + std::to_string(out.rows) + " rows, expected " +
              std::to_string(rows));
   return out;
 }

@@ -19,11 +19,30 @@ namespace occ::info_json {
 using Value = simdjson::dom::element;
 
 // Where in the info file a value sits, e.g. "$.scenes[0] (scene-0001).frames[3] (token ab12)".
+// `at` builds the path at once (per scene and frame); `item` and `field` point at their parent
+// and build it only when an error is raised, since a nuScenes-sized file has a million boxes
+// whose paths would otherwise be strings built for nothing. A lazy context must not outlive
+// its parent (they are passed down the call stack only).
 struct Context {
   const std::string* file;
   std::string path;
-  [[noreturn]] void fail(const std::string& what) const { throw Error(*file, path + ": " + what); }
-  Context at(const std::string& more) const { return Context{file, path + more}; }
+  const Context* parent = nullptr;  // lazy: the parent's path + `name` [+ "[index]"]
+  const char* name = nullptr;
+  size_t index = SIZE_MAX;
+
+  std::string full_path() const {
+    std::string p = parent ? parent->full_path() + path : path;
+    if (name) p += name;
+    if (index != SIZE_MAX) p += "[" + std::to_string(index) + "]";
+    return p;
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Error(*file, full_path() + ": " + what);
+  }
+  Context at(const std::string& more) const { return Context{file, full_path() + more}; }
+  // `name` must be a string literal (it is kept by pointer).
+  Context item(const char* name, size_t i) const { return Context{file, {}, this, name, i}; }
+  Context field(const char* name) const { return Context{file, {}, this, name, SIZE_MAX}; }
 };
 
 double wrap_angle(double a);  // to [-pi, pi)
@@ -49,11 +68,20 @@ std::string string_field(Value obj, const char* key, const Context& ctx);
 double finite_number(Value v, const Context& ctx, const char* what);
 // Exactly n finite numbers (any count when n == 0).
 std::vector<double> numbers(Value v, size_t n, const Context& ctx, const char* what);
+// Exactly n finite numbers into out[0..n), without allocating (the per-box fields).
+void numbers_into(Value v, double* out, size_t n, const Context& ctx, const char* what);
 // A (rows, cols) matrix given as nested lists [[...], ...] or flat [...]; rows = 0 means any.
 // Columns from `nullable_from` on may hold null (a NaN that went through Python's json, e.g. an
 // unknown box velocity): those read as NaN, for the caller to interpret; other nulls are errors.
-std::vector<std::vector<double>> matrix(Value v, size_t rows, size_t cols, const Context& ctx,
-                                        const char* what, size_t nullable_from = SIZE_MAX);
+struct Matrix {
+  size_t rows = 0, cols = 0;
+  std::vector<double> values;  // row-major, rows x cols
+  bool empty() const { return rows == 0; }
+  size_t size() const { return rows; }
+  const double* operator[](size_t r) const { return values.data() + r * cols; }
+};
+Matrix matrix(Value v, size_t rows, size_t cols, const Context& ctx, const char* what,
+              size_t nullable_from = SIZE_MAX);
 // n booleans (or 0/1 numbers).
 std::vector<bool> flags(Value v, size_t n, const Context& ctx, const char* what);
 // Translation (x, y, z) and quaternion (w, x, y, z; normalised, must be near unit length).

@@ -68,9 +68,10 @@ Frame read_vad_frame(Value f, BoxFormat box_format, VadSceneState& state, const 
 
   // Ego future: per-step LiDAR-frame offsets -> cumulative ego-frame waypoints.
   if (auto trajs = find(f, "gt_ego_fut_trajs")) {
-    auto offsets = matrix(*trajs, size_t(kFutureSteps), 2, ctx, "gt_ego_fut_trajs");
+    const Matrix offsets = matrix(*trajs, size_t(kFutureSteps), 2, ctx, "gt_ego_fut_trajs");
     std::vector<Eigen::Vector2d> off;
-    for (const auto& o : offsets) off.push_back(R2 * Eigen::Vector2d(o[0], o[1]));
+    for (size_t r = 0; r < offsets.rows; ++r)
+      off.push_back(R2 * Eigen::Vector2d(offsets[r][0], offsets[r][1]));
     frame.ego_future = Trajectory::from_offsets(off, CoordFrame::Ego);
     if (auto masks = find(f, "gt_ego_fut_masks"))
       frame.ego_future.valid = flags(*masks, size_t(kFutureSteps), ctx, "gt_ego_fut_masks");
@@ -117,7 +118,7 @@ Frame read_vad_frame(Value f, BoxFormat box_format, VadSceneState& state, const 
       cols = array_of(first_row).size();
     if (cols < 7) ctx.fail("gt_boxes rows have " + std::to_string(cols) + " values, expected >= 7");
     // Columns 7, 8 (velocity, when present) may be null: nuScenes has boxes without a velocity.
-    auto boxes = matrix(boxes_json, 0, cols, ctx, "gt_boxes", 7);
+    const Matrix boxes = matrix(boxes_json, 0, cols, ctx, "gt_boxes", 7);
     const size_t n = boxes.size();
     const Value names_json = require(f, "gt_names", ctx);
     const std::vector<Value> names =
@@ -125,7 +126,8 @@ Frame read_vad_frame(Value f, BoxFormat box_format, VadSceneState& state, const 
     if (!names_json.is_array() || names.size() != n)
       ctx.fail("gt_names has " + std::to_string(names.size()) + " entries for " +
                std::to_string(n) + " gt_boxes");
-    std::vector<std::vector<double>> velocity, fut, fut_mask;
+    Matrix velocity, fut_mask;
+    std::vector<double> fut;  // n x 12: (dx, dy) per future step
     if (auto v = find(f, "gt_velocity")) velocity = matrix(*v, n, 2, ctx, "gt_velocity", 0);
     if (auto ft_json = find(f, "gt_agent_fut_trajs")) {
       // (N, 12) flat or (N, 6, 2) nested.
@@ -134,11 +136,10 @@ Frame read_vad_frame(Value f, BoxFormat box_format, VadSceneState& state, const 
       if (ft.size() != n)
         ctx.fail("gt_agent_fut_trajs has " + std::to_string(ft.size()) + " rows for " +
                  std::to_string(n) + " gt_boxes");
+      fut.reserve(n * 2 * size_t(kFutureSteps));
       for (size_t i = 0; i < n; ++i) {
-        std::vector<double> flat;
-        for (const auto& r : matrix(ft[i], size_t(kFutureSteps), 2, ctx, "gt_agent_fut_trajs"))
-          flat.insert(flat.end(), r.begin(), r.end());
-        fut.push_back(std::move(flat));
+        const Matrix m = matrix(ft[i], size_t(kFutureSteps), 2, ctx, "gt_agent_fut_trajs");
+        fut.insert(fut.end(), m.values.begin(), m.values.end());
       }
     }
     if (auto m = find(f, "gt_agent_fut_masks"))
@@ -160,7 +161,7 @@ Frame read_vad_frame(Value f, BoxFormat box_format, VadSceneState& state, const 
     }
 
     for (size_t i = 0; i < n; ++i) {
-      Context actx = ctx.at(".gt_boxes[" + std::to_string(i) + "]");
+      const Context actx = ctx.item(".gt_boxes", i);
       if (!names[i].is_string()) actx.fail("gt_names entry is not a string");
       std::string name = as_string(names[i]);
       auto cat = parse_category(name);
@@ -168,7 +169,7 @@ Frame read_vad_frame(Value f, BoxFormat box_format, VadSceneState& state, const 
         if (is_non_detection_name(name)) continue;
         actx.fail("unknown category '" + name + "'");
       }
-      const auto& b = boxes[i];
+      const double* b = boxes[i];
       AgentBox box;
       box.category = *cat;
       Eigen::Vector3d c_lidar(b[0], b[1], b[2]);
@@ -198,7 +199,8 @@ Frame read_vad_frame(Value f, BoxFormat box_format, VadSceneState& state, const 
       if (!fut.empty()) {
         std::vector<Eigen::Vector2d> off;
         for (int t = 0; t < kFutureSteps; ++t)
-          off.push_back(R2 * Eigen::Vector2d(fut[i][size_t(2 * t)], fut[i][size_t(2 * t + 1)]));
+          off.push_back(R2 * Eigen::Vector2d(fut[(i * size_t(kFutureSteps) + size_t(t)) * 2],
+                                             fut[(i * size_t(kFutureSteps) + size_t(t)) * 2 + 1]));
         box.future = Trajectory::from_offsets(off, CoordFrame::Ego);
         for (auto& p : box.future.points) p += box.center_ego.head<2>();
         if (!fut_mask.empty())

@@ -107,6 +107,8 @@ void touch_frames(const fs::path& root, const Dataset& ds) {
 }
 
 // Reading includes the check that every frame exists on disk (empty placeholder files here).
+// read_dataset converts the scenes on all cores: the CPU column is the whole process's, the time
+// column wall time.
 // 850 scenes is nuScenes' trainval (34,000 frames, ~230 MB in our dialect).
 void BM_ReadDataset(benchmark::State& state) {
   Dataset ds = synthetic_dataset(int(state.range(0)));
@@ -116,11 +118,20 @@ void BM_ReadDataset(benchmark::State& state) {
   for (auto _ : state) {
     Dataset back = read_dataset(root);
     benchmark::DoNotOptimize(back.scenes.data());
+    state.PauseTiming();  // freeing the dataset is not opening it
+    Dataset().scenes.swap(back.scenes);
+    state.ResumeTiming();
   }
   state.counters["MB"] = double(fs::file_size(root / kDatasetInfoFile)) / 1e6;
   fs::remove_all(root);
 }
-BENCHMARK(BM_ReadDataset)->Arg(85)->Arg(850)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_ReadDataset)
+    ->Arg(85)
+    ->Arg(850)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 // The same dataset in the VAD/OccWorld dialect as scripts/convert_nuscenes_infos.py writes it:
 // LiDAR-frame fields copied from the pickle at full float64 precision (17 significant digits,
@@ -198,11 +209,19 @@ void BM_ReadVadInfos(benchmark::State& state) {
   for (auto _ : state) {
     Dataset back = read_dataset(root);
     benchmark::DoNotOptimize(back.scenes.data());
+    state.PauseTiming();  // freeing the dataset is not opening it
+    Dataset().scenes.swap(back.scenes);
+    state.ResumeTiming();
   }
   state.counters["MB"] = double(fs::file_size(root / kDatasetInfoFile)) / 1e6;
   fs::remove_all(root);
 }
-BENCHMARK(BM_ReadVadInfos)->Arg(850)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_ReadVadInfos)
+    ->Arg(850)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace occ

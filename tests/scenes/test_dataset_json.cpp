@@ -2,6 +2,7 @@
 // and the checks (NaN pose, missing frame, unknown category, wrong sizes, ...).
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -212,7 +213,9 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
       {"time order", [](json& d) { d["scenes"][0]["frames"][2]["timestamp"] = 0.2; },
        "not in time order"},
       {"duplicate token", [](json& d) { d["scenes"][1]["frames"][0]["token"] = "tok00"; },
-       "duplicate sample token"},
+       "scenes[1] (scene-0002).frames[0] (token tok00): duplicate sample token"},
+      {"duplicate scene", [](json& d) { d["scenes"][1]["name"] = "scene-0001"; },
+       "scenes[1] (scene-0001): duplicate scene name"},
       {"bad token", [](json& d) { d["scenes"][1]["frames"][0]["token"] = "../x"; },
        "cannot be used as a folder name"},
       {"split", [](json& d) { d["splits"]["val"] = {"scene-9999"}; },
@@ -258,6 +261,68 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
     c.edit(doc);
     expect_dataset_error(dataset_with(dir, doc), kDatasetInfoFile, c.fragment);
   }
+}
+
+// The scenes are read on several threads: with many scenes and errors in several of them, the
+// error raised is always the first in file order, and a good file reads the same every time.
+TEST(DatasetJson, ManyScenesFirstErrorInFileOrder) {
+  Dataset ds;
+  for (int s = 0; s < 64; ++s) {
+    Scene scene = small_dataset().scenes[size_t(s % 2)];
+    scene.name = "scene-" + std::to_string(1000 + s);
+    for (Frame& f : scene.frames) f.token = "t" + std::to_string(s) + "_" + f.token;
+    ds.scenes.push_back(scene);
+    ds.splits[s % 5 ? "train" : "val"].push_back(scene.name);
+  }
+  test::TempDir dir;
+  write_frames(dir.path(), ds);
+  write_dataset_info(ds, dir.path());
+  for (int run = 0; run < 3; ++run) {
+    const Dataset back = read_dataset(dir.path());
+    ASSERT_EQ(back.scenes.size(), 64u);
+    for (size_t s = 0; s < 64; ++s) {
+      EXPECT_EQ(back.scenes[s].name, ds.scenes[s].name);
+      ASSERT_EQ(back.scenes[s].frames.size(), 3u);
+      EXPECT_EQ(back.scenes[s].frames[2].token, ds.scenes[s].frames[2].token);
+      EXPECT_EQ(back.scenes[s].frames[1].agents[1].status, ds.scenes[s].frames[1].agents[1].status);
+    }
+    EXPECT_EQ(back.splits.at("val").size(), 13u);
+  }
+  const json good = json::parse(read_file(dir.path() / kDatasetInfoFile));
+  auto expect_first = [&](const std::function<void(json&)>& edit, const std::string& fragment) {
+    json doc = good;
+    edit(doc);
+    write_text_atomic(dir.path() / kDatasetInfoFile, doc.dump());
+    for (int run = 0; run < 3; ++run) expect_dataset_error(dir.path(), kDatasetInfoFile, fragment);
+  };
+  // Errors in scenes 50, 40 and 41: scene 40's is raised.
+  expect_first(
+      [](json& d) {
+        d["scenes"][50]["frames"][0]["agents"][0]["category"] = "spaceship";
+        d["scenes"][41]["frames"][1]["command"] = "fly";
+        d["scenes"][40]["frames"][2]["agents"][1]["size"][0] = -1;
+      },
+      "scenes[40] (scene-1040).frames[2] (token t40_tok02).agents[1]: size must be positive");
+  // A duplicate scene name (scene 30 named as scene 3) before a bad frame of a later scene.
+  expect_first(
+      [](json& d) {
+        d["scenes"][30]["name"] = "scene-1003";
+        d["scenes"][31]["frames"][0]["timestamp"] = 9.0;
+      },
+      "scenes[30] (scene-1003): duplicate scene name");
+  // A duplicate token across scenes, and a bad frame in the scene after it.
+  expect_first(
+      [](json& d) {
+        d["scenes"][20]["frames"][1]["token"] = "t7_tok10";
+        d["scenes"][21]["frames"][1]["ego_to_global"]["rotation"] = {0, 0, 0, 0};
+      },
+      "scenes[20] (scene-1020).frames[1] (token t7_tok10): duplicate sample token");
+  // Missing frames on disk: the first in file order.
+  write_text_atomic(dir.path() / kDatasetInfoFile, good.dump());
+  std::filesystem::remove(frame_labels_path(dir.path(), ds.scenes[60], ds.scenes[60].frames[0]));
+  std::filesystem::remove(frame_labels_path(dir.path(), ds.scenes[33], ds.scenes[33].frames[2]));
+  for (int run = 0; run < 3; ++run)
+    expect_dataset_error(dir.path(), "gts/scene-1033/t33_tok12/labels.npz", "missing on disk");
 }
 
 TEST(DatasetJson, LiteralNaNIsRejected) {

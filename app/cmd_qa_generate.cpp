@@ -41,6 +41,11 @@ void print_stats(const language::QaStats& s) {
   if (s.unknown_statuses)
     std::printf("  %zu agents in view have no status: status filters and questions skip them\n",
                 s.unknown_statuses);
+  if (s.derived_statuses)
+    std::printf(
+        "  %zu agents in view have a status derived from class and velocity (infos without "
+        "attributes, docs/DATA.md): status questions about them follow that rule\n",
+        s.derived_statuses);
   if (s.impossible_statuses)
     std::printf("  %zu agents have a status impossible for their class: treated as unknown\n",
                 s.impossible_statuses);
@@ -70,9 +75,10 @@ void add_qa_generate_command(CLI::App& app) {
       "Relations (front, front left, back left, back, back right, front right) are 60-degree "
       "sectors of the direction between two box centres, measured from the ego's heading. A "
       "referent (\"the X\") must match exactly one object; impossible class/status pairs (moving "
-      "traffic cones, parked pedestrians) are never asked; agents without a status (real infos "
-      "may lack them) are left out of every status-based question. Answers come from the "
-      "30-word NuScenes-QA vocabulary (counts up to 10).\n\n"
+      "traffic cones, parked pedestrians) are never asked; infos without nuScenes attributes get "
+      "statuses derived from class and velocity (docs/DATA.md; counted in the report), and "
+      "agents with no status at all are left out of every status-based question. Answers come "
+      "from the 30-word NuScenes-QA vocabulary (counts up to 10).\n\n"
       "Balancing: within each split and type, no answer keeps more than its share of the "
       "questions (exist and comparison 50 %, i.e. yes/no balanced; count 25 %; object 35 %; "
       "status 40 %; or one in k when only k < 1/share answers occur); the questions of "

@@ -60,14 +60,19 @@ std::vector<double> initial_centres(const std::vector<double>& sorted, int n) {
     size_t widest = 0;
     for (size_t i = 1; i + 1 < c.size(); ++i)
       if (c[i + 1] - c[i] > c[widest + 1] - c[widest]) widest = i;
-    c.insert(c.begin() + long(widest) + 1, 0.5 * (c[widest] + c[widest + 1]));
+    const double mid = 0.5 * (c[widest] + c[widest + 1]);
+    if (mid > c[widest] && mid < c[widest + 1])
+      c.insert(c.begin() + long(widest) + 1, mid);
+    else  // values a few ulps apart (one value up to rounding): no room between, a bin above
+      c.push_back(c.back() + 1e-3);
   }
   return c;
 }
 
 // Lloyd's algorithm in 1-D on sorted data: cells are the intervals between midpoints, so each
 // iteration is a pass of prefix sums. Centres stay strictly increasing (each moves to the mean of
-// its own, disjoint cell; an empty cell keeps its centre).
+// its own, disjoint cell; an empty cell keeps its centre; and where rounding would make two equal,
+// the iteration stops).
 std::vector<double> kmeans_1d(std::vector<double> v, int n) {
   std::sort(v.begin(), v.end());
   std::vector<double> c = initial_centres(v, n);
@@ -92,6 +97,10 @@ std::vector<double> kmeans_1d(std::vector<double> v, int n) {
       moved = std::max(moved, std::abs(next[size_t(k)] - c[size_t(k)]));
       begin = end;
     }
+    // Values a few ulps apart can put two centres on the same double (a midpoint rounds onto
+    // one of them): keep the last strictly increasing centres then.
+    for (size_t k = 1; k < next.size(); ++k)
+      if (!(next[k] > next[k - 1])) return c;
     c = std::move(next);
     if (moved < 1e-9) break;
   }

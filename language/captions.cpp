@@ -169,7 +169,8 @@ std::string objects_sentence(const SceneGraph& g, int max_groups, Rng& rng) {
     size_t rest = 0;
     for (size_t i = size_t(max_groups); i < order.size(); ++i)
       rest += groups.at(order[i]).members.size();
-    s += " " + std::to_string(rest) + " more objects are farther away.";
+    s += rest == 1 ? std::string(" 1 more object is farther away.")
+                   : " " + std::to_string(rest) + " more objects are farther away.";
   }
   return capitalised(s);
 }

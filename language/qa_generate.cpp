@@ -237,8 +237,11 @@ QaSet generate_questions(const Dataset& dataset, const QaGenerateOptions& o,
         ++set.stats.frames;
         const SceneGraph g = build_scene_graph(*scene, frame);
         set.stats.impossible_statuses += size_t(g.impossible_statuses);
-        for (const GraphObject& ob : g.objects)
+        for (const GraphObject& ob : g.objects) {
           set.stats.unknown_statuses += has_statuses(ob.category) && ob.status == AgentStatus::None;
+          set.stats.derived_statuses +=
+              ob.status != AgentStatus::None && frame.agents[size_t(ob.agent)].status_derived;
+        }
         Rng rng(o.seed, frame.token);
         std::array<std::vector<Candidate>, kNumQaTypes> by_type;
         std::set<std::string> seen;
@@ -322,6 +325,8 @@ void write_questions(const std::filesystem::path& path, const QaSet& set,
   gen["frames"] = set.stats.frames;
   gen["questions"] = set.stats.total();
   gen["before_balancing"] = set.stats.before_balancing;
+  // Per agent in view and frame: statuses the infos did not give but the reader derived.
+  gen["derived_statuses"] = set.stats.derived_statuses;
   json share, baseline;
   for (QaType t : kTypes) {
     const std::string name(qa_type_name(t));

@@ -44,6 +44,10 @@ struct QaStats {
   std::array<std::array<size_t, 2>, kNumQaTypes> by_hop{};  // [type][hop]
   size_t impossible_statuses = 0;  // agents whose infos status is impossible for their class
   size_t unknown_statuses = 0;     // agents in view with no status (status templates skip them)
+  // Agents in view whose status the reader derived from class and velocity (infos without
+  // nuScenes attributes, AgentBox::status_derived; docs/DATA.md): status questions about them
+  // rest on that rule.
+  size_t derived_statuses = 0;
 
   size_t total() const;
   size_t type_total(QaType t) const;

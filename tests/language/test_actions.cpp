@@ -69,6 +69,14 @@ TEST(ActionBins, FewDistinctValuesStillGiveStrictlyIncreasingBins) {
   EXPECT_NEAR(dec[0].x(), 5.0, 1e-12);
   EXPECT_NEAR(dec[1].x(), 9.0, 1e-12);
   EXPECT_NEAR(dec[1].y(), 0.0, 1e-12);
+  // Two values a few ulps apart (one value up to rounding, as rotated constant offsets of a
+  // converted real info file give): no midpoint fits between them, the bins still increase.
+  std::vector<Eigen::Vector2d> near(50, Eigen::Vector2d(2.5, 1e-17));
+  for (size_t i = 0; i < 25; ++i) near[i] = {1.5, std::nextafter(1e-17, 1.0)};
+  const ActionBins nb = fit_action_bins(near, 8, "test");
+  for (size_t i = 1; i < nb.y.size(); ++i) EXPECT_GT(nb.y[i], nb.y[i - 1]);
+  const auto nd = decode_waypoints(nb, encode_waypoints(nb, {{2.5, 1e-17}}).tokens);
+  EXPECT_NEAR(nd[0].y(), 1e-17, 1e-12);
 }
 
 TEST(ActionBins, RoundTripStaysWithinHalfABinAtEveryStep) {

@@ -55,6 +55,17 @@ void train(const TextTokenizerArgs& a) {
               language::all_instruction_texts().size());
   std::printf("  %d pieces (unk %d, bos %d, eos %d), fingerprint %s\n", tok.size(), tok.unk(),
               tok.bos(), tok.eos(), tok.fingerprint().c_str());
+  // What the model file records, against LLaMA-2's tokenizer.model (the size aside).
+  const std::vector<std::string> diff = language::differences_from_llama2(tok.settings());
+  if (diff.empty()) {
+    std::printf(
+        "  trainer and normaliser settings as LLaMA-2's tokenizer.model (BPE, byte "
+        "fallback, digits split, identity normalisation)\n");
+  } else {
+    std::string list;
+    for (const std::string& d : diff) list += (list.empty() ? "" : "; ") + d;
+    std::printf("  differs from LLaMA-2's settings: %s\n", list.c_str());
+  }
   const std::string sample = text.size() > language::all_instruction_texts().size()
                                  ? text[language::all_instruction_texts().size()]
                                  : text.front();
@@ -67,8 +78,10 @@ void train(const TextTokenizerArgs& a) {
 int run_train_text_tokenizer(int argc, char** argv) {
   CLI::App app{
       "Train the text tokenizer: SentencePiece (BPE by default) on the caption, question and "
-      "instruction-template text, LLaMA-2's id layout (0 <unk>, 1 <s>, 2 </s>), byte fallback, "
-      "digits split. The result loads like LLaMA-2's tokenizer.model (language/text_tokenizer.h).",
+      "instruction-template text with LLaMA-2's trainer and normaliser settings: its id layout "
+      "(0 <unk>, 1 <s>, 2 </s>, no pad, bytes at 3..258), byte fallback, digits split, identity "
+      "normalisation, a dummy prefix, whitespace kept. The result loads like LLaMA-2's "
+      "tokenizer.model (language/text_tokenizer.h, docs/LANGUAGE.md).",
       "occ train text-tokenizer"};
   TextTokenizerArgs a;
   app.add_option("--captions,-c", a.captions, "captions.jsonl of occ caption (repeatable)");

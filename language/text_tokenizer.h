@@ -13,6 +13,31 @@
 
 namespace occ::language {
 
+// The trainer and normaliser settings a SentencePiece model file records (its TrainerSpec and
+// NormalizerSpec), read from the file itself. Defaults are protobuf's for absent fields.
+struct TextTokenizerSettings {
+  std::string model_type = "unigram";  // unigram | bpe | word | char
+  int vocab_size = 0;
+  bool byte_fallback = false, split_digits = false, allow_whitespace_only_pieces = false;
+  bool split_by_whitespace = true, split_by_number = true, split_by_unicode_script = true;
+  bool treat_whitespace_as_suffix = false;
+  int max_sentencepiece_length = 16;
+  double character_coverage = 0.9995;
+  int unk_id = 0, bos_id = 1, eos_id = 2, pad_id = -1;
+  std::string normalizer = "";  // normaliser rule name: "identity", "nmt_nfkc", ...
+  bool add_dummy_prefix = true, remove_extra_whitespaces = true;
+};
+
+// LLaMA-2's tokenizer.model as Meta trained it (its TrainerSpec / NormalizerSpec, as dumped by
+// sentencepiece_model_pb2 from the released file): BPE, 32000 pieces, byte fallback, digits
+// split, whitespace-only pieces allowed, character coverage 0.99995, unk 0 / bos 1 / eos 2 /
+// no pad; identity normalisation with a dummy prefix and extra whitespace kept.
+TextTokenizerSettings llama2_tokenizer_settings();
+// The settings where `s` differs from LLaMA-2's, as "name: value (LLaMA-2: value)"; the vocabulary
+// size and character coverage are left out unless `with_size` (they depend on the corpus).
+std::vector<std::string> differences_from_llama2(const TextTokenizerSettings& s,
+                                                 bool with_size = false);
+
 class TextTokenizer {
  public:
   // Throws occ::Error naming the file when it is missing or not a SentencePiece model.
@@ -31,6 +56,10 @@ class TextTokenizer {
   std::vector<int> encode(std::string_view text) const;
   std::string decode(const std::vector<int>& ids) const;  // throws for an id outside [0, size())
   std::string piece(int id) const;
+  int piece_id(const std::string& piece) const;  // unk() when the model has no such piece
+  bool is_byte(int id) const;                    // a byte-fallback piece <0xNN>
+  // The trainer / normaliser settings recorded in the model file.
+  const TextTokenizerSettings& settings() const;
   // FNV-1a 64 of the model bytes, hex: identifies the model in a Vocabulary.
   const std::string& fingerprint() const;
   const std::string& source() const;  // file or `where` it came from
@@ -42,10 +71,13 @@ class TextTokenizer {
   std::unique_ptr<Impl> impl_;
 };
 
+// Everything else is LLaMA-2's setting (llama2_tokenizer_settings): byte fallback, split digits,
+// whitespace-only pieces, identity normalisation, dummy prefix, whitespace kept, ids 0/1/2, no pad.
 struct TextTokenizerTrainOptions {
-  int vocab_size = 1000;           // small corpora (a few generated scenes) support about 1200
-  std::string model_type = "bpe";  // bpe | unigram | word | char
-  double character_coverage = 1.0;
+  int vocab_size = 1000;            // small corpora (a few generated scenes) support about 1200
+  std::string model_type = "bpe";   // bpe | unigram | word | char
+  double character_coverage = 1.0;  // LLaMA-2: 0.99995 over a web-scale corpus
+  int num_threads = 1;
 };
 
 // Trains a model on `sentences` and writes it to `out` atomically. Throws occ::Error naming

@@ -2,6 +2,9 @@
 # scene graphs, NuScenes-QA generation and captions (docs/LANGUAGE.md).
 occ_add_test(test_language_actions SOURCES test_actions.cpp LIBS occ_language TIMEOUT 120)
 occ_add_test(test_language_vocabulary SOURCES test_vocabulary.cpp LIBS occ_text_tokenizer TIMEOUT 60)
+# A 32000-piece model with LLaMA-2's settings, loaded like LLaMA-2's tokenizer.model (label slow: every
+# test process trains it, ~17 s CPU).
+occ_add_test(test_language_llama2_tokenizer SOURCES test_llama2_tokenizer.cpp LIBS occ_text_tokenizer LABEL slow TIMEOUT 300)
 
 occ_add_test(test_language_qa_program SOURCES test_qa_program.cpp LIBS occ_language TIMEOUT 60)
 occ_add_test(test_language_qa_generate SOURCES test_qa_generate.cpp LIBS occ_language TIMEOUT 120)

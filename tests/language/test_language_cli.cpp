@@ -142,6 +142,7 @@ TEST_F(LanguageCli, TrainTextTokenizerWithoutThePlugin) {
   while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
   ASSERT_EQ(pclose(p), 0) << out;
   EXPECT_NE(out.find("400 pieces"), std::string::npos) << out;
+  EXPECT_NE(out.find("settings as LLaMA-2's tokenizer.model"), std::string::npos) << out;
   const language::TextTokenizer tok = language::TextTokenizer::load(path("text.model"));
   EXPECT_EQ(tok.size(), 400);
   const auto ids = tok.encode("How many parked cars are there to the front left of me?");
@@ -151,6 +152,14 @@ TEST_F(LanguageCli, TrainTextTokenizerWithoutThePlugin) {
   const auto help = run_occ("train text-tokenizer --help");
   EXPECT_EQ(help.status, 0) << help.out;
   EXPECT_NE(help.out.find("--vocab-size"), std::string::npos) << help.out;
+  // Another model type is reported as differing from LLaMA-2's settings.
+  const auto uni =
+      run_occ("train text-tokenizer -c " + path("cap.jsonl").string() +
+              " --model-type unigram --vocab-size 400 -o " + path("uni.model").string());
+  EXPECT_EQ(uni.status, 0) << uni.out;
+  EXPECT_NE(uni.out.find("differs from LLaMA-2's settings: model_type: unigram (LLaMA-2: bpe)"),
+            std::string::npos)
+      << uni.out;
   const auto none = run_occ("train text-tokenizer -o " + path("x.model").string());
   EXPECT_EQ(none.status, 1);
   EXPECT_NE(none.out.find("--captions"), std::string::npos) << none.out;

@@ -2,7 +2,7 @@
 # (train, tokenize, reconstruct) are a plugin, occ-model-commands.so next to the executable:
 # libtorch's static initialisers take ~0.8 s, which every other command would pay at start-up.
 file(GLOB occ_command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(occ main.cpp progress.cpp model_commands_launcher.cpp ${occ_command_sources})
+add_executable(occ main.cpp progress.cpp view_options.cpp model_commands_launcher.cpp ${occ_command_sources})
 target_link_libraries(occ PRIVATE occ_scenes CLI11::CLI11 occ_warnings ${CMAKE_DL_LIBS})
 # occ train text-tokenizer: its own executable, run by the launcher, because SentencePiece's
 # protobuf-lite and libtorch's protobuf cannot share a process (language/CMakeLists.txt).

@@ -1,36 +1,31 @@
 // occ render: one occupancy frame (or a forecast diffed against its ground truth) to a PNG, with
 // the Embree or GL backend, any camera preset, trajectories, and a golden-image compare mode.
-#include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <sstream>
 #include <string>
-#include <vector>
+#include <tuple>
 
 #include <CLI/CLI.hpp>
 
-#include "analysis/forecast_io.h"
 #include "app/commands.h"
+#include "app/view_options.h"
 #include "exports/png.h"
-#include "render/camera.h"
 #include "render/renderer.h"
-#include "render/scene_geometry.h"
+#include "scenes/classes.h"
 #include "scenes/error.h"
-#include "scenes/occ3d_io.h"
-#include "views/frame_ref.h"
-#include "views/path_overlay.h"
+#include "views/frame_render.h"
 
 namespace occ::app {
 namespace {
 namespace fs = std::filesystem;
 
 struct RenderArgs {
-  std::string input, output, diff, backend = "embree", view = "chase", size = "1920x1080";
+  std::string input, output, diff, backend = "embree", size = "1920x1080";
   std::string palette = "occworld", mask = "show", diff_mode = "all", trajectory = "auto";
-  std::string background = "sky", ego_model, eye, target, up = "0,0,1", plan, gl = "auto";
-  float yaw = 0, pitch = 30, distance = 0, fov = 0;
+  std::string background = "sky", ego_model, plan, gl = "auto", hide;
+  CameraArgs camera{"chase"};
   float sun_azimuth = 135, sun_elevation = 50, sun = 1.0f, ambient = 0.45f;
   bool no_shadows = false, ao = false, no_ego = false, no_ground = false, no_edges = false;
   int ssaa = 1, ao_samples = 8;
@@ -41,24 +36,6 @@ struct RenderArgs {
   bool update = false;
 };
 
-Eigen::Vector3f parse_vec3(const std::string& s, const char* what) {
-  std::stringstream ss(s);
-  Eigen::Vector3f v;
-  char c1 = 0, c2 = 0;
-  if (!(ss >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || !v.allFinite())
-    throw Error(std::string("--") + what, "expected X,Y,Z in metres, got '" + s + "'");
-  return v;
-}
-
-std::pair<int, int> parse_size(const std::string& s) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
-      w < 1 || h < 1 || w > 16384 || h > 16384)
-    throw Error("--size", "expected WIDTHxHEIGHT (1..16384), got '" + s + "'");
-  return {w, h};
-}
-
 std::optional<Rgb> parse_hex_color(const std::string& s) {
   if (s.size() != 7 || s[0] != '#') return std::nullopt;
   unsigned v = 0;
@@ -66,45 +43,35 @@ std::optional<Rgb> parse_hex_color(const std::string& s) {
   return Rgb{uint8_t(v >> 16), uint8_t(v >> 8), uint8_t(v)};
 }
 
-void run_render(const RenderArgs& a) {
-  // Step 1: the scene.
-  RenderScene scene;
-  views::LoadedFrame main = views::load_frame(views::parse_frame_ref(a.input));
-  scene.grid = std::move(main.grid);
-  std::optional<views::LoadedFrame> truth;
+// The options as a views::FrameRenderJob (views/frame_render.h renders it).
+views::FrameRenderJob render_job(const RenderArgs& a) {
+  views::FrameRenderJob job;
+  job.frame = a.input;
+  job.diff = a.diff;
   if (!a.diff.empty()) {
-    truth = views::load_frame(views::parse_frame_ref(a.diff));
-    scene.truth = truth->grid;
     const auto dm = parse_diff_mode(a.diff_mode);
     if (!dm) throw Error("--diff-mode", "expected all or errors, got '" + a.diff_mode + "'");
-    scene.diff_mode = *dm;
+    job.diff_mode = *dm;
   }
+  RenderScene& scene = job.look;
   const auto palette = parse_palette(a.palette);
   if (!palette) throw Error("--palette", "expected occworld or nuscenes, got '" + a.palette + "'");
   scene.palette = *palette;
   const auto mask = parse_mask_mode(a.mask);
   if (!mask) throw Error("--mask", "expected show, dim or hide, got '" + a.mask + "'");
   scene.mask_mode = *mask;
-
-  // Trajectories: the dataset's ego future (ground truth); in diff mode the truth frame's.
-  const Frame* traj_frame = truth && truth->frame() ? truth->frame() : main.frame();
   if (a.trajectory != "auto" && a.trajectory != "gt" && a.trajectory != "none")
     throw Error("--trajectory", "expected auto, gt or none, got '" + a.trajectory + "'");
-  if (a.trajectory == "gt" && !traj_frame)
-    throw Error(a.input,
-                "--trajectory gt needs a dataset frame (DATASET_DIR:SCENE:INDEX or a "
-                "labels.npz inside a dataset)");
-  if (a.trajectory != "none" && traj_frame)
-    if (auto o = views::path_overlay(traj_frame->ego_future, 0, views::PathRole::Truth, {}))
-      scene.trajectories.push_back(*o);
-
-  if (!a.plan.empty()) {
-    // The forecast's predicted ego path, in the ego frame of its last observed frame (which
-    // should be FRAME, so that it shares a frame with the ground-truth future).
-    const Forecast f = read_forecast_file(a.plan);
-    if (auto o = views::path_overlay(f.ego_trajectory, 0, views::PathRole::Predicted,
-                                     {TrajectoryStyle::Dashed, 0.18f}))
-      scene.trajectories.push_back(*o);
+  job.trajectory = a.trajectory == "gt"     ? views::TrajectoryMode::Required
+                   : a.trajectory == "none" ? views::TrajectoryMode::None
+                                            : views::TrajectoryMode::Auto;
+  job.plan = a.plan;
+  std::stringstream hidden(a.hide);
+  for (std::string name; std::getline(hidden, name, ',');) {
+    const auto c = class_id(name);
+    if (!c || *c >= kNumSemanticClasses)
+      throw Error("--hide", "'" + name + "' is not a class name (docs/RENDERING.md lists them)");
+    job.hide.push_back(*c);
   }
 
   scene.ego.visible = !a.no_ego;
@@ -150,33 +117,25 @@ void run_render(const RenderArgs& a) {
                 "expected sky, white, transparent or #RRGGBB, got '" + a.background + "'");
   }
 
-  // Step 2: the camera.
-  const auto [w, h] = parse_size(a.size);
-  Camera camera;
-  if (a.view == "custom") {
-    if (a.eye.empty() || a.target.empty())
-      throw Error("--view custom", "needs --eye X,Y,Z and --target X,Y,Z");
-    camera = custom_camera(parse_vec3(a.eye, "eye"), parse_vec3(a.target, "target"),
-                           parse_vec3(a.up, "up"), a.fov > 0 ? a.fov : 55.0f, w, h);
-  } else {
-    PresetOptions po;
-    po.yaw_deg = a.yaw;
-    po.pitch_deg = a.pitch;
-    po.distance = a.distance;
-    po.fov_y_deg = a.fov;
-    po.ego_height = estimate_ego_ground(scene.truth ? *scene.truth : scene.grid);
-    camera = camera_preset(a.view, scene.grid.spec, w, h, po);
-  }
-
-  // Step 3: render.
+  job.camera = camera_choice(a.camera);
+  std::tie(job.width, job.height) = parse_size(a.size, 1);
   const auto backend = parse_backend(a.backend);
   if (!backend) throw Error("--backend", "expected embree or gl, got '" + a.backend + "'");
+  job.backend = *backend;
   const auto gl = parse_gl_context(a.gl);
   if (!gl) throw Error("--gl", "expected auto, egl or osmesa, got '" + a.gl + "'");
-  auto renderer = create_renderer(*backend, RendererOptions{*gl});
-  const RenderOutput out = renderer->render(scene, camera);
-  std::fprintf(stderr, "occ render: %s %dx%d %s in %.1f ms (%s)\n", a.view.c_str(), w, h,
-               scene.truth ? "diff" : "frame", out.milliseconds, renderer->description().c_str());
+  job.gl_context = *gl;
+  return job;
+}
+
+void run_render(const RenderArgs& a) {
+  // Steps 1-3: the scene, the camera, the render (views/frame_render.h).
+  const views::FrameRenderJob job = render_job(a);
+  const views::FrameRenderResult r = views::render_frame(job);
+  const RenderOutput& out = r.output;
+  const int w = job.width, h = job.height;
+  std::fprintf(stderr, "occ render: %s %dx%d %s in %.1f ms (%s)\n", job.camera.view.c_str(), w, h,
+               job.diff.empty() ? "frame" : "diff", out.milliseconds, r.renderer.c_str());
 
   // Step 4: write and/or compare.
   if (!a.output.empty()) {
@@ -223,8 +182,7 @@ void add_render_command(CLI::App& app) {
                   "holding one); see docs/RENDERING.md, \"Frame references\"")
       ->required();
   cmd->add_option("-o,--output", args->output, "output PNG (written atomically)");
-  cmd->add_option("--view", args->view, "camera: bev, chase, front, orbit, overview or custom")
-      ->capture_default_str();
+  add_camera_options(cmd, args->camera, "camera: bev, chase, front, orbit, overview or custom");
   cmd->add_option("--backend", args->backend, "embree (ray tracing) or gl (rasterising)")
       ->capture_default_str();
   cmd->add_option("--gl", args->gl,
@@ -245,15 +203,8 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--plan", args->plan,
                   "a forecast.npz whose predicted ego path is overlaid (amber, dashed); "
                   "FRAME should be that forecast's last observed frame");
-  cmd->add_option("--yaw", args->yaw, "orbit: azimuth in degrees (0 = from behind)")
-      ->capture_default_str();
-  cmd->add_option("--pitch", args->pitch, "orbit: elevation in degrees")->capture_default_str();
-  cmd->add_option("--distance", args->distance,
-                  "chase/orbit/overview: metres from the target (0 = preset)");
-  cmd->add_option("--fov", args->fov, "vertical field of view in degrees (0 = preset)");
-  cmd->add_option("--eye", args->eye, "custom view: camera position X,Y,Z (ego frame, metres)");
-  cmd->add_option("--target", args->target, "custom view: look-at point X,Y,Z");
-  cmd->add_option("--up", args->up, "custom view: up vector")->capture_default_str();
+  cmd->add_option("--hide", args->hide,
+                  "classes drawn as free space, comma-separated names (e.g. vegetation,terrain)");
   cmd->add_option("--sun-azimuth", args->sun_azimuth, "sun azimuth in degrees from +x towards +y")
       ->capture_default_str();
   cmd->add_option("--sun-elevation", args->sun_elevation, "sun elevation in degrees (0..90)")

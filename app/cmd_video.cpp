@@ -16,6 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/commands.h"
+#include "app/view_options.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
 #include "views/frame_ref.h"
@@ -61,7 +62,8 @@ class InterruptGuard {
 };
 
 struct VideoArgs {
-  std::string reference, data, scene, output, layout = "side-by-side", view = "chase";
+  std::string reference, data, scene, output, layout = "side-by-side";
+  CameraArgs camera{"chase"};
   std::string backend = "gl", gl = "auto";
   std::string size = "1920x1080", walk = "rolling", palette = "occworld", metric = "occworld";
   // ultrafast: at crf 20 a 1080p side-by-side video decodes to within 52 dB PSNR of veryfast's
@@ -102,15 +104,6 @@ void choose_scene(const VideoArgs& a, VideoJob& job) {
   job.anchor = views::resolve_frame_ref(ref, read_dataset(ref.dataset)).frame;
 }
 
-std::pair<int, int> parse_size(const std::string& s) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
-      w < 16 || h < 16 || w > 16384 || h > 16384)
-    throw Error("--size", "expected WIDTHxHEIGHT (16..16384), got '" + s + "'");
-  return {w, h};
-}
-
 void run_video(const VideoArgs& a) {
   VideoJob job;
   for (const auto& f : a.forecasts) job.forecasts.emplace_back(f);
@@ -139,14 +132,14 @@ void run_video(const VideoArgs& a) {
   choose_scene(a, job);
   if (a.history < 0) throw Error("--history", "must be >= 0");
   job.history_steps = a.history;
-  job.view = a.view;
+  job.camera = camera_choice(a.camera);
   const auto backend = parse_backend(a.backend);
   if (!backend) throw Error("--backend", "expected gl or embree, got '" + a.backend + "'");
   job.backend = *backend;
   const auto gl = parse_gl_context(a.gl);
   if (!gl) throw Error("--gl", "expected auto, egl or osmesa, got '" + a.gl + "'");
   job.gl_context = *gl;
-  std::tie(job.width, job.height) = parse_size(a.size);
+  std::tie(job.width, job.height) = parse_size(a.size, 16);
   job.fps = a.fps;
   job.output = a.output;
   const auto palette = parse_palette(a.palette);
@@ -227,9 +220,9 @@ void add_video_command(CLI::App& app) {
   cmd->add_option("--history", args->history,
                   "anchor walk: observed frames shown before the anchor")
       ->capture_default_str();
-  cmd->add_option("--view", args->view,
-                  "camera preset: bev, chase, front, orbit, overview (follows the ego)")
-      ->capture_default_str();
+  add_camera_options(cmd, args->camera,
+                     "camera: bev, chase, front, orbit, overview (follow the ego) or custom (a "
+                     "fixed pose in the ego frame)");
   cmd->add_option("--backend", args->backend, "renderer: gl (fast) or embree (ray traced)")
       ->capture_default_str();
   cmd->add_option("--gl", args->gl,

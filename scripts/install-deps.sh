@@ -28,18 +28,28 @@ packages=(
   libboost-dev libturbojpeg0-dev chromium
 )
 
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+
+# npm installs the Khronos glTF validator and playwright-core (below). Debian's nodejs package
+# does not bring the npm command; Debian's npm package does. Only installed when no npm command
+# exists, so a node/npm installed some other way (nvm, NodeSource) is left alone.
+ensure_npm() {
+  if command -v npm >/dev/null 2>&1; then return 0; fi
+  echo "install-deps: no npm command; installing Debian's npm package"
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends npm
+}
+
 # The Khronos glTF validator is an npm package, not a Debian one: installed into the test folder
-# (git-ignored) when npm is present; the mesh tests skip the validation without it.
+# (git-ignored). The mesh tests fail, never skip, when it cannot run.
 install_gltf_validator() {
   local prefix
   prefix="$(cd "$(dirname "$0")/.." && pwd)/tests/exports_fig/node"
   if [ -d "$prefix/node_modules/gltf-validator" ]; then return 0; fi
-  if ! command -v npm >/dev/null 2>&1; then
-    echo "install-deps: npm not found; glTF validation tests will be skipped"
-    return 0
-  fi
   npm install --silent --no-audit --no-fund --prefix "$prefix" gltf-validator@2.0.0-dev.3.10 ||
-    echo "install-deps: could not install gltf-validator; glTF validation tests will be skipped"
+    echo "install-deps: could not install gltf-validator; the glTF validation tests will fail" >&2
 }
 
 missing=()
@@ -51,17 +61,16 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
+  ensure_npm
   install_gltf_validator
   bash "$(dirname "$0")/install-studio-e2e.sh"
   exit 0
 fi
 
 echo "install-deps: installing ${#missing[@]} missing packages: ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+ensure_npm
 install_gltf_validator
 bash "$(dirname "$0")/install-studio-e2e.sh"
 echo "install-deps: done"

@@ -31,11 +31,13 @@ set_source_files_properties(${occ_imgui_gl3_source} PROPERTIES
 add_library(occ_studio STATIC
   access.cpp
   camera_control.cpp
+  exports.cpp
   frame_encoder.cpp
   imgui_gl_loader.cpp
   input.cpp
   messages.cpp
   panel_scene.cpp
+  scene_scores.cpp
   server.cpp
   session.cpp
   studio.cpp
@@ -49,7 +51,7 @@ add_library(occ_studio STATIC
 target_include_directories(occ_studio PUBLIC ${PROJECT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated /usr/include/imgui/backends)
 target_link_libraries(occ_studio
-  PUBLIC occ_scenes occ_render occ_analysis occ_exports
+  PUBLIC occ_scenes occ_render occ_analysis occ_exports occ_views
   PRIVATE PkgConfig::IMGUI PkgConfig::TURBOJPEG Boost::headers Threads::Threads nlohmann_json::nlohmann_json
           occ_warnings)
 # Tests include the ImGui-facing headers (ui.h, input.h) to drive the UI with synthetic input.

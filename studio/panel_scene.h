@@ -1,11 +1,11 @@
-// What one studio panel draws for the current view state: the RenderScene (truth, forecast or
-// their diff, hidden classes removed, the ground-truth ego path) the CLI's renderer takes.
-// Until views/ (issue 15's shared view layer) lands this is the studio's own small version.
+// A studio viewport's RenderScene: what views::make_panel() (the panel every view draws: occ
+// video, occ figure, occ render) shows for the current frame and horizon, with the hidden classes
+// taken out, plus the key the prepared-scene cache tells scenes apart by.
 #pragma once
 
 #include <cstdint>
 #include <optional>
-#include <string>
+#include <vector>
 
 #include "render/render_scene.h"
 #include "studio/view_state.h"
@@ -25,6 +25,11 @@ struct PanelSceneKey {
 };
 
 PanelSceneKey panel_scene_key(const ViewState& state, const PanelSpec& panel);
+
+// The look every studio panel shares (shadows; no class-id pass: hover reads the grids).
+RenderScene studio_look(const ViewState& state);
+// The classes the state hides, for views::hide_classes and occ render --hide.
+std::vector<int> hidden_classes(const ViewState& state);
 
 // nullopt when the panel has nothing to show (no forecast at this frame and horizon).
 std::optional<RenderScene> panel_scene(const ViewState& state, const PanelSpec& panel,

@@ -120,6 +120,10 @@ std::optional<Clock::time_point> Session::next_frame_due() const {
     input = !queue_.empty();
   }
   if (input || settle_frames_ > 0) return Clock::now();
+  for (const auto& t : exports_)
+    if (t->changed.load()) return Clock::now();  // a progress bar to redraw
+  if (!data_->forecasts().empty() && data_->scores().generation() != scores_seen_)
+    return Clock::now();  // more scene scores for the browser and the curves
   const double wait = seconds_to_next_frame(state_);
   if (!std::isfinite(wait)) return std::nullopt;
   return last_playback_ +
@@ -186,32 +190,57 @@ void Session::render_viewports(RenderResources& r, const UiOutput& out, FrameTim
   r.ui.make_current();
 }
 
-void Session::export_png(RenderResources& r, const UiOutput& out) {
-  // The viewports side by side, exactly as rendered (the renderer `occ render` uses, same
-  // scene and camera), with a 4-pixel gap.
-  int width = 0, height = 0;
-  for (size_t i = 0; i < out.viewports.size() && i < panels_.size(); ++i) {
-    width += panels_[i].color.width + (i > 0 ? 4 : 0);
-    height = std::max(height, panels_[i].color.height);
-  }
-  if (width == 0 || height == 0) return;
-  ImageRGBA sheet(width, height, 0xffffffff);
-  int x0 = 0;
-  for (size_t i = 0; i < out.viewports.size() && i < panels_.size(); ++i) {
-    const ImageRGBA& c = panels_[i].color;
-    for (int y = 0; y < c.height; ++y)
-      std::copy(c.at(0, y), c.at(0, y) + size_t(c.width) * 4, sheet.at(x0, y));
-    x0 += c.width + 4;
-  }
+std::string Session::export_name(const std::string& what, const std::string& extension) {
   const Scene& sc = data_->dataset().scenes[size_t(state_.scene)];
-  const std::string name = "studio-" + std::to_string(link_->id()) + "-" +
-                           std::to_string(++export_count_) + "-" + sc.name + "-" +
-                           std::to_string(state_.frame) + ".png";
-  const auto path = r.export_dir / name;
-  write_png(path, sheet, PngWriteOptions{6, true, false});
-  const std::string url = r.downloads.add({path, name, "image/png"});
-  memo_.export_message = "exported " + name;
-  link_->send_text(nlohmann::json{{"t", "download"}, {"url", url}, {"name", name}}.dump());
+  return "studio-" + std::to_string(link_->id()) + "-" + std::to_string(++export_count_) + "-" +
+         sc.name + "-" + std::to_string(state_.frame) + what + extension;
+}
+
+void Session::start_exports(RenderResources& r, const UiOutput& out) {
+  for (ExportKind kind : out.requests.exports) {
+    static const char* const extension[] = {".png", ".pdf", ".svg", ".mp4", ".glb"};
+    static const char* const what[] = {"", "-figure", "-figure", "", ""};
+    const std::string name = export_name(what[int(kind)], extension[int(kind)]);
+    // The panels' size as drawn (device pixels), for the PNG.
+    int w = 640, h = 360;
+    if (!panels_.empty() && panels_[0].width > 0) std::tie(w, h) = std::pair{panels_[0].width, panels_[0].height};
+    try {
+      ExportJob job = plan_export(kind, state_, *data_, w, h, r.gl_context, r.export_dir / name);
+      exports_.push_back(r.exporter.submit(std::move(job), name));
+      memo_.export_message.clear();
+    } catch (const Error& e) {
+      memo_.export_message = e.what();
+    }
+  }
+}
+
+void Session::collect_exports(RenderResources& r) {
+  memo_.exports.clear();
+  std::vector<std::shared_ptr<ExportTicket>> running;
+  for (auto& t : exports_) {
+    t->changed.store(false);
+    if (!t->finished.load()) {
+      memo_.exports.push_back({t->name, t->progress.load()});
+      running.push_back(t);
+      continue;
+    }
+    if (!t->error.empty()) {
+      memo_.export_message = t->error;
+      link_->send_text(nlohmann::json{{"t", "error"}, {"message", t->error}}.dump());
+      continue;
+    }
+    static const char* const types[] = {"image/png", "application/pdf", "image/svg+xml",
+                                        "video/mp4", "model/gltf-binary"};
+    const std::string url =
+        r.downloads.add({t->job.output, t->name, types[int(t->job.kind)]});
+    memo_.export_message = "exported " + t->name;
+    std::string command = "occ";
+    for (const std::string& a : t->job.command()) command += " " + a;
+    link_->send_text(nlohmann::json{{"t", "download"}, {"url", url}, {"name", t->name},
+                                    {"command", command}}
+                         .dump());
+  }
+  exports_ = std::move(running);
 }
 
 void Session::export_screen(RenderResources& r, const std::vector<uint8_t>& rgba, int w, int h) {
@@ -220,7 +249,7 @@ void Session::export_screen(RenderResources& r, const std::vector<uint8_t>& rgba
     std::copy(rgba.begin() + ptrdiff_t(size_t(h - 1 - y) * size_t(w) * 4),
               rgba.begin() + ptrdiff_t(size_t(h - y) * size_t(w) * 4), image.at(0, y));
   const std::string name = "studio-" + std::to_string(link_->id()) + "-" +
-                           std::to_string(++export_count_) + "-screen.png";
+                           std::to_string(++export_count_) + "-screen.png";  // not of a scene
   const auto path = r.export_dir / name;
   write_png(path, image, PngWriteOptions{6, true, false});
   const std::string url = r.downloads.add({path, name, "image/png"});
@@ -292,8 +321,9 @@ FrameTimes Session::render(RenderResources& r) {
   advance_playback(state_, *data_, ms_between(last_playback_, t0) / 1000.0);
   last_playback_ = t0;
 
+  collect_exports(r);
+  if (!data_->forecasts().empty()) scores_seen_ = data_->scores().generation();
   UiOutput out;
-  std::vector<uint8_t> pixels_copy;
   try {
     if (!camera_initialised_) {
       state_.camera.apply_preset("chase", GridSpec::occ3d(), ego_height(state_, *data_, memo_),
@@ -331,7 +361,7 @@ FrameTimes Session::render(RenderResources& r) {
       link_->send_text(state_json(out));
     }
     times.encode_ms = ms_between(t3, Clock::now());
-    if (out.requests.export_png) export_png(r, out);
+    start_exports(r, out);
     if (out.requests.export_screen) export_screen(r, pixels, width, height);
     error_.clear();
   } catch (const Error& e) {

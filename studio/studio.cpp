@@ -13,6 +13,7 @@
 #include "render/renderer.h"
 #include "scenes/error.h"
 #include "studio/access.h"
+#include "studio/exports.h"
 #include "studio/embedded_page.h"
 #include "studio/frame_encoder.h"
 #include "studio/internal/session.h"
@@ -65,6 +66,8 @@ Studio::Studio(std::shared_ptr<StudioData> data, StudioOptions options)
     fs::create_directories(s.options.export_dir, ec);
     if (ec) throw Error(s.options.export_dir.string(), "cannot create: " + ec.message());
   }
+  Impl* const woken = impl_.get();
+  s.data->set_wake([woken]() { woken->wake(); });  // more scene scores to show
   ServerOptions so;
   so.host = s.options.host;
   so.port = s.options.port;
@@ -84,7 +87,9 @@ Studio::Studio(std::shared_ptr<StudioData> data, StudioOptions options)
       s.downloads);
 }
 
-Studio::~Studio() = default;
+Studio::~Studio() {
+  impl_->data->set_wake(nullptr);  // the data may outlive the studio
+}
 
 int Studio::port() const {
   return impl_->server->port();
@@ -129,8 +134,11 @@ void Studio::run() {
   std::unique_ptr<Renderer> renderer = create_renderer(Backend::GL, renderer_options);
   JpegEncoder jpeg;
   PreparedCache prepared;
-  RenderResources resources{
-      ui, *renderer, jpeg, *s.downloads, prepared, s.options.export_dir, s.options.jpeg_quality};
+  // Exports run beside the render thread, with their own GL contexts of the same kind.
+  ExportWorker exporter([&s]() { s.wake(); });
+  RenderResources resources{ui,       *renderer,           jpeg,
+                            *s.downloads, prepared,        exporter,
+                            ui.context_kind(), s.options.export_dir, s.options.jpeg_quality};
   std::fprintf(stderr, "studio: rendering with %s; UI on %s\n", renderer->description().c_str(),
                ui.description().c_str());
 

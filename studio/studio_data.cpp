@@ -4,6 +4,7 @@
 
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
+#include "studio/scene_scores.h"
 
 namespace occ::studio {
 
@@ -54,6 +55,27 @@ std::shared_ptr<StudioData> StudioData::open(const fs::path& data,
   return d;
 }
 
+StudioData::~StudioData() = default;
+
+SceneScores& StudioData::scores() {
+  std::lock_guard<std::mutex> lock(wake_mutex_);
+  if (!scores_)
+    scores_ = std::make_unique<SceneScores>(*this, [this]() {
+      std::function<void()> wake;
+      {
+        std::lock_guard<std::mutex> l(wake_mutex_);
+        wake = wake_;
+      }
+      if (wake) wake();
+    });
+  return *scores_;
+}
+
+void StudioData::set_wake(std::function<void()> wake) {
+  std::lock_guard<std::mutex> lock(wake_mutex_);
+  wake_ = std::move(wake);
+}
+
 int StudioData::horizon() const {
   int h = 0;
   for (const ForecastSource& f : forecasts_) h = std::max(h, f.manifest.horizon);
@@ -85,7 +107,17 @@ std::shared_ptr<const OccupancyGrid> StudioData::truth(int scene, int frame) {
   return grid;
 }
 
+fs::path StudioData::truth_path(int scene, int frame) const {
+  if (single_file_) return single_path_;
+  const Scene& s = dataset_.scenes.at(size_t(scene));
+  return frame_labels_path(dataset_.root, s, s.frames.at(size_t(frame)));
+}
+
 std::shared_ptr<const Forecast> StudioData::forecast_sample(int forecaster, int scene, int anchor) {
+  if (forecaster < 0 || forecaster >= int(forecasts_.size()) || single_file_ || scene < 0 ||
+      scene >= int(dataset_.scenes.size()) || anchor < 0 ||
+      anchor >= int(dataset_.scenes[size_t(scene)].frames.size()))
+    return nullptr;
   const auto key = std::make_tuple(forecaster, scene, anchor);
   {
     std::lock_guard<std::mutex> lock(mutex_);

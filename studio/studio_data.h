@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <list>
 #include <map>
 #include <memory>
@@ -20,6 +21,8 @@
 
 namespace occ::studio {
 
+class SceneScores;
+
 struct ForecastSource {
   std::filesystem::path dir;
   ForecastManifest manifest;
@@ -30,6 +33,7 @@ class StudioData {
  public:
   // `data`: a dataset root (with occ_infos.json), a labels.npz, or a folder holding one.
   // Throws occ::Error naming the path when it is none of these or a forecast folder is invalid.
+  ~StudioData();
   static std::shared_ptr<StudioData> open(const std::filesystem::path& data,
                                           const std::vector<std::filesystem::path>& forecasts);
 
@@ -46,10 +50,19 @@ class StudioData {
   // The forecast grid shown at frame `frame` for horizon h, or nullptr when that forecaster
   // made no forecast at frame - h (or its horizon is shorter than h).
   std::shared_ptr<const OccupancyGrid> forecast(int forecaster, int scene, int frame, int h);
+  // The whole forecast made at frame `anchor` (its last observed frame), or nullptr when that
+  // forecaster made none there.
+  std::shared_ptr<const Forecast> forecast_sample(int forecaster, int scene, int anchor);
+  // The labels.npz of a frame (the single file's own path).
+  std::filesystem::path truth_path(int scene, int frame) const;
+
+  // Per-scene scores of the forecasts (studio/scene_scores.h), scored in the background.
+  SceneScores& scores();
+  // Called when more scores are ready (the studio wakes its render thread).
+  void set_wake(std::function<void()> wake);
 
  private:
   StudioData() = default;
-  std::shared_ptr<const Forecast> forecast_sample(int forecaster, int scene, int anchor);
 
   std::string source_;
   bool single_file_ = false;
@@ -64,6 +77,10 @@ class StudioData {
   std::list<std::pair<std::pair<int, int>, std::shared_ptr<const OccupancyGrid>>> grids_;
   std::list<std::pair<std::tuple<int, int, int>, std::shared_ptr<const Forecast>>> samples_;
   std::map<std::tuple<int, int, int>, bool> missing_;  // forecast samples known absent
+
+  std::mutex wake_mutex_;
+  std::function<void()> wake_;
+  std::unique_ptr<SceneScores> scores_;  // last: its thread stops before the rest goes
 };
 
 }  // namespace occ::studio

@@ -37,22 +37,75 @@ void apply_preset(ViewState& state, StudioData& data, UiMemo& memo, const std::s
   state.camera.apply_preset(name, GridSpec::occ3d(), ego_height(state, data, memo), 1280, 720);
 }
 
-// Step: the dataset browser (scenes with their split and length).
-void draw_browser(ViewState& state, StudioData& data, UiOutput& out, float s) {
+// The per-scene scores and horizon curves, refreshed when a scene more is scored.
+void update_scores(const ViewState& state, StudioData& data, UiMemo& memo) {
+  if (data.forecasts().empty() || data.single_file()) {
+    memo.scores.clear();
+    return;
+  }
+  SceneScores& scores = data.scores();
+  const auto key = std::make_tuple(int(state.convention), state.horizon, state.scene,
+                                   scores.generation());
+  if (memo.scores_key == key && memo.scores.size() == data.forecasts().size()) return;
+  memo.scores_key = key;
+  memo.scores.clear();
+  for (size_t f = 0; f < data.forecasts().size(); ++f)
+    memo.scores.push_back(scores.view(int(f), state.convention, state.horizon, state.scene));
+}
+
+// The scenes in the order the list shows them: dataset order, or worst forecast first (lowest
+// mIoU of the first forecaster at the horizon; unscored scenes last).
+std::vector<int> scene_order(const ViewState& state, const StudioData& data, const UiMemo& memo) {
+  std::vector<int> order(data.dataset().scenes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = int(i);
+  if (!state.sort_by_error || memo.scores.empty()) return order;
+  const auto& sc = memo.scores[0].scenes;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    const bool ha = size_t(a) < sc.size() && sc[size_t(a)], hb = size_t(b) < sc.size() && sc[size_t(b)];
+    if (ha != hb) return ha;
+    return ha && sc[size_t(a)]->miou < sc[size_t(b)]->miou;
+  });
+  return order;
+}
+
+// Step: the dataset browser (scenes with their split, length and forecast score).
+void draw_browser(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& out, float s) {
   const Dataset& ds = data.dataset();
   ImGui::TextDisabled("%s", data.single_file() ? "single frame" : "dataset");
   ImGui::TextWrapped("%s", data.source().c_str());
+  const bool scored = !memo.scores.empty();
+  if (scored) {
+    const ScoreView& v = memo.scores[0];
+    ImGui::Checkbox("worst first", &state.sort_by_error);
+    remember(out, "sort_by_error");
+    ImGui::SameLine();
+    if (v.done < v.total)
+      ImGui::TextDisabled("mIoU %s +%.1f s: scoring %d/%d", data.forecasts()[0].label.c_str(),
+                          state.horizon * 0.5, v.done, v.total);
+    else
+      ImGui::TextDisabled("mIoU %s +%.1f s", data.forecasts()[0].label.c_str(), state.horizon * 0.5);
+  }
   if (ImGui::BeginListBox("##scenes", ImVec2(-1, 110 * s))) {
-    for (int i = 0; i < int(ds.scenes.size()); ++i) {
+    int row = 0;
+    for (int i : scene_order(state, data, memo)) {
       const Scene& sc = ds.scenes[size_t(i)];
+      char score[32] = "";
+      if (scored) {
+        const auto& v = memo.scores[0].scenes;
+        if (size_t(i) < v.size() && v[size_t(i)])
+          std::snprintf(score, sizeof score, "  %.1f", 100.0 * v[size_t(i)]->miou);
+        else
+          std::snprintf(score, sizeof score, "  -");
+      }
       char label[256];
       const std::string& split = data.split_of(i);
-      std::snprintf(label, sizeof label, "%s  %s%s%s  %d frames##%d", sc.name.c_str(),
+      std::snprintf(label, sizeof label, "%s  %s%s%s  %d frames%s##%d", sc.name.c_str(),
                     split.empty() ? "" : "[", split.c_str(), split.empty() ? "" : "]",
-                    int(sc.frames.size()), i);
+                    int(sc.frames.size()), score, i);
       if (ImGui::Selectable(label, i == state.scene) && i != state.scene)
         select_scene(state, data, i);
       remember(out, ("scene_" + std::to_string(i)).c_str());
+      remember(out, ("scene_row_" + std::to_string(row++)).c_str());
     }
     ImGui::EndListBox();
   }
@@ -79,9 +132,38 @@ void draw_classes(ViewState& state, UiOutput& out) {
   ImGui::EndTable();
 }
 
+// The horizon curves: mIoU against the step ahead, over this scene and over every scene scored.
+void draw_curves(StudioData& data, const UiMemo& memo, UiOutput& out) {
+  if (memo.scores.empty()) return;
+  ImGui::TextDisabled("mIoU by horizon (0.5 .. %.1f s): this scene / all scenes",
+                      0.5 * double(memo.scores[0].all_curve.size()));
+  for (size_t f = 0; f < memo.scores.size(); ++f) {
+    const ScoreView& v = memo.scores[f];
+    for (int which = 0; which < 2; ++which) {
+      const std::vector<double>& curve = which == 0 ? v.scene_curve : v.all_curve;
+      std::vector<float> values;
+      std::string text;
+      for (double x : curve) {
+        values.push_back(std::isnan(x) ? 0.0f : float(100.0 * x));
+        char b[16] = "-";
+        if (!std::isnan(x)) std::snprintf(b, sizeof b, "%.0f", 100.0 * x);
+        text += (text.empty() ? "" : " ") + std::string(b);
+      }
+      const std::string label = data.forecasts()[f].label + (which == 0 ? " (scene)" : " (all)");
+      ImGui::PushID(int(f * 2 + size_t(which)));
+      ImGui::PlotLines("##curve", values.data(), int(values.size()), 0, text.c_str(), 0.0f, 100.0f,
+                       ImVec2(ImGui::GetContentRegionAvail().x * 0.55f, ImGui::GetFrameHeight() * 2));
+      ImGui::PopID();
+      remember(out, which == 0 ? "curve_scene" : "curve_all");
+      ImGui::SameLine();
+      ImGui::TextUnformatted(label.c_str());
+    }
+  }
+}
+
 // Step: per-class IoU of each forecast at the current frame and horizon, from the same
 // accumulator `occ eval` uses.
-void draw_metrics(ViewState& state, StudioData& data, UiMemo& memo) {
+void draw_metrics(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& out) {
   if (data.forecasts().empty()) {
     ImGui::TextDisabled("no forecasts (open with -f FORECAST_DIR)");
     return;
@@ -141,6 +223,7 @@ void draw_metrics(ViewState& state, StudioData& data, UiMemo& memo) {
     row(std::string(class_name(c)).c_str(),
         [c](const StepScores& sc) { return sc.class_iou[size_t(c)]; });
   ImGui::EndTable();
+  draw_curves(data, memo, out);
 }
 
 // Step: play/pause, the frame scrubber, the horizon, speed, camera presets and exports.
@@ -200,12 +283,32 @@ void draw_timeline(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& o
     if (current) ImGui::PopStyleColor();
     remember(out, ("preset_" + name).c_str());
   }
-  ImGui::SameLine(0, 30 * s);
-  if (ImGui::Button("Export PNG")) out.requests.export_png = true;
-  remember(out, "export_png");
+
+  // Exports: each runs in the background (studio/exports.h) and downloads when done.
+  ImGui::TextUnformatted("export");
+  static const std::pair<ExportKind, const char*> kinds[] = {
+      {ExportKind::Png, "export_png"},        {ExportKind::FigurePdf, "export_figure_pdf"},
+      {ExportKind::FigureSvg, "export_figure_svg"}, {ExportKind::Video, "export_mp4"},
+      {ExportKind::Gltf, "export_gltf"}};
+  for (const auto& [kind, name] : kinds) {
+    ImGui::SameLine();
+    const std::string why = export_unavailable(kind, state, data);
+    if (!why.empty()) ImGui::BeginDisabled();
+    if (ImGui::Button(export_label(kind))) out.requests.exports.push_back(kind);
+    if (!why.empty()) {
+      ImGui::EndDisabled();
+      if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("%s", why.c_str());
+    }
+    remember(out, name);
+  }
   ImGui::SameLine();
   if (ImGui::Button("Screenshot")) out.requests.export_screen = true;
   remember(out, "export_screen");
+  for (const UiMemo::ExportLine& e : memo.exports) {
+    ImGui::SameLine();
+    ImGui::ProgressBar(float(e.progress), ImVec2(110 * s, 0), e.name.c_str());
+    remember(out, "export_progress");
+  }
   if (!memo.export_message.empty()) {
     ImGui::SameLine();
     ImGui::TextDisabled("%s", memo.export_message.c_str());
@@ -346,18 +449,19 @@ UiOutput draw_ui(ViewState& state, StudioData& data, ViewportSource& viewports, 
   UiOutput out;
   const ImVec2 display = ImGui::GetIO().DisplaySize;
   const float side = std::min(360 * s, display.x * 0.35f);
-  const float timeline_h = std::min(data.horizon() > 0 ? 104 * s : 80 * s, display.y * 0.4f);
+  const float timeline_h = std::min(data.horizon() > 0 ? 128 * s : 104 * s, display.y * 0.4f);
 
   handle_shortcuts(state, data);
+  update_scores(state, data, memo);
 
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(side, display.y));
   ImGui::Begin("OccLLaMA studio", nullptr, kFixedWindow);
   if (ImGui::CollapsingHeader("Scenes", ImGuiTreeNodeFlags_DefaultOpen))
-    draw_browser(state, data, out, s);
+    draw_browser(state, data, memo, out, s);
   if (ImGui::CollapsingHeader("Classes", ImGuiTreeNodeFlags_DefaultOpen)) draw_classes(state, out);
   if (ImGui::CollapsingHeader("Metrics", ImGuiTreeNodeFlags_DefaultOpen))
-    draw_metrics(state, data, memo);
+    draw_metrics(state, data, memo, out);
   ImGui::End();
 
   ImGui::SetNextWindowPos(ImVec2(side, display.y - timeline_h));

@@ -15,6 +15,8 @@
 #include <Eigen/Core>
 
 #include "analysis/occupancy_metrics.h"
+#include "studio/exports.h"
+#include "studio/scene_scores.h"
 #include "studio/view_state.h"
 
 namespace occ::studio {
@@ -39,8 +41,8 @@ class ViewportSource {
 
 // What the user asked for this frame, beyond the view state.
 struct UiRequests {
-  bool export_png = false;     // the viewports as one PNG
-  bool export_screen = false;  // the whole studio frame as a lossless PNG
+  std::vector<ExportKind> exports;  // background exports asked for (studio/exports.h)
+  bool export_screen = false;       // the whole studio frame as a lossless PNG
 };
 
 // The voxel under the mouse.
@@ -69,6 +71,15 @@ struct UiMemo {
   std::tuple<int, int> ego_key{-1, -1};
   float ego_height = 0;
   std::string export_message;
+  // Per-scene scores (studio/scene_scores.h) as last asked for: forecaster 0 at the horizon.
+  std::tuple<int, int, int, int> scores_key{-1, -1, -1, -1};  // convention, horizon, scene, gen
+  std::vector<ScoreView> scores;                               // per forecaster
+  // The exports in flight, as the session last saw them.
+  struct ExportLine {
+    std::string name;
+    double progress = 0;  // 0..1
+  };
+  std::vector<ExportLine> exports;
 };
 
 // Draws every window for this frame and applies the user's input to `state`. `scale` is the

@@ -10,12 +10,13 @@
 #include "render/render_scene.h"
 #include "scenes/classes.h"
 #include "studio/camera_control.h"
+#include "views/panel.h"
 
 namespace occ::studio {
 
 class StudioData;
 
-enum class PanelKind { Truth, Forecast, Diff };
+using PanelKind = views::PanelKind;  // one "what a panel shows" (views/panel.h)
 
 struct PanelSpec {
   PanelKind kind = PanelKind::Truth;
@@ -40,6 +41,7 @@ struct ViewState {
   bool shadows = true;
   bool trajectory = true;
   MetricConvention convention = MetricConvention::OccWorld;
+  bool sort_by_error = false;  // the scene list: worst first forecast mIoU at the horizon
 
   ViewState();
   // Every class visible?

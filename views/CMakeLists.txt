@@ -3,6 +3,10 @@
 # overlays, the video step planner and frame pipeline, and make_video(). Sits above render,
 # analysis and exports, below app.
 add_library(occ_views STATIC
+  camera_choice.cpp
+  figure_job.cpp
+  frame_mesh.cpp
+  frame_render.cpp
   frame_ref.cpp
   panel.cpp
   panel_text.cpp

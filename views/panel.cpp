@@ -1,6 +1,7 @@
 #include "views/panel.h"
 
 #include <algorithm>
+#include <array>
 
 #include "render/renderer.h"  // kPixel* diff labels
 #include "render/scene_geometry.h"
@@ -77,6 +78,19 @@ PanelView make_panel(PanelKind kind, const PanelSample& s, const RenderScene& ba
                        style.predicted));
   }
   return v;
+}
+
+void hide_classes(RenderScene& scene, const std::vector<int>& classes) {
+  if (classes.empty()) return;
+  std::array<bool, 256> hidden{};
+  for (int c : classes)
+    if (c >= 0 && c < kNumSemanticClasses) hidden[size_t(c)] = true;
+  auto apply = [&](OccupancyGrid& g) {
+    for (uint8_t& v : g.semantics)
+      if (hidden[v]) v = kFree;
+  };
+  apply(scene.grid);
+  if (scene.truth) apply(*scene.truth);
 }
 
 std::vector<LegendItem> panel_legend(const LegendRequest& rq) {

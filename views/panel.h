@@ -67,6 +67,10 @@ struct PanelView {
 PanelView make_panel(PanelKind kind, const PanelSample& sample, const RenderScene& base,
                      const PanelStyle& style);
 
+// Draws the given classes as free space in the scene's grid and truth (the views' class
+// visibility toggles, occ render --hide).
+void hide_classes(RenderScene& scene, const std::vector<int>& classes);
+
 // The legend under a set of panels: the classes present, the diff colours when a diff is shown,
 // and the path swatches (none where the label is empty).
 struct LegendRequest {

@@ -18,6 +18,18 @@ std::string signed_seconds(double t) {
   return buf;
 }
 
+std::string exact(float v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", double(v));
+  return buf;
+}
+
+std::string exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 std::string compact_count(uint64_t n) {
   if (n >= 10000) return fixed(n / 1000.0, 0) + "k";
   if (n >= 1000) return fixed(n / 1000.0, 1) + "k";

@@ -14,6 +14,9 @@ namespace occ::views {
 std::string fixed(double v, int decimals);  // "%.*f"
 std::string signed_seconds(double t);       // "+1.5 s", "-0.5 s", "0.0 s"
 std::string compact_count(uint64_t n);      // 950, 1.2k, 12k
+// Numbers on generated command lines: digits enough to parse back to the same value.
+std::string exact(float v);   // "%.9g"
+std::string exact(double v);  // "%.17g"
 
 // How far the ego is from the origin at waypoint `index` (0-based) of `path`; nullopt when it
 // is missing or invalid.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <future>
 #include <map>
 #include <memory>
@@ -182,7 +183,7 @@ VideoResult make_video(const VideoJob& job) {
       panel_legend(legend));
   const GridSpec spec = truth.begin()->second.spec;
   const PanelRect& pr = compositor.panel(0);
-  const Camera camera = camera_preset(job.view, spec, pr.w, pr.h);
+  const Camera camera = choose_camera(job.camera, spec, pr.w, pr.h);
   std::unique_ptr<Renderer> renderer =
       create_renderer(job.backend, RendererOptions{job.gl_context});
   result.renderer = renderer->description();
@@ -310,6 +311,38 @@ VideoResult make_video(const VideoJob& job) {
   result.frames = int64_t(steps.size());
   result.seconds = ms_since(t_start) / 1000.0;
   return result;
+}
+
+}  // namespace occ::views
+
+namespace occ::views {
+
+std::vector<std::string> video_arguments(const VideoJob& j) {
+  static const char* const layouts[] = {"single", "side-by-side", "triple", "grid"};
+  std::vector<std::string> a{j.data.string() + ":" + j.scene};
+  for (const auto& f : j.forecasts) a.insert(a.end(), {"-f", f.string()});
+  for (const auto& l : j.labels) a.insert(a.end(), {"--label", l});
+  a.insert(a.end(), {"--layout", layouts[int(j.layout)], "--walk",
+                     j.walk == VideoWalk::Rolling ? "rolling" : "anchor"});
+  if (j.walk == VideoWalk::Rolling) {
+    a.insert(a.end(), {"--horizon", exact(j.horizon_steps * kStepSeconds)});
+  } else {
+    if (j.anchor >= 0) a.insert(a.end(), {"--anchor", std::to_string(j.anchor)});
+    a.insert(a.end(), {"--history", std::to_string(j.history_steps)});
+  }
+  const std::vector<std::string> cam = camera_arguments(j.camera);
+  a.insert(a.end(), cam.begin(), cam.end());
+  a.insert(a.end(), {"--backend", std::string(backend_name(j.backend)), "--gl",
+                     std::string(gl_context_name(j.gl_context)), "--size",
+                     std::to_string(j.width) + "x" + std::to_string(j.height), "--fps", exact(j.fps),
+                     "-o", j.output.string(), "--palette", std::string(palette_name(j.palette)),
+                     "--metric", j.convention == MetricConvention::Occ3D ? "occ3d" : "occworld",
+                     "--crf", std::to_string(j.video.crf), "--preset", j.video.preset, "--ssaa",
+                     std::to_string(j.supersample)});
+  if (!j.shadows) a.push_back("--no-shadows");
+  if (!j.trajectories) a.push_back("--no-trajectories");
+  if (!j.video.allow_fallback) a.push_back("--strict-codec");
+  return a;
 }
 
 }  // namespace occ::views

@@ -15,6 +15,7 @@
 #include "exports/video_writer.h"
 #include "render/renderer.h"
 #include "scenes/classes.h"
+#include "views/camera_choice.h"
 #include "views/step_planner.h"  // VideoWalk
 
 namespace occ::views {
@@ -31,7 +32,7 @@ struct VideoJob {
   int horizon_steps = 2;  // rolling: steps ahead (1..horizon), 2 = 1.0 s
   int anchor = -1;        // anchor: frame index of the last observed frame; -1 = first sample
   int history_steps = 3;  // anchor: observed frames shown before it (3 = t from -1.5 s)
-  std::string view = "chase";
+  CameraChoice camera;  // a preset (follows the ego: grids are ego-centred) or a custom pose
   Backend backend = Backend::GL;
   GlContextKind gl_context = GlContextKind::Auto;  // --gl
   int width = 1920, height = 1080;
@@ -61,5 +62,8 @@ struct VideoResult {
 };
 
 VideoResult make_video(const VideoJob& job);
+
+// The job's `occ video` options (everything after "video"), progress and cancel left out.
+std::vector<std::string> video_arguments(const VideoJob& job);
 
 }  // namespace occ::views

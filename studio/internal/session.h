@@ -15,6 +15,7 @@
 
 #include "render/camera.h"
 #include "render/renderer.h"
+#include "studio/exports.h"
 #include "studio/frame_encoder.h"
 #include "studio/input.h"
 #include "studio/panel_scene.h"
@@ -55,6 +56,8 @@ struct RenderResources {
   JpegEncoder& jpeg;
   DownloadRegistry& downloads;
   PreparedCache& prepared;
+  ExportWorker& exporter;
+  GlContextKind gl_context;  // the render thread's, for the exports' GL contexts
   std::filesystem::path export_dir;
   int jpeg_quality = 85;
 };
@@ -101,7 +104,9 @@ class Session : public ClientHandler {
 
   void ensure_context(UiRenderer& ui);
   void render_viewports(RenderResources& r, const UiOutput& out, FrameTimes& times);
-  void export_png(RenderResources& r, const UiOutput& out);
+  void start_exports(RenderResources& r, const UiOutput& out);
+  void collect_exports(RenderResources& r);
+  std::string export_name(const std::string& what, const std::string& extension);
   void export_screen(RenderResources& r, const std::vector<uint8_t>& rgba_bottom_up, int w, int h);
   std::string state_json(const UiOutput& out) const;
 
@@ -126,6 +131,8 @@ class Session : public ClientHandler {
   size_t last_hash_ = 0;
   uint64_t frames_sent_ = 0;
   int export_count_ = 0;
+  int scores_seen_ = -1;  // SceneScores::generation() at the last frame
+  std::vector<std::shared_ptr<ExportTicket>> exports_;  // in flight
   std::string error_;
   bool camera_initialised_ = false;
 };

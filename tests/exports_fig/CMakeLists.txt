@@ -1,5 +1,6 @@
-# Figures, plots and meshes (exports/). External tools (node + gltf-validator, pdfinfo, pdftoppm)
-# are optional: the tests that need them skip when they are absent.
+# Figures, plots and meshes (exports/). The glTF validation (node + gltf-validator, from
+# scripts/install-deps.sh) and the real Occ3D frame fail when missing; pdftoppm's raster check
+# skips without poppler-utils.
 find_package(assimp REQUIRED)
 find_package(EXPAT REQUIRED)
 

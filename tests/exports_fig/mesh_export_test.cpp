@@ -194,9 +194,10 @@ std::string find_gltf_validator() {
 }
 
 TEST(MeshExport, KhronosValidatorReportsNoErrors) {
-  if (!test::have_program("node")) GTEST_SKIP() << "node is not installed";
+  // CI fails, never skips, when the validator cannot run (scripts/install-deps.sh installs it).
+  ASSERT_TRUE(test::have_program("node")) << "node is not installed (scripts/install-deps.sh)";
   std::string modules = find_gltf_validator();
-  if (modules.empty()) GTEST_SKIP() << "gltf-validator not found (scripts/install-deps.sh installs it)";
+  ASSERT_FALSE(modules.empty()) << "gltf-validator not found (scripts/install-deps.sh installs it)";
   fs::path dir = test::scratch_dir("mesh_validator");
   VoxelMesh mesh = export_mesh_of(small_grid());
   std::string script = std::string(OCC_SOURCE_DIR) + "/tests/exports_fig/validate_gltf.js";
@@ -218,7 +219,7 @@ TEST(MeshExport, KhronosValidatorReportsNoErrors) {
 
 TEST(MeshExport, RealOcc3dFrameValidates) {
   fs::path sample = fs::path(OCC_SHARED_DIR) / "data/occ3d_sample/labels.npz";
-  if (!fs::exists(sample)) GTEST_SKIP() << "no real Occ3D frame at " << sample;
+  ASSERT_TRUE(fs::exists(sample)) << "no real Occ3D frame at " << sample;  // must not be skipped
   fs::path dir = test::scratch_dir("mesh_real");
   OccupancyGrid g = read_labels_npz(sample);
   VoxelMesh mesh = export_mesh_of(g);
@@ -244,9 +245,9 @@ TEST(MeshExport, RealOcc3dFrameValidates) {
   EXPECT_GE(lo.z, -40.001f);
   EXPECT_LE(hi.z, 40.001f);
   EXPECT_GT(hi.x - lo.x, 70.0f) << "the real frame spans most of the 80 m grid";
-  if (!test::have_program("node")) return;
+  ASSERT_TRUE(test::have_program("node")) << "node is not installed (scripts/install-deps.sh)";
   std::string modules = find_gltf_validator();
-  if (modules.empty()) return;
+  ASSERT_FALSE(modules.empty()) << "gltf-validator not found (scripts/install-deps.sh installs it)";
   std::string out;
   EXPECT_EQ(test::run_command("node " + std::string(OCC_SOURCE_DIR) + "/tests/exports_fig/validate_gltf.js " +
                                   modules + " " + (dir / "real.glb").string(),

@@ -15,6 +15,14 @@ if(TARGET occ_studio)
     SOURCES test_server.cpp
     LIBS occ_studio TIMEOUT 120)
   find_package(Boost 1.74 REQUIRED)
+  if(TARGET occ)
+    # The exports against the real commands: runs the occ executable (fails when it is missing).
+    occ_add_test(test_studio_exports
+      SOURCES test_exports.cpp
+      LIBS occ_studio occ_studio_test_world TIMEOUT 300)
+    target_compile_definitions(test_studio_exports PRIVATE OCC_EXECUTABLE="$<TARGET_FILE:occ>")
+    add_dependencies(test_studio_exports occ)
+  endif()
   target_link_libraries(test_studio_server PRIVATE Boost::headers)
 endif()
 

@@ -267,20 +267,40 @@ TEST(StudioUi, PanelsAreTruthForecastAndDiff) {
 }
 
 TEST(StudioUi, ExportButtonsRequestExportsOnce) {
-  UiDriver ui(world_data());
-  const ImVec2 p = ui.at("export_png");
-  ui.push(EventKind::MouseMove, p);
-  ui.push(EventKind::MouseDown, p);
-  ui.push(EventKind::MouseUp, p);
-  // The move, the press and the release each get a frame; the release frame reports the click.
-  int requests = 0;
-  for (int i = 0; i < 6; ++i) {
-    ui.frame();
-    if (ui.out.requests.export_png) ++requests;
-    EXPECT_FALSE(ui.out.requests.export_screen);
+  const std::pair<const char*, ExportKind> buttons[] = {{"export_png", ExportKind::Png},
+                                                        {"export_figure_pdf", ExportKind::FigurePdf},
+                                                        {"export_figure_svg", ExportKind::FigureSvg},
+                                                        {"export_mp4", ExportKind::Video},
+                                                        {"export_gltf", ExportKind::Gltf}};
+  for (const auto& [name, kind] : buttons) {
+    UiDriver ui(world_data());
+    const ImVec2 p = ui.at(name);
+    ui.push(EventKind::MouseMove, p);
+    ui.push(EventKind::MouseDown, p);
+    ui.push(EventKind::MouseUp, p);
+    // The move, the press and the release each get a frame; the release frame reports the click.
+    int requests = 0;
+    for (int i = 0; i < 6; ++i) {
+      ui.frame();
+      for (ExportKind k : ui.out.requests.exports) {
+        EXPECT_EQ(k, kind) << name;
+        ++requests;
+      }
+      EXPECT_FALSE(ui.out.requests.export_screen);
+    }
+    EXPECT_EQ(requests, 1) << name;
+    EXPECT_TRUE(ui.queue.empty());
   }
-  EXPECT_EQ(requests, 1);
-  EXPECT_TRUE(ui.queue.empty());
+}
+
+TEST(StudioUi, ExportProgressIsShown) {
+  UiDriver ui(world_data());
+  ui.memo.exports.push_back({"studio-1-1-scene.mp4", 0.25});
+  ui.frame();
+  EXPECT_TRUE(ui.out.widgets.count("export_progress"));
+  ui.memo.exports.clear();
+  ui.frame();
+  EXPECT_FALSE(ui.out.widgets.count("export_progress"));
 }
 
 TEST(StudioUi, SingleLabelsFileShowsOneTruthPanel) {
@@ -379,6 +399,48 @@ TEST(StudioViewState, ForecastPanelsWalkLikeRollingVideo) {
   const Scene& sc = data->dataset().scenes[0];
   const Forecast f = read_forecast(test::studio_world().copy, sc.name, sc.frames[1].token);
   EXPECT_EQ(g->semantics, f.steps[1].semantics);
+}
+
+}  // namespace
+}  // namespace occ::studio
+
+namespace occ::studio {
+namespace {
+
+// The browser's per-scene scores are the accumulator `occ eval` uses, summed over every anchor
+// with a forecast; the list sorts worst first; the metrics panel draws the horizon curves.
+TEST(StudioUi, SceneScoresSortTheBrowserWorstFirst) {
+  auto data = world_data();
+  data->scores().wait(0, MetricConvention::OccWorld);
+  UiDriver ui(data);
+  ui.state.horizon = 2;
+  ui.frame();
+  ASSERT_EQ(ui.memo.scores.size(), 1u);
+  const ScoreView& v = ui.memo.scores[0];
+  ASSERT_EQ(v.done, v.total);
+  const int scenes = int(data->dataset().scenes.size());
+  for (int s = 0; s < scenes; ++s) {
+    // The same numbers, straight from the accumulator over the rolling walk's pairs.
+    OccupancyMetrics m(1);
+    for (int n = 0; n < int(data->dataset().scenes[size_t(s)].frames.size()); ++n)
+      if (auto g = data->forecast(0, s, n, 2)) m.add(0, *g, *data->truth(s, n));
+    ASSERT_TRUE(v.scenes[size_t(s)].has_value()) << s;
+    EXPECT_NEAR(v.scenes[size_t(s)]->miou, m.scores(0).miou, 1e-12) << s;
+    EXPECT_EQ(v.scenes[size_t(s)]->frames, m.scores(0).frames);
+  }
+  int worst = 0;
+  for (int s = 1; s < scenes; ++s)
+    if (v.scenes[size_t(s)]->miou < v.scenes[size_t(worst)]->miou) worst = s;
+  ui.click("sort_by_error");
+  ui.run();
+  EXPECT_TRUE(ui.state.sort_by_error);
+  EXPECT_FLOAT_EQ(ui.rect("scene_" + std::to_string(worst))[1], ui.rect("scene_row_0")[1]);
+  // The curves: one value per step; this scene's at the horizon equals its browser score.
+  EXPECT_TRUE(ui.out.widgets.count("curve_scene"));
+  EXPECT_TRUE(ui.out.widgets.count("curve_all"));
+  const ScoreView& w = ui.memo.scores[0];
+  ASSERT_EQ(w.scene_curve.size(), size_t(data->forecasts()[0].manifest.horizon));
+  EXPECT_NEAR(w.scene_curve[1], w.scenes[size_t(ui.state.scene)]->miou, 1e-12);
 }
 
 }  // namespace

@@ -97,6 +97,13 @@ try {
     await page.mouse.up();
   };
   const frames = () => page.evaluate(() => window.studio.frames);
+  // Presses an export button and waits for the file: the export runs in the background, so the
+  // UI keeps drawing (a progress bar) until the download message comes.
+  const exportAndDownload = async (st, name) => {
+    const downloadPromise = page.waitForEvent("download", { timeout: 60000 });
+    await click(st, name);
+    return await downloadPromise;
+  };
   const shot = async (name) => {
     await page.waitForTimeout(300);  // the last frame drawn
     const file = path.join(shots, name + ".png");
@@ -176,10 +183,8 @@ try {
   await shot("studio-hover");
   log("hover voxel " + JSON.stringify(s.hover));
 
-  // Step 9: export a PNG; the browser downloads it.
-  const downloadPromise = page.waitForEvent("download", { timeout: 30000 });
-  await click(s, "export_png");
-  const download = await downloadPromise;
+  // Step 9: export a PNG; it is made in the background and the browser downloads it.
+  const download = await exportAndDownload(s, "export_png");
   const saved = path.join(work, "downloaded-" + download.suggestedFilename());
   await download.saveAs(saved);
   const png = fs.readFileSync(saved);
@@ -187,7 +192,19 @@ try {
   const pngWidth = png.readUInt32BE(16), pngHeight = png.readUInt32BE(20);
   const sum = [0, 1, 2].map((i) => s.widgets["viewport_" + i][2]).reduce((a, b) => a + b, 0);
   if (Math.abs(pngWidth - (sum + 8)) > 3) fail("exported PNG is " + pngWidth + " wide, viewports sum to " + (sum + 8));
+  const pngMessage = (await page.evaluate(() => window.studio.downloads)).slice(-1)[0];
+  if (!/^occ render \S+:\S+:\d+ --view custom --eye /.test(pngMessage.command || ""))
+    fail("the PNG export names no occ render command for its truth panel: " + pngMessage.command);
+  const exported = fs.readFileSync(path.join(exportsDir, download.suggestedFilename()));
+  if (Buffer.compare(exported, png) !== 0) fail("the download differs from the exported file");
   log("downloaded " + download.suggestedFilename() + " (" + pngWidth + "x" + pngHeight + ", " + png.length + " bytes)");
+
+  // Step 9b: a glTF of the frame, the same way.
+  const glb = await exportAndDownload(s, "export_gltf");
+  const glbPath = path.join(work, "downloaded-" + glb.suggestedFilename());
+  await glb.saveAs(glbPath);
+  if (fs.readFileSync(glbPath).toString("latin1", 0, 4) !== "glTF") fail("the glTF download is not a GLB: " + glbPath);
+  log("downloaded " + glb.suggestedFilename());
 
   // Step 10: keys: right arrow steps back from... the last frame is the end; left steps back.
   const f0 = s.frame;

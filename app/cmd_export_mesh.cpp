@@ -21,11 +21,13 @@ void run_export_mesh(const views::FrameMeshJob& a) {
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::string files = r.files.front().string();
   for (size_t i = 1; i < r.files.size(); ++i) files += " + " + r.files[i].filename().string();
-  std::printf("wrote %s (%s): %zu vertices, %zu triangles, %zu line segments, %d materials%s in %.0f ms\n",
-              files.c_str(), std::string(mesh_format_name(fm.format)).c_str(), r.vertices, r.triangles,
-              r.line_segments, r.materials,
-              !fm.trajectory ? (fm.dataset_frame ? "" : " (no dataset: no trajectory)") : ", ego trajectory",
-              ms);
+  std::printf(
+      "wrote %s (%s): %zu vertices, %zu triangles, %zu line segments, %d materials%s in %.0f ms\n",
+      files.c_str(), std::string(mesh_format_name(fm.format)).c_str(), r.vertices, r.triangles,
+      r.line_segments, r.materials,
+      !fm.trajectory ? (fm.dataset_frame ? "" : " (no dataset: no trajectory)")
+                     : ", ego trajectory",
+      ms);
 }
 
 }  // namespace

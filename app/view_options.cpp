@@ -66,8 +66,8 @@ std::pair<int, int> parse_size(const std::string& s, int min_side) {
   char x = 0, extra = 0;
   if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
       w < min_side || h < min_side || w > 16384 || h > 16384)
-    throw Error("--size", "expected WIDTHxHEIGHT (" + std::to_string(min_side) +
-                              "..16384), got '" + s + "'");
+    throw Error("--size",
+                "expected WIDTHxHEIGHT (" + std::to_string(min_side) + "..16384), got '" + s + "'");
   return {w, h};
 }
 

@@ -152,10 +152,10 @@ ExportJob plan_export(ExportKind kind, const ViewState& state, StudioData& data,
         v.labels.push_back(fc.label);
       }
       // The layout on screen: truth alone, beside the forecast, with its diff, or every forecast.
-      v.layout = v.forecasts.empty()       ? views::VideoLayout::Single
-                 : v.forecasts.size() > 1  ? views::VideoLayout::Grid
-                 : state.show_diff         ? views::VideoLayout::Triple
-                                           : views::VideoLayout::SideBySide;
+      v.layout = v.forecasts.empty()      ? views::VideoLayout::Single
+                 : v.forecasts.size() > 1 ? views::VideoLayout::Grid
+                 : state.show_diff        ? views::VideoLayout::Triple
+                                          : views::VideoLayout::SideBySide;
       v.walk = views::VideoWalk::Rolling;
       v.horizon_steps = std::max(1, state.horizon);
       v.camera = camera_of(state, data, w, h);
@@ -186,7 +186,8 @@ void run_export(const ExportJob& job, const std::function<void(double)>& progres
                 const std::atomic<bool>* cancel, std::unique_ptr<Renderer>& renderer) {
   switch (job.kind) {
     case ExportKind::Png: {
-      if (!renderer) renderer = create_renderer(Backend::GL, RendererOptions{job.render.gl_context});
+      if (!renderer)
+        renderer = create_renderer(Backend::GL, RendererOptions{job.render.gl_context});
       const size_t n = 1 + job.other_panels.size();
       const views::FrameRenderResult truth = views::render_frame(job.render, renderer.get());
       progress(1.0 / double(n));

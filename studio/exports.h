@@ -44,9 +44,9 @@ struct ExportJob {
   // beside it, 4 white pixels apart.
   views::FrameRenderJob render;
   std::vector<std::optional<RenderScene>> other_panels;  // nullopt: no forecast (a grey panel)
-  views::FigureJob figure;  // FigurePdf, FigureSvg
-  views::VideoJob video;    // Video
-  views::FrameMeshJob mesh;  // Gltf
+  views::FigureJob figure;                               // FigurePdf, FigureSvg
+  views::VideoJob video;                                 // Video
+  views::FrameMeshJob mesh;                              // Gltf
   // The `occ` arguments that write the same file (for Png: its truth panel), -o included.
   std::vector<std::string> command() const;
 };
@@ -65,11 +65,11 @@ void run_export(const ExportJob& job, const std::function<void(double)>& progres
 // One export in flight: the render thread reads its progress, the worker fills it in.
 struct ExportTicket {
   ExportJob job;
-  std::string name;                  // the file name (and the download's)
-  std::atomic<double> progress{0};   // 0..1
+  std::string name;                 // the file name (and the download's)
+  std::atomic<double> progress{0};  // 0..1
   std::atomic<bool> finished{false};
-  std::atomic<bool> changed{true};   // progress or state moved since the UI last looked
-  std::string error;                 // set before `finished` when it failed
+  std::atomic<bool> changed{true};  // progress or state moved since the UI last looked
+  std::string error;                // set before `finished` when it failed
 };
 
 // The background exporter: one worker thread, jobs in order; wake() after each progress step

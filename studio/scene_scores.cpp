@@ -115,8 +115,7 @@ ScoreView SceneScores::view(int forecaster, MetricConvention conv, int step, int
   for (size_t s = 0; s < t.scenes.size(); ++s) {
     if (!t.scenes[s]) continue;
     const OccupancyMetrics& m = *t.scenes[s];
-    if (step >= 1 && step <= m.steps() && m.frames(step - 1) > 0)
-      v.scenes[s] = m.scores(step - 1);
+    if (step >= 1 && step <= m.steps() && m.frames(step - 1) > 0) v.scenes[s] = m.scores(step - 1);
     if (int(s) == scene)
       for (int k = 0; k < m.steps(); ++k)
         if (m.frames(k) > 0) v.scene_curve[size_t(k)] = m.scores(k).miou;
@@ -133,9 +132,8 @@ void SceneScores::wait(int forecaster, MetricConvention conv) {
   view(forecaster, conv, 1, 0);
   const Key key{forecaster, int(conv)};
   std::unique_lock<std::mutex> lock(mutex_);
-  cv_.wait(lock, [&]() {
-    return stopping_ || tables_[key].done >= int(data_.dataset().scenes.size());
-  });
+  cv_.wait(lock,
+           [&]() { return stopping_ || tables_[key].done >= int(data_.dataset().scenes.size()); });
 }
 
 }  // namespace occ::studio

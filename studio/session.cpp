@@ -203,7 +203,8 @@ void Session::start_exports(RenderResources& r, const UiOutput& out) {
     const std::string name = export_name(what[int(kind)], extension[int(kind)]);
     // The panels' size as drawn (device pixels), for the PNG.
     int w = 640, h = 360;
-    if (!panels_.empty() && panels_[0].width > 0) std::tie(w, h) = std::pair{panels_[0].width, panels_[0].height};
+    if (!panels_.empty() && panels_[0].width > 0)
+      std::tie(w, h) = std::pair{panels_[0].width, panels_[0].height};
     try {
       ExportJob job = plan_export(kind, state_, *data_, w, h, r.gl_context, r.export_dir / name);
       exports_.push_back(r.exporter.submit(std::move(job), name));
@@ -231,14 +232,13 @@ void Session::collect_exports(RenderResources& r) {
     }
     static const char* const types[] = {"image/png", "application/pdf", "image/svg+xml",
                                         "video/mp4", "model/gltf-binary"};
-    const std::string url =
-        r.downloads.add({t->job.output, t->name, types[int(t->job.kind)]});
+    const std::string url = r.downloads.add({t->job.output, t->name, types[int(t->job.kind)]});
     memo_.export_message = "exported " + t->name;
     std::string command = "occ";
     for (const std::string& a : t->job.command()) command += " " + a;
-    link_->send_text(nlohmann::json{{"t", "download"}, {"url", url}, {"name", t->name},
-                                    {"command", command}}
-                         .dump());
+    link_->send_text(
+        nlohmann::json{{"t", "download"}, {"url", url}, {"name", t->name}, {"command", command}}
+            .dump());
   }
   exports_ = std::move(running);
 }

@@ -13,8 +13,8 @@
 #include "render/renderer.h"
 #include "scenes/error.h"
 #include "studio/access.h"
-#include "studio/exports.h"
 #include "studio/embedded_page.h"
+#include "studio/exports.h"
 #include "studio/frame_encoder.h"
 #include "studio/internal/session.h"
 #include "studio/internal/ui_renderer.h"
@@ -136,9 +136,15 @@ void Studio::run() {
   PreparedCache prepared;
   // Exports run beside the render thread, with their own GL contexts of the same kind.
   ExportWorker exporter([&s]() { s.wake(); });
-  RenderResources resources{ui,       *renderer,           jpeg,
-                            *s.downloads, prepared,        exporter,
-                            ui.context_kind(), s.options.export_dir, s.options.jpeg_quality};
+  RenderResources resources{ui,
+                            *renderer,
+                            jpeg,
+                            *s.downloads,
+                            prepared,
+                            exporter,
+                            ui.context_kind(),
+                            s.options.export_dir,
+                            s.options.jpeg_quality};
   std::fprintf(stderr, "studio: rendering with %s; UI on %s\n", renderer->description().c_str(),
                ui.description().c_str());
 

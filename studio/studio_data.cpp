@@ -5,6 +5,7 @@
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
 #include "studio/scene_scores.h"
+#include "views/frame_ref.h"
 
 namespace occ::studio {
 
@@ -21,14 +22,22 @@ std::shared_ptr<StudioData> StudioData::open(const fs::path& data,
     labels = data / "labels.npz";
   if (fs::is_regular_file(labels, ec)) {
     // One frame someone sent: a scene of one frame, read now so a bad file fails at start.
+    // Inside a dataset (ROOT/gts/SCENE/TOKEN/labels.npz) it keeps its frame record, so its ego
+    // path is drawn, as occ render draws it for the same file (views/frame_ref.h).
     d->single_file_ = true;
     d->single_path_ = labels;
-    auto grid = std::make_shared<const OccupancyGrid>(read_labels_npz(labels));
+    views::LoadedFrame loaded = views::load_frame(views::parse_frame_ref(labels.string()));
+    auto grid = std::make_shared<const OccupancyGrid>(std::move(loaded.grid));
     Scene scene;
-    scene.name = labels.parent_path().filename().string();
-    if (scene.name.empty()) scene.name = labels.filename().string();
     Frame frame;
-    frame.token = labels.filename().string();
+    if (const Frame* record = loaded.frame()) {
+      scene.name = loaded.scene()->name;
+      frame = *record;
+    } else {
+      scene.name = labels.parent_path().filename().string();
+      if (scene.name.empty()) scene.name = labels.filename().string();
+      frame.token = labels.filename().string();
+    }
     scene.frames.push_back(frame);
     d->dataset_.root = labels.parent_path().string();
     d->dataset_.scenes.push_back(std::move(scene));

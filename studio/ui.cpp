@@ -44,8 +44,8 @@ void update_scores(const ViewState& state, StudioData& data, UiMemo& memo) {
     return;
   }
   SceneScores& scores = data.scores();
-  const auto key = std::make_tuple(int(state.convention), state.horizon, state.scene,
-                                   scores.generation());
+  const auto key =
+      std::make_tuple(int(state.convention), state.horizon, state.scene, scores.generation());
   if (memo.scores_key == key && memo.scores.size() == data.forecasts().size()) return;
   memo.scores_key = key;
   memo.scores.clear();
@@ -61,7 +61,8 @@ std::vector<int> scene_order(const ViewState& state, const StudioData& data, con
   if (!state.sort_by_error || memo.scores.empty()) return order;
   const auto& sc = memo.scores[0].scenes;
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    const bool ha = size_t(a) < sc.size() && sc[size_t(a)], hb = size_t(b) < sc.size() && sc[size_t(b)];
+    const bool ha = size_t(a) < sc.size() && sc[size_t(a)],
+               hb = size_t(b) < sc.size() && sc[size_t(b)];
     if (ha != hb) return ha;
     return ha && sc[size_t(a)]->miou < sc[size_t(b)]->miou;
   });
@@ -83,7 +84,8 @@ void draw_browser(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& ou
       ImGui::TextDisabled("mIoU %s +%.1f s: scoring %d/%d", data.forecasts()[0].label.c_str(),
                           state.horizon * 0.5, v.done, v.total);
     else
-      ImGui::TextDisabled("mIoU %s +%.1f s", data.forecasts()[0].label.c_str(), state.horizon * 0.5);
+      ImGui::TextDisabled("mIoU %s +%.1f s", data.forecasts()[0].label.c_str(),
+                          state.horizon * 0.5);
   }
   if (ImGui::BeginListBox("##scenes", ImVec2(-1, 110 * s))) {
     int row = 0;
@@ -151,8 +153,9 @@ void draw_curves(StudioData& data, const UiMemo& memo, UiOutput& out) {
       }
       const std::string label = data.forecasts()[f].label + (which == 0 ? " (scene)" : " (all)");
       ImGui::PushID(int(f * 2 + size_t(which)));
-      ImGui::PlotLines("##curve", values.data(), int(values.size()), 0, text.c_str(), 0.0f, 100.0f,
-                       ImVec2(ImGui::GetContentRegionAvail().x * 0.55f, ImGui::GetFrameHeight() * 2));
+      ImGui::PlotLines(
+          "##curve", values.data(), int(values.size()), 0, text.c_str(), 0.0f, 100.0f,
+          ImVec2(ImGui::GetContentRegionAvail().x * 0.55f, ImGui::GetFrameHeight() * 2));
       ImGui::PopID();
       remember(out, which == 0 ? "curve_scene" : "curve_all");
       ImGui::SameLine();
@@ -287,8 +290,10 @@ void draw_timeline(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& o
   // Exports: each runs in the background (studio/exports.h) and downloads when done.
   ImGui::TextUnformatted("export");
   static const std::pair<ExportKind, const char*> kinds[] = {
-      {ExportKind::Png, "export_png"},        {ExportKind::FigurePdf, "export_figure_pdf"},
-      {ExportKind::FigureSvg, "export_figure_svg"}, {ExportKind::Video, "export_mp4"},
+      {ExportKind::Png, "export_png"},
+      {ExportKind::FigurePdf, "export_figure_pdf"},
+      {ExportKind::FigureSvg, "export_figure_svg"},
+      {ExportKind::Video, "export_mp4"},
       {ExportKind::Gltf, "export_gltf"}};
   for (const auto& [kind, name] : kinds) {
     ImGui::SameLine();
@@ -297,7 +302,8 @@ void draw_timeline(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& o
     if (ImGui::Button(export_label(kind))) out.requests.exports.push_back(kind);
     if (!why.empty()) {
       ImGui::EndDisabled();
-      if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("%s", why.c_str());
+      if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+        ImGui::SetTooltip("%s", why.c_str());
     }
     remember(out, name);
   }

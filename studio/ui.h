@@ -73,7 +73,7 @@ struct UiMemo {
   std::string export_message;
   // Per-scene scores (studio/scene_scores.h) as last asked for: forecaster 0 at the horizon.
   std::tuple<int, int, int, int> scores_key{-1, -1, -1, -1};  // convention, horizon, scene, gen
-  std::vector<ScoreView> scores;                               // per forecaster
+  std::vector<ScoreView> scores;                              // per forecaster
   // The exports in flight, as the session last saw them.
   struct ExportLine {
     std::string name;

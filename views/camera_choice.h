@@ -22,8 +22,8 @@ struct CameraChoice {
   // custom:
   Eigen::Vector3f eye{0, 0, 0}, target{0, 0, 0}, up{0, 0, 1};
   float fov_y_deg = 55.0f;
-  std::optional<float> ortho_height;                // orthographic, metres of image height
-  std::optional<std::pair<float, float>> clip;      // near, far (default: Camera's)
+  std::optional<float> ortho_height;            // orthographic, metres of image height
+  std::optional<std::pair<float, float>> clip;  // near, far (default: Camera's)
 };
 
 // The camera for an image of width x height over `spec`, the ground under the ego at

@@ -66,8 +66,8 @@ void make_figure(const FigureJob& a) {
   }
   if (a.forecasts.empty()) throw Error("--forecast", "give at least one forecast folder");
   if (!a.labels.empty() && a.labels.size() != a.forecasts.size())
-    throw Error("--label", std::to_string(a.labels.size()) + " labels for " + std::to_string(a.forecasts.size()) +
-                               " forecasts");
+    throw Error("--label", std::to_string(a.labels.size()) + " labels for " +
+                               std::to_string(a.forecasts.size()) + " forecasts");
   auto backend = parse_backend(a.backend);
   if (!backend) throw Error("--backend", "expected embree or gl, got '" + a.backend + "'");
   const auto gl = parse_gl_context(a.gl);
@@ -75,21 +75,24 @@ void make_figure(const FigureJob& a) {
   auto palette = parse_palette(a.palette);
   if (!palette) throw Error("--palette", "expected occworld or nuscenes, got '" + a.palette + "'");
   auto convention = parse_convention(a.convention);
-  if (!convention) throw Error("--metric", "expected occworld or occ3d, got '" + a.convention + "'");
+  if (!convention)
+    throw Error("--metric", "expected occworld or occ3d, got '" + a.convention + "'");
   auto diff_mode = parse_diff_mode(a.diff_mode);
   if (!diff_mode) throw Error("--diff-mode", "expected all or errors, got '" + a.diff_mode + "'");
   if (a.diff != "first" && a.diff != "all" && a.diff != "none")
     throw Error("--diff", "expected first, all or none, got '" + a.diff + "'");
   if (a.theme != "light" && a.theme != "dark") throw Error("--theme", "expected light or dark");
-  if (a.quality != "draft" && a.quality != "high") throw Error("--quality", "expected draft or high");
+  if (a.quality != "draft" && a.quality != "high")
+    throw Error("--quality", "expected draft or high");
   if (!(a.aspect >= 0.5 && a.aspect <= 3)) throw Error("--aspect", "expected 0.5 .. 3");
 
   // Step 1: the sample (DATASET:SCENE:FRAME, or the older --data D --sample SCENE/FRAME), its
   // ground truth and the forecasts of it.
   if (a.reference.empty() == a.sample.empty())
-    throw Error("occ figure", "give the sample once: DATASET:SCENE:FRAME (or --data D --sample SCENE/FRAME)");
+    throw Error("occ figure",
+                "give the sample once: DATASET:SCENE:FRAME (or --data D --sample SCENE/FRAME)");
   const FrameRef ref = a.reference.empty() ? parse_frame_ref(a.sample, a.data)
-                                                  : parse_frame_ref(a.reference, a.data);
+                                           : parse_frame_ref(a.reference, a.data);
   if (a.reference.empty() && a.data.empty()) throw Error("--sample", "needs --data DATASET");
   if (ref.dataset.empty() || !ref.names_frame())
     throw Error(ref.text, "occ figure needs a frame of a dataset (DATASET:SCENE:FRAME)");
@@ -108,7 +111,8 @@ void make_figure(const FigureJob& a) {
   for (size_t i = 0; i < a.forecasts.size(); ++i) {
     Forecaster f;
     f.manifest = read_forecast_manifest(a.forecasts[i]);
-    f.forecast = read_forecast(a.forecasts[i], scene->name, current.token, f.manifest.horizon, f.manifest.grid);
+    f.forecast = read_forecast(a.forecasts[i], scene->name, current.token, f.manifest.horizon,
+                               f.manifest.grid);
     f.label = a.labels.empty() ? f.manifest.method : a.labels[i];
     horizon = std::min(horizon, f.manifest.horizon);
     forecasters.push_back(std::move(f));
@@ -158,7 +162,8 @@ void make_figure(const FigureJob& a) {
   // One row of panels of `kind`: each column shows future step steps[c] of the sample.
   auto add_row = [&](std::string label, bool separated, PanelKind kind, const Forecaster* fc,
                      size_t f) {
-    spec.rows.push_back(FigureRow{std::move(label), std::vector<FigureCell>(steps.size()), separated});
+    spec.rows.push_back(
+        FigureRow{std::move(label), std::vector<FigureCell>(steps.size()), separated});
     jobs.emplace_back(steps.size());
     for (size_t c = 0; c < steps.size(); ++c) {
       const int s = steps[c];
@@ -184,8 +189,8 @@ void make_figure(const FigureJob& a) {
     add_row(forecasters[f].label, false, PanelKind::Forecast, &forecasters[f], f);
   size_t diff_rows = a.diff == "none" ? 0 : a.diff == "first" ? 1 : forecasters.size();
   for (size_t f = 0; f < diff_rows; ++f)
-    add_row(diff_rows == 1 && forecasters.size() == 1 ? "Diff" : "Diff: " + forecasters[f].label, f == 0,
-            PanelKind::Diff, &forecasters[f], f);
+    add_row(diff_rows == 1 && forecasters.size() == 1 ? "Diff" : "Diff: " + forecasters[f].label,
+            f == 0, PanelKind::Diff, &forecasters[f], f);
 
   // Step 3: render. A small probe pass finds the content's box in the shared camera; the final
   // pass renders just large enough that this box comes out at the panel's pixel width.
@@ -247,10 +252,12 @@ void make_figure(const FigureJob& a) {
 
   // Step 4: title, legend, and every output from the same layout.
   std::string method_list;
-  for (size_t f = 0; f < forecasters.size(); ++f) method_list += (f ? ", " : "") + forecasters[f].label;
+  for (size_t f = 0; f < forecasters.size(); ++f)
+    method_list += (f ? ", " : "") + forecasters[f].label;
   spec.title = a.title.empty() ? "Occupancy forecasts of " + scene->name : a.title;
-  spec.subtitle = "sample " + current.token.substr(0, 12) + " · " + method_list + " vs ground truth · " +
-                  std::string(convention_name(*convention)) + " mIoU (%) per panel";
+  spec.subtitle = "sample " + current.token.substr(0, 12) + " · " + method_list +
+                  " vs ground truth · " + std::string(convention_name(*convention)) +
+                  " mIoU (%) per panel";
   LegendRequest legend;
   for (const auto& g : truth) legend.histograms.push_back(g.histogram());
   for (const auto& f : forecasters)
@@ -268,11 +275,11 @@ void make_figure(const FigureJob& a) {
   }
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!a.quiet)
-    std::printf("figure: %zu x %zu panels of %d x %d px (%s, %s), %.1f s\n", spec.rows.size(), steps.size(),
-                spec.rows[0].cells[0].image.width, spec.rows[0].cells[0].image.height,
-                std::string(backend_name(*backend)).c_str(), renderer->description().c_str(), seconds);
+    std::printf("figure: %zu x %zu panels of %d x %d px (%s, %s), %.1f s\n", spec.rows.size(),
+                steps.size(), spec.rows[0].cells[0].image.width, spec.rows[0].cells[0].image.height,
+                std::string(backend_name(*backend)).c_str(), renderer->description().c_str(),
+                seconds);
 }
-
 
 std::vector<std::string> figure_arguments(const FigureJob& j) {
   std::vector<std::string> a;
@@ -282,11 +289,20 @@ std::vector<std::string> figure_arguments(const FigureJob& j) {
   for (const auto& f : j.forecasts) a.insert(a.end(), {"-f", f});
   for (const auto& l : j.labels) a.insert(a.end(), {"--label", l});
   for (const auto& o : j.outputs) a.insert(a.end(), {"-o", o});
-  a.insert(a.end(), {"--steps", j.steps, "--view", j.view, "--backend", j.backend, "--gl", j.gl,
-                     "--quality", j.quality, "--theme", j.theme, "--diff", j.diff, "--diff-mode",
-                     j.diff_mode, "--metric", j.convention, "--palette", j.palette, "--dpi",
-                     exact(j.dpi), "--width", exact(j.width_in), "--font-size", exact(j.font_size),
-                     "--aspect", exact(j.aspect)});
+  a.insert(a.end(), {"--steps",     j.steps,
+                     "--view",      j.view,
+                     "--backend",   j.backend,
+                     "--gl",        j.gl,
+                     "--quality",   j.quality,
+                     "--theme",     j.theme,
+                     "--diff",      j.diff,
+                     "--diff-mode", j.diff_mode,
+                     "--metric",    j.convention,
+                     "--palette",   j.palette,
+                     "--dpi",       exact(j.dpi),
+                     "--width",     exact(j.width_in),
+                     "--font-size", exact(j.font_size),
+                     "--aspect",    exact(j.aspect)});
   if (!j.title.empty()) a.insert(a.end(), {"--title", j.title});
   if (j.no_crop) a.push_back("--no-crop");
   if (j.no_trajectories) a.push_back("--no-trajectories");

@@ -13,7 +13,7 @@
 namespace occ::views {
 
 struct FigureJob {
-  std::string reference;  // DATASET:SCENE:FRAME (the last observed frame), or
+  std::string reference;     // DATASET:SCENE:FRAME (the last observed frame), or
   std::string data, sample;  // the older --data D --sample SCENE/FRAME
   std::vector<std::string> forecasts, labels, outputs;
   std::string steps = "1,2,3,4,5,6";

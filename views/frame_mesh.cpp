@@ -46,11 +46,13 @@ FrameMeshResult export_frame_mesh(const FrameMeshJob& a) {
   MeshFormat format = mesh_format_for_path(out);  // fail on a bad extension before reading
   MeshExportOptions options;
   auto palette = parse_palette(a.palette);
-  if (!palette) throw Error("--palette", "unknown palette '" + a.palette + "' (occworld, nuscenes)");
+  if (!palette)
+    throw Error("--palette", "unknown palette '" + a.palette + "' (occworld, nuscenes)");
   options.palette = *palette;
   if (a.trajectory != "tube" && a.trajectory != "line" && a.trajectory != "none")
     throw Error("--trajectory", "expected tube, line or none, got '" + a.trajectory + "'");
-  options.trajectory_style = a.trajectory == "line" ? MeshTrajectoryStyle::Polyline : MeshTrajectoryStyle::Tube;
+  options.trajectory_style =
+      a.trajectory == "line" ? MeshTrajectoryStyle::Polyline : MeshTrajectoryStyle::Tube;
   options.tube_radius = a.tube_radius;
   options.ego_vehicle = !a.no_ego;
 
@@ -64,7 +66,8 @@ FrameMeshResult export_frame_mesh(const FrameMeshJob& a) {
   mesh_options.bottom_faces = true;
   mesh_options.seal_epsilon = 0.0f;
   VoxelMesh mesh = build_voxel_mesh(grid, mesh_options);
-  float ego_ground = ground_height(grid, 0.5f, 0.0f).value_or(grid.spec.origin.z() + grid.spec.voxel_size);
+  float ego_ground =
+      ground_height(grid, 0.5f, 0.0f).value_or(grid.spec.origin.z() + grid.spec.voxel_size);
   options.ego_ground_z = ego_ground;
 
   // Step 2: the ego's future from the dataset, starting at the ego, riding on the ground.

@@ -88,7 +88,8 @@ std::vector<std::string> render_arguments(const FrameRenderJob& job) {
   const RenderScene defaults;
   const RenderScene& l = job.look;
   if (!job.diff.empty())
-    a.insert(a.end(), {"--diff", job.diff, "--diff-mode", std::string(diff_mode_name(job.diff_mode))});
+    a.insert(a.end(),
+             {"--diff", job.diff, "--diff-mode", std::string(diff_mode_name(job.diff_mode))});
   if (job.trajectory != TrajectoryMode::Auto)
     a.insert(a.end(), {"--trajectory", job.trajectory == TrajectoryMode::None ? "none" : "gt"});
   if (!job.plan.empty()) a.insert(a.end(), {"--plan", job.plan});
@@ -103,7 +104,8 @@ std::vector<std::string> render_arguments(const FrameRenderJob& job) {
                      "--backend", std::string(backend_name(job.backend))});
   if (job.gl_context != GlContextKind::Auto)
     a.insert(a.end(), {"--gl", std::string(gl_context_name(job.gl_context))});
-  if (l.palette != defaults.palette) a.insert(a.end(), {"--palette", std::string(palette_name(l.palette))});
+  if (l.palette != defaults.palette)
+    a.insert(a.end(), {"--palette", std::string(palette_name(l.palette))});
   if (l.mask_mode != defaults.mask_mode)
     a.insert(a.end(), {"--mask", std::string(mask_mode_name(l.mask_mode))});
   if (l.light.sun_azimuth_deg != defaults.light.sun_azimuth_deg)
@@ -115,7 +117,8 @@ std::vector<std::string> render_arguments(const FrameRenderJob& job) {
   if (l.light.ambient_intensity != defaults.light.ambient_intensity)
     a.insert(a.end(), {"--ambient", exact(l.light.ambient_intensity)});
   if (!l.light.shadows) a.push_back("--no-shadows");
-  if (l.quality.supersample != 1) a.insert(a.end(), {"--ssaa", std::to_string(l.quality.supersample)});
+  if (l.quality.supersample != 1)
+    a.insert(a.end(), {"--ssaa", std::to_string(l.quality.supersample)});
   if (l.quality.ambient_occlusion) {
     a.push_back("--ao");
     a.insert(a.end(), {"--ao-samples", std::to_string(l.quality.ao_samples)});

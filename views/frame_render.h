@@ -19,7 +19,7 @@ struct FrameRenderJob {
   std::string diff;   // the truth to diff against (same forms); empty = no diff
   DiffMode diff_mode = DiffMode::All;
   TrajectoryMode trajectory = TrajectoryMode::Auto;
-  std::string plan;  // a forecast.npz whose predicted path is drawn; empty = none
+  std::string plan;       // a forecast.npz whose predicted path is drawn; empty = none
   std::vector<int> hide;  // classes drawn as free space (--hide), in every grid
   // Palette, mask mode, light, quality, background and ego of the render (grid, truth and
   // trajectories are filled in from the references).

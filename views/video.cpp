@@ -332,13 +332,16 @@ std::vector<std::string> video_arguments(const VideoJob& j) {
   }
   const std::vector<std::string> cam = camera_arguments(j.camera);
   a.insert(a.end(), cam.begin(), cam.end());
-  a.insert(a.end(), {"--backend", std::string(backend_name(j.backend)), "--gl",
-                     std::string(gl_context_name(j.gl_context)), "--size",
-                     std::to_string(j.width) + "x" + std::to_string(j.height), "--fps", exact(j.fps),
-                     "-o", j.output.string(), "--palette", std::string(palette_name(j.palette)),
-                     "--metric", j.convention == MetricConvention::Occ3D ? "occ3d" : "occworld",
-                     "--crf", std::to_string(j.video.crf), "--preset", j.video.preset, "--ssaa",
-                     std::to_string(j.supersample)});
+  a.insert(a.end(), {"--backend", std::string(backend_name(j.backend)),
+                     "--gl",      std::string(gl_context_name(j.gl_context)),
+                     "--size",    std::to_string(j.width) + "x" + std::to_string(j.height),
+                     "--fps",     exact(j.fps),
+                     "-o",        j.output.string(),
+                     "--palette", std::string(palette_name(j.palette)),
+                     "--metric",  j.convention == MetricConvention::Occ3D ? "occ3d" : "occworld",
+                     "--crf",     std::to_string(j.video.crf),
+                     "--preset",  j.video.preset,
+                     "--ssaa",    std::to_string(j.supersample)});
   if (!j.shadows) a.push_back("--no-shadows");
   if (!j.trajectories) a.push_back("--no-trajectories");
   if (!j.video.allow_fallback) a.push_back("--strict-codec");

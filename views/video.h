@@ -32,7 +32,7 @@ struct VideoJob {
   int horizon_steps = 2;  // rolling: steps ahead (1..horizon), 2 = 1.0 s
   int anchor = -1;        // anchor: frame index of the last observed frame; -1 = first sample
   int history_steps = 3;  // anchor: observed frames shown before it (3 = t from -1.5 s)
-  CameraChoice camera;  // a preset (follows the ego: grids are ego-centred) or a custom pose
+  CameraChoice camera;    // a preset (follows the ego: grids are ego-centred) or a custom pose
   Backend backend = Backend::GL;
   GlContextKind gl_context = GlContextKind::Auto;  // --gl
   int width = 1920, height = 1080;

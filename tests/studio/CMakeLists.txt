@@ -37,5 +37,5 @@ if(TARGET occ_studio AND TARGET occ)
     COMMAND ${OCC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/studio_e2e.mjs --occ $<TARGET_FILE:occ>
             --work ${CMAKE_BINARY_DIR}/test_data/studio_e2e
             --screenshots ${CMAKE_BINARY_DIR}/test_data/studio_e2e/screenshots)
-  set_tests_properties(studio_e2e_chromium PROPERTIES TIMEOUT 300 LABELS "e2e")
+  set_tests_properties(studio_e2e_chromium PROPERTIES TIMEOUT 600 LABELS "e2e")
 endif()

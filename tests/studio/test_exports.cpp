@@ -13,7 +13,9 @@
 
 #include "exports/png.h"
 #include "scenes/error.h"
+#include "scenes/occ3d_io.h"
 #include "studio/exports.h"
+#include "studio/panel_scene.h"
 #include "studio/studio_data.h"
 #include "studio/view_state.h"
 #include "studio_world.h"
@@ -56,8 +58,7 @@ std::string bytes(const fs::path& p) {
 void expect_same_pixels(const ImageRGBA& a, const ImageRGBA& b) {
   ASSERT_EQ(a.width, b.width);
   ASSERT_EQ(a.height, b.height);
-  EXPECT_TRUE(a.pixels == b.pixels) << compare_images(a, b, 0).differing_pixels
-                                    << " pixels differ";
+  EXPECT_TRUE(a.pixels == b.pixels) << compare_images(a, b, 0).differing_pixels << " pixels differ";
 }
 
 struct View {
@@ -65,8 +66,8 @@ struct View {
   ViewState state;
   View(bool forecasts) {
     const auto& w = test::studio_world();
-    data = StudioData::open(w.data, forecasts ? std::vector<fs::path>{w.copy}
-                                              : std::vector<fs::path>{});
+    data = StudioData::open(w.data,
+                            forecasts ? std::vector<fs::path>{w.copy} : std::vector<fs::path>{});
     select_scene(state, *data, 1);
     set_frame(state, *data, 4);
     state.horizon = 2;
@@ -74,10 +75,12 @@ struct View {
   }
   // Plans and runs an export on this thread; returns the job.
   ExportJob run(ExportKind kind, const std::string& name) {
-    ExportJob job = plan_export(kind, state, *data, 320, 180, GlContextKind::Auto, out_dir() / name);
+    ExportJob job =
+        plan_export(kind, state, *data, 320, 180, GlContextKind::Auto, out_dir() / name);
     std::unique_ptr<Renderer> renderer;
     double last = -1;
-    run_export(job, [&](double p) { last = p; }, nullptr, renderer);
+    run_export(
+        job, [&](double p) { last = p; }, nullptr, renderer);
     EXPECT_EQ(last, 1.0);
     return job;
   }
@@ -122,8 +125,7 @@ TEST(StudioExports, PngOfTheForecastViewStartsWithOccRendersTruth) {
   const ImageRGBA truth = read_png(out_dir() / "cli-three.png");
   ASSERT_EQ(truth.width, 320);
   ImageRGBA left(320, 180);
-  for (int y = 0; y < 180; ++y)
-    std::copy(sheet.at(0, y), sheet.at(0, y) + 320 * 4, left.at(0, y));
+  for (int y = 0; y < 180; ++y) std::copy(sheet.at(0, y), sheet.at(0, y) + 320 * 4, left.at(0, y));
   expect_same_pixels(left, truth);
 }
 
@@ -174,16 +176,42 @@ TEST(StudioExports, SingleLabelsFileHasNoFigureOrVideo) {
   EXPECT_EQ(job.render.frame, sample.string());
 }
 
+// A labels.npz of a dataset opened on its own keeps its frame record: the studio draws its ego
+// path, and its PNG is `occ render FILE` (which finds the same record).
+TEST(StudioExports, LabelsFileInsideADatasetIsOccRender) {
+  const auto& w = test::studio_world();
+  const Dataset ds = read_dataset(w.data);
+  const Scene& sc = ds.scenes.at(1);
+  const fs::path labels = frame_labels_path(ds.root, sc, sc.frames.at(4));
+  auto data = StudioData::open(labels, {});
+  ASSERT_TRUE(data->single_file());
+  EXPECT_EQ(data->dataset().scenes.at(0).name, sc.name);
+  ViewState state;
+  select_scene(state, *data, 0);
+  const std::optional<RenderScene> truth = panel_scene(state, PanelSpec{}, *data);
+  ASSERT_TRUE(truth.has_value());
+  EXPECT_EQ(truth->trajectories.size(), 1u) << "the frame's ego path";
+  state.camera.apply_preset("chase", GridSpec::occ3d(), 0.0f, 320, 180);
+  const ExportJob job = plan_export(ExportKind::Png, state, *data, 320, 180, GlContextKind::Auto,
+                                    out_dir() / "studio-single.png");
+  EXPECT_EQ(job.render.frame, labels.string());
+  std::unique_ptr<Renderer> renderer;
+  run_export(
+      job, [](double) {}, nullptr, renderer);
+  run_cli(job, out_dir() / "cli-single.png");
+  expect_same_pixels(read_png(job.output), read_png(out_dir() / "cli-single.png"));
+}
+
 TEST(StudioExports, WorkerRunsInTheBackgroundWithProgress) {
   View v(true);
   std::atomic<int> wakes{0};
   ExportWorker worker([&]() { ++wakes; });
-  auto ticket = worker.submit(
-      plan_export(ExportKind::FigurePdf, v.state, *v.data, 320, 180, GlContextKind::Auto,
-                  out_dir() / "worker.pdf"),
-      "worker.pdf");
+  auto ticket = worker.submit(plan_export(ExportKind::FigurePdf, v.state, *v.data, 320, 180,
+                                          GlContextKind::Auto, out_dir() / "worker.pdf"),
+                              "worker.pdf");
   const auto t0 = std::chrono::steady_clock::now();
-  while (!ticket->finished.load() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+  while (!ticket->finished.load() &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_TRUE(ticket->finished.load());
   EXPECT_EQ(ticket->error, "");

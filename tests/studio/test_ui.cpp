@@ -267,11 +267,12 @@ TEST(StudioUi, PanelsAreTruthForecastAndDiff) {
 }
 
 TEST(StudioUi, ExportButtonsRequestExportsOnce) {
-  const std::pair<const char*, ExportKind> buttons[] = {{"export_png", ExportKind::Png},
-                                                        {"export_figure_pdf", ExportKind::FigurePdf},
-                                                        {"export_figure_svg", ExportKind::FigureSvg},
-                                                        {"export_mp4", ExportKind::Video},
-                                                        {"export_gltf", ExportKind::Gltf}};
+  const std::pair<const char*, ExportKind> buttons[] = {
+      {"export_png", ExportKind::Png},
+      {"export_figure_pdf", ExportKind::FigurePdf},
+      {"export_figure_svg", ExportKind::FigureSvg},
+      {"export_mp4", ExportKind::Video},
+      {"export_gltf", ExportKind::Gltf}};
   for (const auto& [name, kind] : buttons) {
     UiDriver ui(world_data());
     const ImVec2 p = ui.at(name);

@@ -1,6 +1,7 @@
 // End to end: the real `occ studio` in headless Chromium, driven by playwright-core. Opens the
 // printed URL, waits for the first frame, presses play, drags the timeline, picks a preset,
-// orbits, exports a PNG and downloads it, and checks that the studio's state and the screenshots
+// orbits, exports a PNG, a glTF, an MP4 and a figure PDF and downloads them (checking each file:
+// PNG signature, the Khronos glTF validator, ffprobe, %PDF-), and checks that the studio's state and the screenshots
 // changed as they should. With --measure it also times frames while orbiting, input-to-frame
 // latency and idle CPU (docs/PERFORMANCE.md). Exits non-zero on any failure, including a
 // browser or module that cannot start: this test never skips.
@@ -26,6 +27,12 @@ try {
   chromium = createRequire(path.join(here, "node", "x.js"))("playwright-core").chromium;
 } catch (e) {
   console.error("studio e2e: FAIL: playwright-core is not installed: run scripts/install-studio-e2e.sh (" + e.message + ")");
+  process.exit(1);
+}
+// The Khronos glTF validator (scripts/install-deps.sh puts it in tests/exports_fig/node).
+const gltfValidator = process.env.OCC_GLTF_VALIDATOR_DIR || path.join(here, "..", "..", "exports_fig", "node", "node_modules");
+if (!fs.existsSync(path.join(gltfValidator, "gltf-validator"))) {
+  console.error("studio e2e: FAIL: gltf-validator is not installed in " + gltfValidator + ": run scripts/install-deps.sh");
   process.exit(1);
 }
 const browserPath = process.env.OCC_CHROMIUM || "/usr/bin/chromium";
@@ -199,12 +206,63 @@ try {
   if (Buffer.compare(exported, png) !== 0) fail("the download differs from the exported file");
   log("downloaded " + download.suggestedFilename() + " (" + pngWidth + "x" + pngHeight + ", " + png.length + " bytes)");
 
-  // Step 9b: a glTF of the frame, the same way.
+  // Step 9b: a glTF of the frame, the same way; the Khronos validator must accept it.
   const glb = await exportAndDownload(s, "export_gltf");
   const glbPath = path.join(work, "downloaded-" + glb.suggestedFilename());
   await glb.saveAs(glbPath);
   if (fs.readFileSync(glbPath).toString("latin1", 0, 4) !== "glTF") fail("the glTF download is not a GLB: " + glbPath);
-  log("downloaded " + glb.suggestedFilename());
+  const glbMessage = (await page.evaluate(() => window.studio.downloads)).slice(-1)[0];
+  if (!/^occ export-mesh \S+:\S+:\d+ -o /.test(glbMessage.command || ""))
+    fail("the glTF export names no occ export-mesh command: " + glbMessage.command);
+  try {
+    const report = execFileSync("node", [path.join(here, "..", "..", "exports_fig", "validate_gltf.js"), gltfValidator, glbPath],
+                                { encoding: "utf8" });
+    log("downloaded " + glb.suggestedFilename() + ": " + report.trim().split("\n")[0]);
+  } catch (e) {
+    fail("the Khronos glTF validator rejects " + glbPath + ": " + (e.stdout || "") + (e.stderr || e.message));
+  }
+
+  // Step 9c: an MP4 of the scene. It takes a while, so the UI must stay live meanwhile: the
+  // progress bar shows and a key still moves the frame before the download comes.
+  const mp4Promise = page.waitForEvent("download", { timeout: 240000 });
+  await click(s, "export_mp4");
+  s = await waitState((x) => x.widgets.export_progress, "the MP4 export's progress bar");
+  const fBusy = s.frame;
+  await page.keyboard.press("ArrowLeft");
+  // A frame drawn for the key while the progress bar is still up: the export is not in the way.
+  s = await waitState((x) => x.frame === fBusy - 1 && x.widgets.export_progress,
+                      "the left arrow to step a frame back while the MP4 export runs");
+  await page.keyboard.press("ArrowRight");
+  s = await waitState((x) => x.frame === fBusy, "the right arrow to step forward again");
+  const mp4 = await mp4Promise;
+  const mp4Path = path.join(work, "downloaded-" + mp4.suggestedFilename());
+  await mp4.saveAs(mp4Path);
+  let probe;
+  try {
+    probe = JSON.parse(execFileSync("ffprobe", ["-v", "error", "-count_frames", "-show_streams", "-show_format",
+                                                "-of", "json", mp4Path], { encoding: "utf8" }));
+  } catch (e) {
+    fail("ffprobe cannot read the MP4 download " + mp4Path + ": " + (e.stderr || e.message));
+  }
+  const video = (probe.streams || []).find((x) => x.codec_type === "video");
+  if (!video) fail("the MP4 download has no video stream: " + JSON.stringify(probe));
+  if (video.width !== 1280 || video.height !== 720) fail("the MP4 is " + video.width + "x" + video.height + ", not 1280x720");
+  if (!(+video.nb_read_frames >= 2)) fail("the MP4 has " + video.nb_read_frames + " frames");
+  const mp4Message = (await page.evaluate(() => window.studio.downloads)).slice(-1)[0];
+  if (!/^occ video \S+:\S+ /.test(mp4Message.command || "")) fail("the MP4 export names no occ video command: " + mp4Message.command);
+  log("downloaded " + mp4.suggestedFilename() + ": " + video.codec_name + " " + video.width + "x" + video.height + ", " +
+      video.nb_read_frames + " frames; the UI stayed live during the export");
+
+  // Step 9d: the paper figure as a PDF.
+  const pdfPromise = page.waitForEvent("download", { timeout: 240000 });
+  await click(s, "export_figure_pdf");
+  const pdf = await pdfPromise;
+  const pdfPath = path.join(work, "downloaded-" + pdf.suggestedFilename());
+  await pdf.saveAs(pdfPath);
+  if (fs.readFileSync(pdfPath).toString("latin1", 0, 5) !== "%PDF-") fail("the figure download is not a PDF: " + pdfPath);
+  const pdfMessage = (await page.evaluate(() => window.studio.downloads)).slice(-1)[0];
+  if (!/^occ figure \S+:\S+:\d+ -f /.test(pdfMessage.command || "")) fail("the figure export names no occ figure command: " + pdfMessage.command);
+  log("downloaded " + pdf.suggestedFilename() + " (" + fs.statSync(pdfPath).size + " bytes)");
 
   // Step 10: keys: right arrow steps back from... the last frame is the end; left steps back.
   const f0 = s.frame;

@@ -98,8 +98,8 @@ ScoreView SceneScores::view(int forecaster, MetricConvention conv, int step, int
     return v;
   const int horizon = data_.forecasts()[size_t(forecaster)].manifest.horizon;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  v.scene_curve.assign(size_t(horizon), nan);
-  v.all_curve.assign(size_t(horizon), nan);
+  for (auto* c : {&v.scene_curve, &v.all_curve, &v.scene_iou_curve, &v.all_iou_curve})
+    c->assign(size_t(horizon), nan);
   const Key key{forecaster, int(conv)};
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = tables_.find(key);
@@ -118,13 +118,21 @@ ScoreView SceneScores::view(int forecaster, MetricConvention conv, int step, int
     if (step >= 1 && step <= m.steps() && m.frames(step - 1) > 0) v.scenes[s] = m.scores(step - 1);
     if (int(s) == scene)
       for (int k = 0; k < m.steps(); ++k)
-        if (m.frames(k) > 0) v.scene_curve[size_t(k)] = m.scores(k).miou;
+        if (m.frames(k) > 0) {
+          const StepScores sc = m.scores(k);
+          v.scene_curve[size_t(k)] = sc.miou;
+          v.scene_iou_curve[size_t(k)] = sc.iou;
+        }
     if (!all) all.emplace(m.steps(), conv);
     all->merge(m);
   }
   if (all)
     for (int k = 0; k < all->steps(); ++k)
-      if (all->frames(k) > 0) v.all_curve[size_t(k)] = all->scores(k).miou;
+      if (all->frames(k) > 0) {
+        const StepScores sc = all->scores(k);
+        v.all_curve[size_t(k)] = sc.miou;
+        v.all_iou_curve[size_t(k)] = sc.iou;
+      }
   return v;
 }
 

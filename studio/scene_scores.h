@@ -24,8 +24,10 @@ struct ScoreView {
   int done = 0, total = 0;  // scenes scored so far, scenes
   // Per scene at the asked step (nullopt: not scored yet, or no forecast in that scene).
   std::vector<std::optional<StepScores>> scenes;
-  std::vector<double> scene_curve;  // the asked scene's mIoU per step (NaN: nothing scored)
-  std::vector<double> all_curve;    // mIoU per step over every scene scored so far
+  // The horizon curves, one value per step (NaN: nothing scored there): the asked scene's and
+  // every scene scored so far, mIoU and IoU.
+  std::vector<double> scene_curve, all_curve;          // mIoU
+  std::vector<double> scene_iou_curve, all_iou_curve;  // IoU
 };
 
 class SceneScores {

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "render/camera.h"
 #include "render/scene_geometry.h"
@@ -53,23 +56,54 @@ void update_scores(const ViewState& state, StudioData& data, UiMemo& memo) {
     memo.scores.push_back(scores.view(int(f), state.convention, state.horizon, state.scene));
 }
 
-// The scenes in the order the list shows them: dataset order, or worst forecast first (lowest
-// mIoU of the first forecaster at the horizon; unscored scenes last).
+// The scenes in the order the table shows them (state.scene_sort), ties in dataset order;
+// scenes without a score yet go last whatever the direction.
 std::vector<int> scene_order(const ViewState& state, const StudioData& data, const UiMemo& memo) {
   std::vector<int> order(data.dataset().scenes.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = int(i);
-  if (!state.sort_by_error || memo.scores.empty()) return order;
-  const auto& sc = memo.scores[0].scenes;
+  const SceneSort key = state.scene_sort;
+  const bool by_score = key == SceneSort::MIoU || key == SceneSort::IoU;
+  if (key == SceneSort::Order || (by_score && memo.scores.empty())) {
+    if (state.sort_descending) std::reverse(order.begin(), order.end());
+    return order;
+  }
+  const auto& scenes = data.dataset().scenes;
+  const std::vector<std::optional<StepScores>> none;
+  const auto& sc = memo.scores.empty() ? none : memo.scores[0].scenes;
+  auto score = [&](int i) -> std::optional<double> {
+    if (size_t(i) >= sc.size() || !sc[size_t(i)]) return std::nullopt;
+    return key == SceneSort::MIoU ? sc[size_t(i)]->miou : sc[size_t(i)]->iou;
+  };
+  // -1, 0, 1 as a is before, with or after b in ascending order.
+  auto compare = [&](int a, int b) -> int {
+    switch (key) {
+      case SceneSort::Name:
+        return scenes[size_t(a)].name.compare(scenes[size_t(b)].name);
+      case SceneSort::Split:
+        return data.split_of(a).compare(data.split_of(b));
+      case SceneSort::Frames:
+        return int(scenes[size_t(a)].frames.size()) - int(scenes[size_t(b)].frames.size());
+      default: {
+        const double x = *score(a), y = *score(b);
+        return x < y ? -1 : x > y ? 1 : 0;
+      }
+    }
+  };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    const bool ha = size_t(a) < sc.size() && sc[size_t(a)],
-               hb = size_t(b) < sc.size() && sc[size_t(b)];
-    if (ha != hb) return ha;
-    return ha && sc[size_t(a)]->miou < sc[size_t(b)]->miou;
+    if (by_score) {
+      const bool ha = score(a).has_value(), hb = score(b).has_value();
+      if (ha != hb) return ha;
+      if (!ha) return false;
+    }
+    const int c = compare(a, b);
+    return state.sort_descending ? c > 0 : c < 0;
   });
   return order;
 }
 
-// Step: the dataset browser (scenes with their split, length and forecast score).
+// Step: the dataset browser: a table of the scenes (name, split, length and the first forecast's
+// mIoU and IoU at the horizon over the scene), sorted by the column header last clicked (again:
+// the other way round); click a row to open that scene.
 void draw_browser(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& out, float s) {
   const Dataset& ds = data.dataset();
   ImGui::TextDisabled("%s", data.single_file() ? "single frame" : "dataset");
@@ -77,40 +111,83 @@ void draw_browser(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& ou
   const bool scored = !memo.scores.empty();
   if (scored) {
     const ScoreView& v = memo.scores[0];
-    ImGui::Checkbox("worst first", &state.sort_by_error);
-    remember(out, "sort_by_error");
-    ImGui::SameLine();
     if (v.done < v.total)
-      ImGui::TextDisabled("mIoU %s +%.1f s: scoring %d/%d", data.forecasts()[0].label.c_str(),
+      ImGui::TextDisabled("scores: %s at +%.1f s, scoring %d/%d", data.forecasts()[0].label.c_str(),
                           state.horizon * 0.5, v.done, v.total);
     else
-      ImGui::TextDisabled("mIoU %s +%.1f s", data.forecasts()[0].label.c_str(),
+      ImGui::TextDisabled("scores: %s at +%.1f s over each scene", data.forecasts()[0].label.c_str(),
                           state.horizon * 0.5);
   }
-  if (ImGui::BeginListBox("##scenes", ImVec2(-1, 110 * s))) {
-    int row = 0;
-    for (int i : scene_order(state, data, memo)) {
-      const Scene& sc = ds.scenes[size_t(i)];
-      char score[32] = "";
-      if (scored) {
-        const auto& v = memo.scores[0].scenes;
-        if (size_t(i) < v.size() && v[size_t(i)])
-          std::snprintf(score, sizeof score, "  %.1f", 100.0 * v[size_t(i)]->miou);
-        else
-          std::snprintf(score, sizeof score, "  -");
-      }
-      char label[256];
-      const std::string& split = data.split_of(i);
-      std::snprintf(label, sizeof label, "%s  %s%s%s  %d frames%s##%d", sc.name.c_str(),
-                    split.empty() ? "" : "[", split.c_str(), split.empty() ? "" : "]",
-                    int(sc.frames.size()), score, i);
-      if (ImGui::Selectable(label, i == state.scene) && i != state.scene)
-        select_scene(state, data, i);
-      remember(out, ("scene_" + std::to_string(i)).c_str());
-      remember(out, ("scene_row_" + std::to_string(row++)).c_str());
-    }
-    ImGui::EndListBox();
+  const ImGuiTableFlags flags = ImGuiTableFlags_ScrollY | ImGuiTableFlags_RowBg |
+                                ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingStretchProp;
+  if (!ImGui::BeginTable("##scenes", scored ? 5 : 3, flags, ImVec2(-1, 130 * s))) return;
+  ImGui::TableSetupScrollFreeze(0, 1);
+  ImGui::TableSetupColumn("scene", ImGuiTableColumnFlags_WidthStretch, 3.0f);
+  ImGui::TableSetupColumn("split", ImGuiTableColumnFlags_WidthStretch, 1.2f);
+  ImGui::TableSetupColumn("frames", ImGuiTableColumnFlags_WidthStretch, 1.2f);
+  if (scored) {
+    ImGui::TableSetupColumn("mIoU", ImGuiTableColumnFlags_WidthStretch, 1.2f);
+    ImGui::TableSetupColumn("IoU", ImGuiTableColumnFlags_WidthStretch, 1.2f);
   }
+  // The header: each column a button that sorts by it.
+  struct Column {
+    const char* title;
+    SceneSort key;
+    const char* widget;
+  };
+  static const Column columns[] = {{"scene", SceneSort::Name, "sort_scene"},
+                                   {"split", SceneSort::Split, "sort_split"},
+                                   {"frames", SceneSort::Frames, "sort_frames"},
+                                   {"mIoU", SceneSort::MIoU, "sort_miou"},
+                                   {"IoU", SceneSort::IoU, "sort_iou"}};
+  ImGui::TableNextRow(ImGuiTableRowFlags_Headers);
+  for (int c = 0; c < (scored ? 5 : 3); ++c) {
+    ImGui::TableSetColumnIndex(c);
+    const Column& col = columns[c];
+    const bool current = state.scene_sort == col.key;
+    const std::string label = std::string(col.title) +
+                              (current ? (state.sort_descending ? " v" : " ^") : "") + "##" +
+                              col.widget;
+    if (ImGui::Selectable(label.c_str(), current)) {
+      if (current) {
+        state.sort_descending = !state.sort_descending;
+      } else {
+        state.scene_sort = col.key;
+        state.sort_descending = false;  // mIoU, IoU: worst first
+      }
+    }
+    remember(out, col.widget);
+  }
+  int row = 0;
+  for (int i : scene_order(state, data, memo)) {
+    const Scene& sc = ds.scenes[size_t(i)];
+    ImGui::TableNextRow();
+    ImGui::TableSetColumnIndex(0);
+    const std::string label = sc.name + "##scene" + std::to_string(i);
+    if (ImGui::Selectable(label.c_str(), i == state.scene, ImGuiSelectableFlags_SpanAllColumns) &&
+        i != state.scene)
+      select_scene(state, data, i);
+    remember(out, ("scene_" + std::to_string(i)).c_str());
+    remember(out, ("scene_row_" + std::to_string(row++)).c_str());
+    ImGui::TableSetColumnIndex(1);
+    ImGui::TextUnformatted(data.split_of(i).c_str());
+    ImGui::TableSetColumnIndex(2);
+    ImGui::Text("%d", int(sc.frames.size()));
+    if (!scored) continue;
+    const auto& v = memo.scores[0].scenes;
+    const bool has = size_t(i) < v.size() && v[size_t(i)];
+    ImGui::TableSetColumnIndex(3);
+    if (has)
+      ImGui::Text("%.1f", 100.0 * v[size_t(i)]->miou);
+    else
+      ImGui::TextDisabled("-");
+    ImGui::TableSetColumnIndex(4);
+    if (has)
+      ImGui::Text("%.1f", 100.0 * v[size_t(i)]->iou);
+    else
+      ImGui::TextDisabled("-");
+  }
+  ImGui::EndTable();
 }
 
 // Step: the legend, each class with its colour and a visibility toggle.
@@ -134,30 +211,38 @@ void draw_classes(ViewState& state, UiOutput& out) {
   ImGui::EndTable();
 }
 
-// The horizon curves: mIoU against the step ahead, over this scene and over every scene scored.
+// The horizon curves: mIoU and IoU against the step ahead, over this scene and over every scene
+// scored (the values in %, "-" where nothing was scored).
 void draw_curves(StudioData& data, const UiMemo& memo, UiOutput& out) {
   if (memo.scores.empty()) return;
-  ImGui::TextDisabled("mIoU by horizon (0.5 .. %.1f s): this scene / all scenes",
+  ImGui::TextDisabled("by horizon (+0.5 .. +%.1f s): this scene / all scenes",
                       0.5 * double(memo.scores[0].all_curve.size()));
   for (size_t f = 0; f < memo.scores.size(); ++f) {
     const ScoreView& v = memo.scores[f];
-    for (int which = 0; which < 2; ++which) {
-      const std::vector<double>& curve = which == 0 ? v.scene_curve : v.all_curve;
+    struct Curve {
+      const std::vector<double>* values;
+      const char* what;
+      const char* widget;
+    };
+    const Curve curves[] = {{&v.scene_curve, "mIoU, scene", "curve_scene"},
+                            {&v.all_curve, "mIoU, all", "curve_all"},
+                            {&v.scene_iou_curve, "IoU, scene", "curve_scene_iou"},
+                            {&v.all_iou_curve, "IoU, all", "curve_all_iou"}};
+    for (size_t k = 0; k < 4; ++k) {
       std::vector<float> values;
       std::string text;
-      for (double x : curve) {
+      for (double x : *curves[k].values) {
         values.push_back(std::isnan(x) ? 0.0f : float(100.0 * x));
         char b[16] = "-";
         if (!std::isnan(x)) std::snprintf(b, sizeof b, "%.0f", 100.0 * x);
         text += (text.empty() ? "" : " ") + std::string(b);
       }
-      const std::string label = data.forecasts()[f].label + (which == 0 ? " (scene)" : " (all)");
-      ImGui::PushID(int(f * 2 + size_t(which)));
-      ImGui::PlotLines(
-          "##curve", values.data(), int(values.size()), 0, text.c_str(), 0.0f, 100.0f,
-          ImVec2(ImGui::GetContentRegionAvail().x * 0.55f, ImGui::GetFrameHeight() * 2));
+      const std::string label = data.forecasts()[f].label + " " + curves[k].what;
+      ImGui::PushID(int(f * 4 + k));
+      ImGui::PlotLines("##curve", values.data(), int(values.size()), 0, text.c_str(), 0.0f, 100.0f,
+                       ImVec2(ImGui::GetContentRegionAvail().x * 0.55f, ImGui::GetFrameHeight() * 2));
       ImGui::PopID();
-      remember(out, which == 0 ? "curve_scene" : "curve_all");
+      if (f == 0) remember(out, curves[k].widget);
       ImGui::SameLine();
       ImGui::TextUnformatted(label.c_str());
     }

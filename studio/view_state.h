@@ -24,6 +24,8 @@ struct PanelSpec {
   std::string title;    // "ground truth", "copy (+1.5 s)", "diff: copy"
 };
 
+enum class SceneSort { Order, Name, Split, Frames, MIoU, IoU };
+
 // Keyframes are 2 Hz: playback at speed 1 advances one frame every 0.5 s.
 constexpr double kPlaybackFramesPerSecond = 2.0;
 
@@ -41,7 +43,10 @@ struct ViewState {
   bool shadows = true;
   bool trajectory = true;
   MetricConvention convention = MetricConvention::OccWorld;
-  bool sort_by_error = false;  // the scene list: worst first forecast mIoU at the horizon
+  // The scene table's order: a column (the dataset's order when Order), ascending or not. The
+  // scores are the first forecast's at the horizon; scenes not scored yet always go last.
+  SceneSort scene_sort = SceneSort::Order;
+  bool sort_descending = false;
 
   ViewState();
   // Every class visible?

@@ -409,8 +409,9 @@ namespace occ::studio {
 namespace {
 
 // The browser's per-scene scores are the accumulator `occ eval` uses, summed over every anchor
-// with a forecast; the list sorts worst first; the metrics panel draws the horizon curves.
-TEST(StudioUi, SceneScoresSortTheBrowserWorstFirst) {
+// with a forecast; the table sorts by the column header clicked (mIoU: worst first, then best
+// first); the metrics panel draws the horizon curves.
+TEST(StudioUi, SceneTableSortsByTheClickedColumn) {
   auto data = world_data();
   data->scores().wait(0, MetricConvention::OccWorld);
   UiDriver ui(data);
@@ -429,18 +430,42 @@ TEST(StudioUi, SceneScoresSortTheBrowserWorstFirst) {
     EXPECT_NEAR(v.scenes[size_t(s)]->miou, m.scores(0).miou, 1e-12) << s;
     EXPECT_EQ(v.scenes[size_t(s)]->frames, m.scores(0).frames);
   }
-  int worst = 0;
-  for (int s = 1; s < scenes; ++s)
+  int worst = 0, best = 0;
+  for (int s = 1; s < scenes; ++s) {
     if (v.scenes[size_t(s)]->miou < v.scenes[size_t(worst)]->miou) worst = s;
-  ui.click("sort_by_error");
+    if (v.scenes[size_t(s)]->miou > v.scenes[size_t(best)]->miou) best = s;
+  }
+  ASSERT_NE(worst, best) << "the world's scenes should score differently";
+  const auto first_row = [&]() {
+    for (int s = 0; s < scenes; ++s)
+      if (ui.rect("scene_" + std::to_string(s))[1] == ui.rect("scene_row_0")[1]) return s;
+    return -1;
+  };
+  // The mIoU header sorts worst first; clicked again, best first.
+  ui.click("sort_miou");
   ui.run();
-  EXPECT_TRUE(ui.state.sort_by_error);
-  EXPECT_FLOAT_EQ(ui.rect("scene_" + std::to_string(worst))[1], ui.rect("scene_row_0")[1]);
-  // The curves: one value per step; this scene's at the horizon equals its browser score.
-  EXPECT_TRUE(ui.out.widgets.count("curve_scene"));
-  EXPECT_TRUE(ui.out.widgets.count("curve_all"));
+  EXPECT_EQ(ui.state.scene_sort, SceneSort::MIoU);
+  EXPECT_FALSE(ui.state.sort_descending);
+  EXPECT_EQ(first_row(), worst);
+  ui.click("sort_miou");
+  ui.run();
+  EXPECT_TRUE(ui.state.sort_descending);
+  EXPECT_EQ(first_row(), best);
+  // Another column starts ascending: the scene names, then the other way round.
+  ui.click("sort_scene");
+  ui.run();
+  EXPECT_EQ(ui.state.scene_sort, SceneSort::Name);
+  EXPECT_EQ(first_row(), 0);
+  ui.click("sort_scene");
+  ui.run();
+  EXPECT_EQ(first_row(), scenes - 1);
+  // The curves: one value per step, mIoU and IoU; this scene's at the horizon equals its row.
+  for (const char* c : {"curve_scene", "curve_all", "curve_scene_iou", "curve_all_iou"})
+    EXPECT_TRUE(ui.out.widgets.count(c)) << c;
   const ScoreView& w = ui.memo.scores[0];
   ASSERT_EQ(w.scene_curve.size(), size_t(data->forecasts()[0].manifest.horizon));
+  ASSERT_EQ(w.scene_iou_curve.size(), w.scene_curve.size());
+  EXPECT_NEAR(w.scene_iou_curve[1], w.scenes[size_t(ui.state.scene)]->iou, 1e-12);
   EXPECT_NEAR(w.scene_curve[1], w.scenes[size_t(ui.state.scene)]->miou, 1e-12);
 }
 

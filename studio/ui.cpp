@@ -115,8 +115,8 @@ void draw_browser(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& ou
       ImGui::TextDisabled("scores: %s at +%.1f s, scoring %d/%d", data.forecasts()[0].label.c_str(),
                           state.horizon * 0.5, v.done, v.total);
     else
-      ImGui::TextDisabled("scores: %s at +%.1f s over each scene", data.forecasts()[0].label.c_str(),
-                          state.horizon * 0.5);
+      ImGui::TextDisabled("scores: %s at +%.1f s over each scene",
+                          data.forecasts()[0].label.c_str(), state.horizon * 0.5);
   }
   const ImGuiTableFlags flags = ImGuiTableFlags_ScrollY | ImGuiTableFlags_RowBg |
                                 ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingStretchProp;
@@ -239,8 +239,9 @@ void draw_curves(StudioData& data, const UiMemo& memo, UiOutput& out) {
       }
       const std::string label = data.forecasts()[f].label + " " + curves[k].what;
       ImGui::PushID(int(f * 4 + k));
-      ImGui::PlotLines("##curve", values.data(), int(values.size()), 0, text.c_str(), 0.0f, 100.0f,
-                       ImVec2(ImGui::GetContentRegionAvail().x * 0.55f, ImGui::GetFrameHeight() * 2));
+      ImGui::PlotLines(
+          "##curve", values.data(), int(values.size()), 0, text.c_str(), 0.0f, 100.0f,
+          ImVec2(ImGui::GetContentRegionAvail().x * 0.55f, ImGui::GetFrameHeight() * 2));
       ImGui::PopID();
       if (f == 0) remember(out, curves[k].widget);
       ImGui::SameLine();

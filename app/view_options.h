@@ -12,6 +12,7 @@
 namespace occ::app {
 
 struct CameraArgs {
+  explicit CameraArgs(std::string default_view) : view(std::move(default_view)) {}
   std::string view;
   std::string eye, target, up = "0,0,1", clip;
   float yaw = 0, pitch = 30, distance = 0, fov = 0, ortho = 0;

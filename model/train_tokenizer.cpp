@@ -96,26 +96,34 @@ TrainResult train_tokenizer(const TrainTokenizerOptions& o, const FrameSource& t
   TokenizerNet net{nullptr};
   int start = 0;
   SafeTensors ckpt;
+  if (o.resume && !o.init.empty())
+    throw Error(o.init.string(), "--init starts a new run; it cannot be combined with --resume");
+  auto take_tunable_config = [&](const std::string& from) {
+    // A later leg may change what is optimised (loss weights), never the network.
+    const TokenizerConfig wanted = load_tokenizer_config(o.config);
+    const std::string key = net->config.architecture_difference(wanted);
+    if (!key.empty())
+      throw Error(o.config,
+                  "\"" + key + "\" differs from the config in " + from +
+                      "; a resumed or fine-tuned run can change only the loss weights (w_*, "
+                      "sem_class_weights, geo_class_weights) and the decision rule "
+                      "(occupied_margin, class_prior_correction)");
+    net->config.take_tunable_keys(wanted);
+    message("loss weights and decision rule from " + o.config);
+  };
   if (o.resume) {
     if (!std::filesystem::exists(checkpoint_path(o.out)))
       throw Error(checkpoint_path(o.out).string(), "no checkpoint to resume from");
     ckpt = read_safetensors(checkpoint_path(o.out));
     net = load_tokenizer_weights(ckpt, checkpoint_path(o.out).string());
     start = std::stoi(ckpt.metadata.at("step"));
-    if (!o.config.empty()) {
-      // A later leg may change what is optimised (loss weights), never the network.
-      const TokenizerConfig wanted = load_tokenizer_config(o.config);
-      const std::string key = net->config.architecture_difference(wanted);
-      if (!key.empty())
-        throw Error(o.config,
-                    "\"" + key + "\" differs from the checkpoint's config in " +
-                        checkpoint_path(o.out).string() +
-                        "; a resumed run can change only the loss weights (w_*, sem_class_weights, "
-                        "geo_class_weights) and the decision rule (occupied_margin, "
-                        "class_prior_correction)");
-      net->config.take_tunable_keys(wanted);
-      message("loss weights and decision rule from " + o.config);
-    }
+    if (!o.config.empty()) take_tunable_config(checkpoint_path(o.out).string());
+  } else if (!o.init.empty()) {
+    torch::manual_seed(o.seed);
+    if (!std::filesystem::exists(o.init)) throw Error(o.init.string(), "no such tokenizer weights");
+    net = load_tokenizer_weights(read_safetensors(o.init), o.init.string());
+    if (!o.config.empty()) take_tunable_config(o.init.string());
+    message("fine-tuning from " + o.init.string());
   } else {
     torch::manual_seed(o.seed);
     net = TokenizerNet(load_tokenizer_config(o.config.empty() ? "default" : o.config));

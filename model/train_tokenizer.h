@@ -31,6 +31,10 @@ struct TrainTokenizerOptions : TrainLoopOptions {
   // checkpoint's config; one given with --resume replaces only its loss weights and must describe
   // the same network.
   std::string config;
+  // Fine-tuning: a new run (step 0, fresh optimiser) whose weights start from this tokenizer file
+  // (fp16 or fp32, e.g. the shipped weights) instead of the seed. Its network is kept; --config may
+  // then change only the tunable keys, as with --resume. Not with --resume.
+  std::filesystem::path init;
   int val_frames = 24;  // validation frames (evenly spaced over the val split)
 };
 

@@ -96,6 +96,9 @@ void add_train_command(CLI::App& app) {
                   "Shipped config name (default, paper, paper-qa) or a JSON file [default: "
                   "default]; with --resume, "
                   "only its loss weights are taken and the network must match the checkpoint's");
+  cmd->add_option("--init", o.init,
+                  "Fine-tune: start a new run (step 0, new optimiser) from these tokenizer "
+                  "weights, e.g. model/weights/tokenizer-default.safetensors; not with --resume");
   add_train_loop_options(*cmd, o, "Frames per step");
   cmd->add_option("--val-frames", o.val_frames, "Validation frames, evenly spaced over the split")
       ->capture_default_str();

@@ -355,6 +355,77 @@ TEST(Tokenizer, ResumeEqualsUninterrupted) {
   fs::remove_all(dir);
 }
 
+TEST(Tokenizer, InitFineTunesFromWeightsAsANewRun) {
+  const fs::path dir = temp_dir("init");
+  write_text_atomic(dir / "tiny.json", tiny_config_json());
+  const FrameSource train = memory_frames(crops(3), "crops");
+  TrainTokenizerOptions o;
+  o.config = (dir / "tiny.json").string();
+  o.steps = 3;
+  o.batch = 2;
+  o.lr = 2e-3;
+  o.warmup = 1;
+  o.val_every = 0;
+  o.checkpoint_every = 100;
+  o.seed = 5;
+  o.out = dir / "base";
+  train_tokenizer(o, train, {});
+  const SafeTensors base = read_safetensors(exported_weights_path(dir / "base"));
+
+  // A step at a learning rate far below fp16's resolution (the loop refuses 0) from --init: the
+  // exported weights are the init file's (fp16 in, fp16 out), so the codebook is kept, not
+  // re-seeded from the first batch as a fresh run's is. (Only the usage EMA moves.)
+  o.init = exported_weights_path(dir / "base");
+  o.config.clear();
+  o.out = dir / "tuned0";
+  o.steps = 1;
+  o.lr = 1e-20;
+  train_tokenizer(o, train, {});
+  const SafeTensors same = read_safetensors(exported_weights_path(dir / "tuned0"));
+  ASSERT_EQ(base.tensors.size(), same.tensors.size());
+  for (const auto& [name, t] : base.tensors)
+    if (name != "quantizer.usage") EXPECT_EQ(t.bytes, same.tensors.at(name).bytes) << name;
+  o.lr = 2e-3;
+
+  // Steps from --init start at 0 and move the weights; the codebook starts from the init file's.
+  o.out = dir / "tuned";
+  o.steps = 2;
+  EXPECT_EQ(train_tokenizer(o, train, {}).steps_done, 2);
+  const SafeTensors tuned = read_safetensors(checkpoint_path(dir / "tuned"));
+  EXPECT_EQ(tuned.metadata.at("step"), "2");
+  EXPECT_NE(tuned.tensors.at("quantizer.codebook").bytes, base.tensors.at("quantizer.codebook").bytes);
+
+  // With --resume, or a network that differs, or a missing file: errors naming the file.
+  o.resume = true;
+  try {
+    train_tokenizer(o, train, {});
+    ADD_FAILURE() << "--init with --resume was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be combined with --resume"), std::string::npos) << e.what();
+  }
+  o.resume = false;
+  TokenizerConfig wider = tiny_config();
+  wider.codebook_size = 128;
+  write_text_atomic(dir / "wider.json", wider.to_json());
+  o.config = (dir / "wider.json").string();
+  o.out = dir / "wider";
+  try {
+    train_tokenizer(o, train, {});
+    ADD_FAILURE() << "--init with another codebook size was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("\"codebook_size\" differs"), std::string::npos) << e.what();
+  }
+  o.config.clear();
+  o.init = dir / "missing.safetensors";
+  try {
+    train_tokenizer(o, train, {});
+    ADD_FAILURE() << "a missing --init file was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.safetensors"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(RadixOrder, MatchesAStableDescendingSortAndRejectsUnsortableKeys) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> u(0.f, 1.f);

@@ -215,8 +215,7 @@ void draw_classes(ViewState& state, UiOutput& out) {
 // scored (the values in %, "-" where nothing was scored).
 void draw_curves(StudioData& data, const UiMemo& memo, UiOutput& out) {
   if (memo.scores.empty()) return;
-  ImGui::TextDisabled("by horizon (+0.5 .. +%.1f s): this scene / all scenes",
-                      0.5 * double(memo.scores[0].all_curve.size()));
+  ImGui::TextDisabled("by horizon, +0.5 .. +%.1f s (%%)", 0.5 * double(memo.scores[0].all_curve.size()));
   for (size_t f = 0; f < memo.scores.size(); ++f) {
     const ScoreView& v = memo.scores[f];
     struct Curve {
@@ -281,6 +280,8 @@ void draw_metrics(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& ou
       memo.metrics[f] = m.scores(0);
     }
   }
+  // The horizon curves first (the scene at a glance), then this frame's per-class IoU.
+  draw_curves(data, memo, out);
   ImGui::Text("frame %d, +%.1f s ahead", state.frame, state.horizon * 0.5);
   const int columns = 1 + int(data.forecasts().size());
   if (!ImGui::BeginTable("##iou", columns, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit))
@@ -312,7 +313,6 @@ void draw_metrics(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& ou
     row(std::string(class_name(c)).c_str(),
         [c](const StepScores& sc) { return sc.class_iou[size_t(c)]; });
   ImGui::EndTable();
-  draw_curves(data, memo, out);
 }
 
 // Step: play/pause, the frame scrubber, the horizon, speed, camera presets and exports.

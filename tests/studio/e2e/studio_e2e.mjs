@@ -283,10 +283,13 @@ try {
     }
     lat.sort((a, b) => a - b);
     results.latency_ms = { median: lat[10], p90: lat[18], max: lat[19] };
-    // Orbiting: continuous drag for 4 s; frames drawn per second.
+    // Orbiting: continuous drag for 4 s; frames drawn per second, and the studio's CPU time per
+    // frame drawn (user + system, all its threads; what bounds the frame rate on an idle machine).
+    const cpu = () => { const f = fs.readFileSync("/proc/" + studio.pid + "/stat", "utf8").split(") ")[1].split(" "); return (+f[11] + +f[12]); };
     await click(s, "preset_chase");
     await page.waitForTimeout(500);
     const f1 = await frames();
+    const cpuOrbit = cpu();
     const tStart = Date.now();
     await page.mouse.move(v[0] + v[2] * 0.2, v[1] + v[3] * 0.5);
     await page.mouse.down();
@@ -298,11 +301,13 @@ try {
     }
     await page.mouse.up();
     const elapsed = (Date.now() - tStart) / 1000;
-    results.orbit_fps = ((await frames()) - f1) / elapsed;
+    const orbitFrames = (await frames()) - f1;
+    results.orbit_fps = orbitFrames / elapsed;
+    results.orbit_cpu_ms_per_frame = 10 * (cpu() - cpuOrbit) / Math.max(1, orbitFrames);  // 100 ticks/s
+    results.load_average = fs.readFileSync("/proc/loadavg", "utf8").split(" ").slice(0, 3).map(Number);
     // Idle: nothing happens for 5 s; the studio's CPU time over that span.
     await page.mouse.move(5, 5);
     await page.waitForTimeout(1500);
-    const cpu = () => { const f = fs.readFileSync("/proc/" + studio.pid + "/stat", "utf8").split(") ")[1].split(" "); return (+f[11] + +f[12]); };
     const c0 = cpu(), w0 = Date.now();
     await page.waitForTimeout(5000);
     const ticks = cpu() - c0;

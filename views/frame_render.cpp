@@ -61,12 +61,6 @@ RenderScene scene_of(const FrameRenderJob& job) {
 
 }  // namespace
 
-RenderScene frame_render_scene(const FrameRenderJob& job) {
-  RenderScene scene = scene_of(job);
-  hide_classes(scene, job.hide);
-  return scene;
-}
-
 FrameRenderResult render_frame(const FrameRenderJob& job, Renderer* renderer) {
   RenderScene scene = scene_of(job);
   FrameRenderResult r;

@@ -30,9 +30,6 @@ struct FrameRenderJob {
   GlContextKind gl_context = GlContextKind::Auto;
 };
 
-// The scene of a job (steps 1 of occ render): the frame, the diff truth, the paths and the look.
-RenderScene frame_render_scene(const FrameRenderJob& job);
-
 struct FrameRenderResult {
   RenderOutput output;
   Camera camera;

@@ -36,6 +36,7 @@ if(TARGET occ_studio AND TARGET occ)
   add_test(NAME studio_e2e_chromium
     COMMAND ${OCC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/studio_e2e.mjs --occ $<TARGET_FILE:occ>
             --work ${CMAKE_BINARY_DIR}/test_data/studio_e2e
-            --screenshots ${CMAKE_BINARY_DIR}/test_data/studio_e2e/screenshots)
+            --screenshots ${CMAKE_BINARY_DIR}/test_data/studio_e2e/screenshots
+            --real ${OCC_SHARED_DIR}/data/occ3d_sample/labels.npz)
   set_tests_properties(studio_e2e_chromium PROPERTIES TIMEOUT 600 LABELS "e2e")
 endif()

@@ -6,7 +6,7 @@
 // latency and idle CPU (docs/PERFORMANCE.md). Exits non-zero on any failure, including a
 // browser or module that cannot start: this test never skips.
 //
-//   node studio_e2e.mjs --occ build/bin/occ --work DIR [--screenshots DIR] [--measure]
+//   node studio_e2e.mjs --occ build/bin/occ --work DIR [--screenshots DIR] [--real LABELS_NPZ] [--measure]
 import { spawn, execFileSync } from "node:child_process";
 import { createRequire } from "node:module";
 import fs from "node:fs";
@@ -20,7 +20,7 @@ const args = Object.fromEntries(process.argv.slice(2).reduce((acc, a, i, all) =>
 }, []));
 const fail = (msg) => { console.error("studio e2e: FAIL: " + msg); process.exitCode = 1; throw new Error(msg); };
 const log = (msg) => console.log("studio e2e: " + msg);
-if (!args.occ || !args.work) { console.error("usage: studio_e2e.mjs --occ OCC --work DIR [--screenshots DIR] [--measure]"); process.exit(2); }
+if (!args.occ || !args.work) { console.error("usage: studio_e2e.mjs --occ OCC --work DIR [--screenshots DIR] [--real LABELS_NPZ] [--measure]"); process.exit(2); }
 
 let chromium;
 try {
@@ -57,20 +57,32 @@ if (!fs.existsSync(path.join(work, "complete"))) {
 // Step 2: the studio, and its URL from the one line it prints.
 const exportsDir = path.join(work, "exports");
 fs.rmSync(exportsDir, { recursive: true, force: true });
-const studio = spawn(args.occ, ["studio", data, "-f", forecast, "--exports", exportsDir].concat(args.measure ? ["--log-frames"] : []),
-                     { stdio: ["ignore", "pipe", "pipe"] });
-let stderr = "";
-studio.stderr.on("data", (d) => { stderr += d; });
-const url = await new Promise((resolve, reject) => {
-  let out = "";
-  const timer = setTimeout(() => reject(new Error("no URL within 60 s; stderr:\n" + stderr)), 60000);
-  studio.stdout.on("data", (d) => {
-    out += d;
-    const m = out.match(/studio: (http:\/\/\S+\?token=[0-9a-f]{32})/);
-    if (m) { clearTimeout(timer); resolve(m[1]); }
+const startStudio = async (argv) => {
+  const proc = spawn(args.occ, ["studio"].concat(argv), { stdio: ["ignore", "pipe", "pipe"] });
+  const st = { proc, stderr: "" };
+  proc.stderr.on("data", (d) => { st.stderr += d; });
+  st.url = await new Promise((resolve, reject) => {
+    let out = "";
+    const timer = setTimeout(() => reject(new Error("no URL within 60 s; stderr:\n" + st.stderr)), 60000);
+    proc.stdout.on("data", (d) => {
+      out += d;
+      const m = out.match(/studio: (http:\/\/\S+\?token=[0-9a-f]{32})/);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    });
+    proc.on("exit", (code) => reject(new Error("occ studio exited with " + code + ":\n" + st.stderr)));
   });
-  studio.on("exit", (code) => reject(new Error("occ studio exited with " + code + ":\n" + stderr)));
-});
+  return st;
+};
+const stopStudio = async (st) => {
+  st.proc.kill("SIGTERM");
+  await new Promise((r) => {
+    if (st.proc.exitCode !== null) return r();
+    const t = setTimeout(r, 5000);
+    st.proc.on("exit", () => { clearTimeout(t); r(); });
+  });
+};
+const main = await startStudio([data, "-f", forecast, "--exports", exportsDir].concat(args.measure ? ["--log-frames"] : []));
+const studio = main.proc, url = main.url;
 log("studio at " + url.replace(/token=.*/, "token=..."));
 
 let browser;
@@ -314,14 +326,54 @@ try {
     results.idle_cpu_percent = 100 * (ticks / 100) / ((Date.now() - w0) / 1000);
     log("measured " + JSON.stringify(results));
     fs.writeFileSync(path.join(work, "measure.json"), JSON.stringify(results, null, 2));
-    fs.writeFileSync(path.join(work, "studio-stderr.log"), stderr);
+    fs.writeFileSync(path.join(work, "studio-stderr.log"), main.stderr);
   }
+  // Step 11: a single labels.npz someone sent (the real Occ3D frame): its own studio, one truth
+  // viewport, and its PNG export is `occ render` of that file.
+  const realFrame = path.resolve(args.real || path.join(here, "..", "..", "..", "..", "shared", "data", "occ3d_sample", "labels.npz"));
+  if (!fs.existsSync(realFrame)) fail("no real frame at " + realFrame + " (--real PATH)");
+  const single = await startStudio([realFrame, "--exports", path.join(exportsDir, "single")]);
+  try {
+    const page2 = await context.newPage();
+    await page2.goto(single.url);
+    const state2 = () => page2.evaluate(() => window.studio && window.studio.state);
+    let s2;
+    for (const t0 = Date.now(); ; await page2.waitForTimeout(50)) {
+      s2 = await state2();
+      if (s2 && s2.width === 1280 && s2.panels === 1 && s2.frames === 1) break;
+      if (Date.now() - t0 > 30000) fail("the single labels.npz studio shows no one-panel frame; last state " + JSON.stringify(s2 && { ...s2, widgets: undefined }));
+    }
+    await page2.screenshot({ path: path.join(shots, "studio-single-frame.png") });
+    const p = s2.widgets.export_png;
+    const dl = page2.waitForEvent("download", { timeout: 60000 });
+    await page2.mouse.move(p[0] + p[2] / 2, p[1] + p[3] / 2);
+    await page2.mouse.down();
+    await page2.waitForTimeout(60);
+    await page2.mouse.up();
+    const d2 = await dl;
+    const singlePng = path.join(work, "downloaded-single-" + d2.suggestedFilename());
+    await d2.saveAs(singlePng);
+    const bytes = fs.readFileSync(singlePng);
+    if (bytes.toString("latin1", 1, 4) !== "PNG") fail("the single frame's download is not a PNG: " + singlePng);
+    if (Math.abs(bytes.readUInt32BE(16) - s2.widgets.viewport_0[2]) > 2)
+      fail("the single frame's PNG is " + bytes.readUInt32BE(16) + " wide, its viewport " + s2.widgets.viewport_0[2]);
+    const m2 = (await page2.evaluate(() => window.studio.downloads)).slice(-1)[0];
+    if (!(m2.command || "").startsWith("occ render " + realFrame + " "))
+      fail("the single frame's PNG names no occ render of " + realFrame + ": " + m2.command);
+    log("single labels.npz: scene " + s2.scene_name + ", one panel; downloaded " + d2.suggestedFilename());
+    await page2.close();
+  } catch (e) {
+    console.error("single-frame studio stderr:\n" + single.stderr.split("\n").slice(-20).join("\n"));
+    throw e;
+  } finally {
+    await stopStudio(single);
+  }
+
   log("PASS");
 } catch (e) {
   if (!process.exitCode) { console.error("studio e2e: FAIL: " + e.message); process.exitCode = 1; }
-  console.error("studio stderr:\n" + stderr.split("\n").slice(-30).join("\n"));
+  console.error("studio stderr:\n" + main.stderr.split("\n").slice(-30).join("\n"));
 } finally {
   if (browser) await browser.close().catch(() => {});
-  studio.kill("SIGTERM");
-  await new Promise((r) => { const t = setTimeout(r, 5000); studio.on("exit", () => { clearTimeout(t); r(); }); });
+  await stopStudio(main);
 }

@@ -227,6 +227,9 @@ void run_export(const ExportJob& job, const std::function<void(double)>& progres
     case ExportKind::FigureSvg: {
       views::FigureJob f = job.figure;
       f.progress = [&](size_t done, size_t total) {
+        // Called after each panel: a cancel (the studio closing) stops the figure there, before
+        // anything is written.
+        if (cancel && cancel->load()) throw Error(job.output.string(), "export cancelled");
         progress(total ? double(done) / double(total) : 1.0);
       };
       views::make_figure(f);

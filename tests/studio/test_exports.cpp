@@ -220,5 +220,34 @@ TEST(StudioExports, WorkerRunsInTheBackgroundWithProgress) {
   EXPECT_EQ(bytes(out_dir() / "worker.pdf").substr(0, 5), "%PDF-");
 }
 
+// Closing the studio cancels the export in progress (between panels, before anything is
+// written) and drops the queued ones.
+TEST(StudioExports, ClosingTheWorkerCancelsAndDropsExports) {
+  View v(true);
+  ExportJob big = plan_export(ExportKind::FigurePdf, v.state, *v.data, 320, 180,
+                              GlContextKind::Auto, out_dir() / "cancelled.pdf");
+  big.figure.dpi = 600;  // ~80 large panels: far longer than the test waits
+  ExportJob queued = plan_export(ExportKind::Gltf, v.state, *v.data, 320, 180, GlContextKind::Auto,
+                                 out_dir() / "dropped.glb");
+  fs::remove(big.output);
+  fs::remove(queued.output);
+  std::shared_ptr<ExportTicket> first, second;
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    ExportWorker worker([]() {});
+    first = worker.submit(big, "cancelled.pdf");
+    second = worker.submit(queued, "dropped.glb");
+    while (first->progress.load() == 0 &&
+           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_GT(first->progress.load(), 0.0) << "the figure never started";
+  }
+  EXPECT_TRUE(first->finished.load());
+  EXPECT_NE(first->error.find("cancelled"), std::string::npos) << first->error;
+  EXPECT_FALSE(second->finished.load());
+  EXPECT_FALSE(fs::exists(big.output));
+  EXPECT_FALSE(fs::exists(queued.output));
+}
+
 }  // namespace
 }  // namespace occ::studio

@@ -215,7 +215,8 @@ void draw_classes(ViewState& state, UiOutput& out) {
 // scored (the values in %, "-" where nothing was scored).
 void draw_curves(StudioData& data, const UiMemo& memo, UiOutput& out) {
   if (memo.scores.empty()) return;
-  ImGui::TextDisabled("by horizon, +0.5 .. +%.1f s (%%)", 0.5 * double(memo.scores[0].all_curve.size()));
+  ImGui::TextDisabled("by horizon, +0.5 .. +%.1f s (%%)",
+                      0.5 * double(memo.scores[0].all_curve.size()));
   for (size_t f = 0; f < memo.scores.size(); ++f) {
     const ScoreView& v = memo.scores[f];
     struct Curve {

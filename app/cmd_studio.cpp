@@ -1,7 +1,8 @@
-// occ studio: the interactive studio in a browser. Opens a dataset (or one labels.npz) and its
-// forecasts, prints one URL with a fresh access token, and serves until Ctrl-C. The UI is drawn
-// on this machine (offscreen GL) and streamed, so it works over `ssh -L` with nothing installed
-// on the laptop but a browser. docs/STUDIO.md is the user's guide.
+// occ studio: the interactive studio in a browser (or, with --window, in a native window). Opens a
+// dataset (or one labels.npz) and its forecasts, prints one URL with a fresh access token, and
+// serves until Ctrl-C. The UI is drawn on this machine (offscreen GL) and streamed, so it works
+// over `ssh -L` with nothing installed on the laptop but a browser. docs/STUDIO.md is the user's
+// guide.
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -18,6 +19,7 @@
 #include "studio/access.h"
 #include "studio/studio.h"
 #include "studio/studio_data.h"
+#include "studio/window.h"
 
 namespace occ::app {
 namespace {
@@ -30,7 +32,38 @@ struct StudioArgs {
   std::string exports;
   int jpeg_quality = 85;
   bool log_frames = false;
+  bool window = false;
+  int window_frames = 0;          // hidden, for tests: close after this many frames
+  std::string window_screenshot;  // hidden, for tests: the window's last frame as a PNG
 };
+
+void run_window(const StudioArgs& a, std::shared_ptr<studio::StudioData> data, sigset_t signals) {
+  studio::WindowOptions options;
+  options.export_dir = a.exports;
+  options.log_frames = a.log_frames;
+  options.close_after_frames = a.window_frames;
+  options.screenshot = a.window_screenshot;
+  studio::StudioWindow window(data, options);
+  std::fprintf(stderr,
+               "studio: %s, %zu scene(s), %zu forecast folder(s) in a window; exports go "
+               "to %s\n",
+               a.data.c_str(), data->dataset().scenes.size(), data->forecasts().size(),
+               window.export_dir().c_str());
+  std::thread watcher([&window, signals]() {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    if (sig == SIGINT || sig == SIGTERM) window.stop();
+  });
+  struct Unblock {
+    std::thread& w;
+    ~Unblock() {
+      pthread_kill(w.native_handle(), SIGTERM);
+      w.join();
+    }
+  } unblock{watcher};
+  window.run();
+  std::fprintf(stderr, "studio: window closed\n");
+}
 
 void run_studio(const StudioArgs& a) {
   std::vector<std::filesystem::path> forecasts(a.forecasts.begin(), a.forecasts.end());
@@ -51,6 +84,10 @@ void run_studio(const StudioArgs& a) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  if (a.window) {
+    run_window(a, data, signals);
+    return;
+  }
   studio::Studio app(data, options);
   if (!studio::is_loopback_host(a.host))
     std::fprintf(stderr,
@@ -106,6 +143,12 @@ void add_studio_command(CLI::App& app) {
   cmd->add_option("--jpeg-quality", args->jpeg_quality, "quality of streamed frames, 1..100")
       ->capture_default_str();
   cmd->add_flag("--log-frames", args->log_frames, "print each frame's timings on stderr");
+  cmd->add_flag("--window", args->window,
+                "open the studio in a window on this machine's display (GLFW) instead of serving "
+                "it to a browser; --host, --port and --jpeg-quality do not apply");
+  // Test hooks for --window (tests/studio/test_window.cpp), hidden from --help.
+  cmd->add_option("--window-frames", args->window_frames)->group("");
+  cmd->add_option("--window-screenshot", args->window_screenshot)->group("");
   cmd->callback([args] { run_studio(*args); });
 }
 

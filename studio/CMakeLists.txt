@@ -4,6 +4,9 @@
 # Boost.Beast, turbojpeg, ImGui and GL types stay inside this folder.
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+# `occ studio --window`: the same UI in a native window. GLFW (Debian's libglfw3-dev) opens it;
+# the input side is ImGui's GLFW backend, which Debian's libimgui.a ships compiled.
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 find_package(Boost 1.74 REQUIRED)
 
 # The page (one static HTML/JS file) compiled in as a raw string literal.
@@ -46,13 +49,14 @@ add_library(occ_studio STATIC
   ui.cpp
   ui_renderer.cpp
   view_state.cpp
+  window.cpp
   ${occ_imgui_gl3_source}
   ${occ_studio_page_header})
 target_include_directories(occ_studio PUBLIC ${PROJECT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated /usr/include/imgui/backends)
 target_link_libraries(occ_studio
   PUBLIC occ_scenes occ_render occ_analysis occ_exports occ_views
-  PRIVATE PkgConfig::IMGUI PkgConfig::TURBOJPEG Boost::headers Threads::Threads nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::IMGUI PkgConfig::TURBOJPEG PkgConfig::GLFW Boost::headers Threads::Threads nlohmann_json::nlohmann_json
           occ_warnings)
 # Tests include the ImGui-facing headers (ui.h, input.h) to drive the UI with synthetic input.
 target_link_libraries(occ_studio INTERFACE PkgConfig::IMGUI)

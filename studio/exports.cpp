@@ -1,5 +1,7 @@
 #include "studio/exports.h"
 
+#include <stdlib.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -39,6 +41,20 @@ int figure_anchor(const ViewState& state, StudioData& data) {
 }
 
 }  // namespace
+
+std::filesystem::path make_export_dir(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) {
+    std::string tmpl = (fs::temp_directory_path() / "occ-studio-XXXXXX").string();
+    if (mkdtemp(tmpl.data()) == nullptr)
+      throw Error(tmpl, "cannot create the studio's export folder");
+    return tmpl;
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(dir.string(), "cannot create: " + ec.message());
+  return dir;
+}
 
 const char* export_label(ExportKind kind) {
   switch (kind) {

@@ -30,6 +30,10 @@ namespace occ::studio {
 class StudioData;
 
 enum class ExportKind { Png, FigurePdf, FigureSvg, Video, Gltf };
+
+// The export folder: `dir` created if needed, or a new occ-studio-XXXXXX folder in the temp dir
+// when `dir` is empty. Throws occ::Error naming the folder when it cannot be made.
+std::filesystem::path make_export_dir(const std::filesystem::path& dir);
 const char* export_label(ExportKind kind);  // "PNG", "Figure PDF", ...
 
 // Why `kind` cannot be exported from this view ("" when it can): figures and videos need a

@@ -79,8 +79,8 @@ class Session::Source : public ViewportSource {
 };
 
 Session::Session(std::shared_ptr<StudioData> data, std::shared_ptr<ClientLink> link,
-                 std::function<void()> wake)
-    : data_(std::move(data)), link_(std::move(link)), wake_(std::move(wake)) {
+                 std::function<void()> wake, SessionPlatform* platform)
+    : data_(std::move(data)), link_(std::move(link)), wake_(std::move(wake)), platform_(platform) {
   select_scene(state_, *data_, 0);
 }
 
@@ -119,6 +119,7 @@ std::optional<Clock::time_point> Session::next_frame_due() const {
     if (closed_) return std::nullopt;
     input = !queue_.empty();
   }
+  if (platform_ != nullptr) input = platform_->input_waiting();
   if (input || settle_frames_ > 0) return Clock::now();
   for (const auto& t : exports_)
     if (t->changed.load()) return Clock::now();  // a progress bar to redraw
@@ -140,8 +141,12 @@ void Session::ensure_context(UiRenderer& ui) {
   ImGuiIO& io = ImGui::GetIO();
   io.IniFilename = nullptr;  // no imgui.ini on the server
   io.LogFilename = nullptr;
-  io.BackendPlatformName = "occ-studio-websocket";
-  configure_key_map(io);
+  if (platform_ != nullptr) {
+    platform_->init();  // the native window's backend sets its name and key map
+  } else {
+    io.BackendPlatformName = "occ-studio-websocket";
+    configure_key_map(io);
+  }
   ImGui::StyleColorsDark();
   ui.init_imgui();
 }
@@ -153,6 +158,7 @@ void Session::release(UiRenderer& ui) {
   if (imgui_ != nullptr) {
     ImGui::SetCurrentContext(imgui_);
     ui.shutdown_imgui();
+    if (platform_ != nullptr) platform_->shutdown();
     ImGui::DestroyContext(imgui_);
     imgui_ = nullptr;
   }
@@ -300,12 +306,18 @@ FrameTimes Session::render(RenderResources& r) {
   ensure_context(r.ui);
   ImGuiIO& io = ImGui::GetIO();
   bool had_input = false, more_input = false;
-  {
+  float ratio = 1.0f;
+  if (platform_ != nullptr) {
+    ratio = platform_->new_frame(had_input);
+    display_.css_width = std::max(1, int(std::lround(io.DisplaySize.x / ratio)));
+    display_.css_height = std::max(1, int(std::lround(io.DisplaySize.y / ratio)));
+    display_.pixel_ratio = ratio;
+  } else {
     std::lock_guard<std::mutex> lock(mutex_);
     had_input = queue_.apply_frame(io, display_) > 0;
     more_input = !queue_.empty();
+    ratio = display_.effective_ratio();
   }
-  const float ratio = display_.effective_ratio();
   if (ratio != style_scale_) {
     ImGuiStyle style;
     ImGui::StyleColorsDark(&style);
@@ -314,7 +326,10 @@ FrameTimes Session::render(RenderResources& r) {
     io.FontGlobalScale = ratio;
     style_scale_ = ratio;
   }
-  const int width = display_.pixel_width(), height = display_.pixel_height();
+  const int width =
+      platform_ != nullptr ? std::max(1, int(io.DisplaySize.x)) : display_.pixel_width();
+  const int height =
+      platform_ != nullptr ? std::max(1, int(io.DisplaySize.y)) : display_.pixel_height();
   io.DisplaySize = ImVec2(float(width), float(height));
   io.DeltaTime = float(std::clamp(ms_between(last_frame_, t0) / 1000.0, 1e-3, 0.5));
   last_frame_ = t0;
@@ -354,10 +369,12 @@ FrameTimes Session::render(RenderResources& r) {
         std::string_view(reinterpret_cast<const char*>(pixels.data()), pixels.size()));
     if (hash != last_hash_ || frames_sent_ == 0) {
       last_hash_ = hash;
-      auto jpeg = std::make_shared<const std::string>(
-          r.jpeg.encode(pixels.data(), width, height, /*bottom_up=*/true, r.jpeg_quality));
+      if (r.stream) {
+        auto jpeg = std::make_shared<const std::string>(
+            r.jpeg.encode(pixels.data(), width, height, /*bottom_up=*/true, r.jpeg_quality));
+        link_->send_frame(std::move(jpeg));
+      }
       ++frames_sent_;
-      link_->send_frame(std::move(jpeg));
       link_->send_text(state_json(out));
     }
     times.encode_ms = ms_between(t3, Clock::now());

@@ -1,7 +1,5 @@
 #include "studio/studio.h"
 
-#include <stdlib.h>
-
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -56,16 +54,7 @@ Studio::Studio(std::shared_ptr<StudioData> data, StudioOptions options)
   if (s.options.jpeg_quality < 1 || s.options.jpeg_quality > 100)
     throw Error("studio", "JPEG quality must be 1..100");
   s.token = s.options.token.empty() ? random_token() : s.options.token;
-  if (s.options.export_dir.empty()) {
-    std::string tmpl = (fs::temp_directory_path() / "occ-studio-XXXXXX").string();
-    if (mkdtemp(tmpl.data()) == nullptr)
-      throw Error(tmpl, "cannot create the studio's export folder");
-    s.options.export_dir = tmpl;
-  } else {
-    std::error_code ec;
-    fs::create_directories(s.options.export_dir, ec);
-    if (ec) throw Error(s.options.export_dir.string(), "cannot create: " + ec.message());
-  }
+  s.options.export_dir = make_export_dir(s.options.export_dir);
   Impl* const woken = impl_.get();
   s.data->set_wake([woken]() { woken->wake(); });  // more scene scores to show
   ServerOptions so;

@@ -14,6 +14,12 @@ UiRenderer::UiRenderer() : context_(gl::create_gl_context(GlContextKind::Auto)) 
   load_imgui_gl(*context_);
 }
 
+UiRenderer::UiRenderer(std::unique_ptr<gl::GlContext> window_context)
+    : context_(std::move(window_context)), window_(true) {
+  context_->make_current();
+  load_imgui_gl(*context_);
+}
+
 UiRenderer::~UiRenderer() {
   context_->make_current();
   if (framebuffer_ != 0) glDeleteFramebuffers(1, &framebuffer_);
@@ -64,9 +70,34 @@ const std::vector<uint8_t>& UiRenderer::draw(ImDrawData* draw_data, int width, i
   pixels_.resize(size_t(width) * size_t(height) * 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, pixels_.data());
+  if (window_) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+  }
   if (const GLenum e = glGetError(); e != GL_NO_ERROR)
     throw Error("studio GL", "drawing the UI failed with GL error " + std::to_string(e));
+  ++frames_drawn_;
   return pixels_;
+}
+
+ImageRGBA UiRenderer::read_window(int width, int height) {
+  if (!window_) throw Error("studio GL", "the offscreen UI has no window to read");
+  make_current();
+  std::vector<uint8_t> rows(size_t(width) * size_t(height) * 4);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  glReadBuffer(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+  if (const GLenum e = glGetError(); e != GL_NO_ERROR)
+    throw Error("studio GL", "reading the window failed with GL error " + std::to_string(e));
+  ImageRGBA image(width, height);
+  for (int y = 0; y < height; ++y)  // GL's first row is the bottom one
+    std::copy(rows.begin() + ptrdiff_t(size_t(height - 1 - y) * size_t(width) * 4),
+              rows.begin() + ptrdiff_t(size_t(height - y) * size_t(width) * 4), image.at(0, y));
+  return image;
 }
 
 unsigned UiRenderer::create_texture() {

@@ -75,6 +75,8 @@ class GlContext;
   X(PFNGLCLEARPROC, Clear)                                     \
   X(PFNGLREADPIXELSPROC, ReadPixels)                           \
   X(PFNGLFINISHPROC, Finish)                                   \
+  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                 \
+  X(PFNGLREADBUFFERPROC, ReadBuffer)                           \
   X(PFNGLGETERRORPROC, GetError)
 
 namespace occ::studio {
@@ -155,4 +157,6 @@ void load_imgui_gl(const occ::gl::GlContext& context);
 #define glClear occ::studio::imgui_gl.Clear
 #define glReadPixels occ::studio::imgui_gl.ReadPixels
 #define glFinish occ::studio::imgui_gl.Finish
+#define glBlitFramebuffer occ::studio::imgui_gl.BlitFramebuffer
+#define glReadBuffer occ::studio::imgui_gl.ReadBuffer
 #define glGetError occ::studio::imgui_gl.GetError

@@ -60,6 +60,22 @@ struct RenderResources {
   GlContextKind gl_context;  // the render thread's, for the exports' GL contexts
   std::filesystem::path export_dir;
   int jpeg_quality = 85;
+  bool stream = true;  // encode frames and send them over the link (false: a native window)
+};
+
+// Where a session's input and display size come from when not from a page: a native window's
+// platform backend (studio/window.cpp, ImGui's GLFW backend). Render thread only.
+class SessionPlatform {
+ public:
+  virtual ~SessionPlatform() = default;
+  // The session's ImGui context was just created and is current: start the backend.
+  virtual void init() = 0;
+  virtual void shutdown() = 0;
+  // Before ImGui::NewFrame(): feeds input and sets io.DisplaySize in device pixels. Returns the
+  // pixel ratio (device pixels per window unit) and sets `had_input`.
+  virtual float new_frame(bool& had_input) = 0;
+  // Input arrived since the last frame?
+  virtual bool input_waiting() const = 0;
 };
 
 // Frame timing figures for the log and docs/PERFORMANCE.md.
@@ -71,8 +87,10 @@ struct FrameTimes {
 class Session : public ClientHandler {
  public:
   // `wake` tells the render thread a session may want a frame.
+  // `platform` (not owned, outlives the session): input and display size come from it instead
+  // of on_event() (a native window; null for a browser connection).
   Session(std::shared_ptr<StudioData> data, std::shared_ptr<ClientLink> link,
-          std::function<void()> wake);
+          std::function<void()> wake, SessionPlatform* platform = nullptr);
   ~Session() override;
 
   // ClientHandler (network thread).
@@ -113,6 +131,7 @@ class Session : public ClientHandler {
   std::shared_ptr<StudioData> data_;
   std::shared_ptr<ClientLink> link_;
   std::function<void()> wake_;
+  SessionPlatform* platform_ = nullptr;
 
   mutable std::mutex mutex_;  // guards queue_, closed_, frame_sent_
   InputQueue queue_;

@@ -22,6 +22,9 @@ namespace occ::studio {
 class UiRenderer {
  public:
   UiRenderer();  // throws occ::Error when no GL 4.5 context can be made
+  // Draws with a native window's context instead (studio/window.cpp): draw() then also copies
+  // the frame into the window's back buffer, for the caller to swap.
+  explicit UiRenderer(std::unique_ptr<gl::GlContext> window_context);
   ~UiRenderer();
   UiRenderer(const UiRenderer&) = delete;
   UiRenderer& operator=(const UiRenderer&) = delete;
@@ -34,6 +37,10 @@ class UiRenderer {
   void new_frame();
   // Draws into a width x height target and reads it back: RGBA, bottom row first.
   const std::vector<uint8_t>& draw(ImDrawData* draw_data, int width, int height);
+  // Frames draw() has made (a window swaps only after a new one).
+  uint64_t frames_drawn() const { return frames_drawn_; }
+  // The window's back buffer as it will be shown (top row first); window contexts only.
+  ImageRGBA read_window(int width, int height);
 
   unsigned create_texture();
   // Replaces the texture's contents (any size).
@@ -50,6 +57,8 @@ class UiRenderer {
   unsigned framebuffer_ = 0, colour_ = 0;
   int width_ = 0, height_ = 0;
   std::vector<uint8_t> pixels_;
+  bool window_ = false;
+  uint64_t frames_drawn_ = 0;
 };
 
 }  // namespace occ::studio

@@ -1,5 +1,6 @@
 # The studio: UI logic with synthetic input (no display), access rules, the protocol, the server
-# over loopback, and the whole studio in headless Chromium (end to end).
+# over loopback, the native window under Xvfb, and the whole studio in headless Chromium (end to
+# end).
 if(TARGET occ_studio)
   add_library(occ_studio_test_world STATIC studio_world.cpp)
   target_link_libraries(occ_studio_test_world PUBLIC occ_analysis occ_scenes PRIVATE occ_warnings)
@@ -22,6 +23,13 @@ if(TARGET occ_studio)
       LIBS occ_studio occ_studio_test_world TIMEOUT 300)
     target_compile_definitions(test_studio_exports PRIVATE OCC_EXECUTABLE="$<TARGET_FILE:occ>")
     add_dependencies(test_studio_exports occ)
+    # --window under Xvfb with the real executable (xvfb-run: Debian's xvfb + xauth, test only);
+    # fails, never skips, when xvfb-run is missing.
+    occ_add_test(test_studio_window
+      SOURCES test_window.cpp
+      LIBS occ_studio occ_studio_test_world TIMEOUT 120)
+    target_compile_definitions(test_studio_window PRIVATE OCC_EXECUTABLE="$<TARGET_FILE:occ>")
+    add_dependencies(test_studio_window occ)
   endif()
   target_link_libraries(test_studio_server PRIVATE Boost::headers)
 endif()

@@ -26,6 +26,9 @@ packages=(
   # the studio: Boost.Beast serves the page and the WebSocket (header-only), libturbojpeg encodes
   # the streamed frames, Debian's chromium runs the end-to-end test (playwright-core drives it)
   libboost-dev libturbojpeg0-dev chromium
+  # `occ studio --window`: GLFW opens the native window (ImGui's GLFW backend, shipped compiled in
+  # libimgui-dev, is written for it); xvfb + xauth only for its test (xvfb-run), not at run time
+  libglfw3-dev xvfb xauth
 )
 
 SUDO=""

@@ -35,6 +35,7 @@ struct StudioArgs {
   bool window = false;
   int window_frames = 0;          // hidden, for tests: close after this many frames
   std::string window_screenshot;  // hidden, for tests: the window's last frame as a PNG
+  std::string window_state;       // hidden, for tests: the state message after each frame
 };
 
 void run_window(const StudioArgs& a, std::shared_ptr<studio::StudioData> data, sigset_t signals) {
@@ -43,6 +44,7 @@ void run_window(const StudioArgs& a, std::shared_ptr<studio::StudioData> data, s
   options.log_frames = a.log_frames;
   options.close_after_frames = a.window_frames;
   options.screenshot = a.window_screenshot;
+  options.state_file = a.window_state;
   studio::StudioWindow window(data, options);
   std::fprintf(stderr,
                "studio: %s, %zu scene(s), %zu forecast folder(s) in a window; exports go "
@@ -149,6 +151,7 @@ void add_studio_command(CLI::App& app) {
   // Test hooks for --window (tests/studio/test_window.cpp), hidden from --help.
   cmd->add_option("--window-frames", args->window_frames)->group("");
   cmd->add_option("--window-screenshot", args->window_screenshot)->group("");
+  cmd->add_option("--window-state", args->window_state)->group("");
   cmd->callback([args] { run_studio(*args); });
 }
 

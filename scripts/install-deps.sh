@@ -27,8 +27,9 @@ packages=(
   # the streamed frames, Debian's chromium runs the end-to-end test (playwright-core drives it)
   libboost-dev libturbojpeg0-dev chromium
   # `occ studio --window`: GLFW opens the native window (ImGui's GLFW backend, shipped compiled in
-  # libimgui-dev, is written for it); xvfb + xauth only for its test (xvfb-run), not at run time
-  libglfw3-dev xvfb xauth
+  # libimgui-dev, is written for it); xvfb + xauth (xvfb-run) and libx11-dev (the test's click
+  # helper sends X events) only for its tests, not at run time
+  libglfw3-dev xvfb xauth libx11-dev
 )
 
 SUDO=""

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <mutex>
 #include <string>
 
@@ -24,6 +25,7 @@
 #include "exports/png.h"
 #include "render/gl/gl_context.h"
 #include "render/renderer.h"
+#include "scenes/atomic_file.h"
 #include "scenes/error.h"
 #include "studio/exports.h"
 #include "studio/frame_encoder.h"
@@ -127,11 +129,23 @@ class WindowPlatform : public SessionPlatform {
 // browser to download them); frames and state stay in the window.
 class WindowLink : public ClientLink {
  public:
-  explicit WindowLink(std::filesystem::path export_dir) : export_dir_(std::move(export_dir)) {}
+  WindowLink(std::filesystem::path export_dir, std::filesystem::path state_file)
+      : export_dir_(std::move(export_dir)), state_file_(std::move(state_file)) {}
   void send_frame(std::shared_ptr<const std::string>) override {}
   void send_text(std::string json) override {
     const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
-    if (!j.is_object() || j.value("t", "") != "download") return;
+    if (!j.is_object()) return;
+    if (j.value("t", "") == "state" && !state_file_.empty()) {
+      AtomicFile file(state_file_);
+      {
+        std::ofstream out(file.temp_path());
+        out << json << "\n";
+        if (!out) throw Error(state_file_.string(), "cannot write the window's state");
+      }
+      file.commit();
+      return;
+    }
+    if (j.value("t", "") != "download") return;
     const std::string path = (export_dir_ / j.value("name", "")).string();
     const std::string command = j.value("command", "");
     if (command.empty()) {
@@ -146,6 +160,7 @@ class WindowLink : public ClientLink {
 
  private:
   std::filesystem::path export_dir_;
+  std::filesystem::path state_file_;
 };
 
 WindowPlatform* platform_of(GLFWwindow* window) {
@@ -289,7 +304,8 @@ void StudioWindow::run() {
   WindowPlatform platform(s.window);
   glfwSetWindowUserPointer(s.window, &platform);
   auto session = std::make_shared<Session>(
-      s.data, std::make_shared<WindowLink>(s.options.export_dir), [&s]() { s.post(); }, &platform);
+      s.data, std::make_shared<WindowLink>(s.options.export_dir, s.options.state_file),
+      [&s]() { s.post(); }, &platform);
   struct Release {
     GLFWwindow* window;
     Session& session;

@@ -19,6 +19,9 @@ struct WindowOptions {
   // `screenshot` (a PNG) if set, and close.
   int close_after_frames = 0;
   std::filesystem::path screenshot;
+  // For tests: the browser's state message ({"t":"state",...}: frame, playing, the named
+  // widgets' rectangles in window coordinates, ...) written here after each changed frame.
+  std::filesystem::path state_file;
 };
 
 class StudioWindow {

@@ -27,9 +27,16 @@ if(TARGET occ_studio)
     # fails, never skips, when xvfb-run is missing.
     occ_add_test(test_studio_window
       SOURCES test_window.cpp
-      LIBS occ_studio occ_studio_test_world TIMEOUT 120)
-    target_compile_definitions(test_studio_window PRIVATE OCC_EXECUTABLE="$<TARGET_FILE:occ>")
-    add_dependencies(test_studio_window occ)
+      LIBS occ_studio occ_studio_test_world nlohmann_json::nlohmann_json TIMEOUT 120)
+    # The click helper sends X events to the window (libx11-dev, test only).
+    pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)
+    add_executable(occ_test_window_click window_click.cpp)
+    target_link_libraries(occ_test_window_click PRIVATE PkgConfig::X11
+                          nlohmann_json::nlohmann_json occ_warnings)
+    target_compile_definitions(test_studio_window PRIVATE
+      OCC_EXECUTABLE="$<TARGET_FILE:occ>"
+      OCC_WINDOW_CLICK="$<TARGET_FILE:occ_test_window_click>")
+    add_dependencies(test_studio_window occ occ_test_window_click)
   endif()
   target_link_libraries(test_studio_server PRIVATE Boost::headers)
 endif()

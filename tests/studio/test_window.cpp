@@ -15,6 +15,8 @@
 #include <set>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "exports/png.h"
 #include "scenes/classes.h"
 #include "scenes/error.h"
@@ -184,6 +186,38 @@ TEST(StudioWindow, UnderXvfbTheWindowShowsTheStudio) {
     }
   EXPECT_GT(dark, left / 2) << "the left side is not the studio's dark panels";
   EXPECT_GT(colourful, right / 4) << "the viewports show no rendered scene";
+}
+
+// The window takes input through ImGui's GLFW backend: a real (X) click on Play plays.
+TEST(StudioWindow, UnderXvfbAClickOnPlayPlays) {
+  ASSERT_TRUE(fs::exists(OCC_EXECUTABLE)) << "occ is not built at " << OCC_EXECUTABLE;
+  ASSERT_TRUE(fs::exists(OCC_WINDOW_CLICK)) << "the click helper is not built";
+  ASSERT_EQ(std::system("command -v xvfb-run > /dev/null 2>&1 && command -v xauth > /dev/null"), 0)
+      << "xvfb-run or xauth is missing (Debian's xvfb and xauth; scripts/install-deps.sh): the "
+         "window test cannot run";
+  const auto& world = test::studio_world();
+  const fs::path state = out_dir() / "click-state.json";
+  fs::remove(state);
+  const std::string studio =
+      quoted(OCC_EXECUTABLE) + " studio " + quoted(world.data.string()) + " -f " +
+      quoted(world.copy.string()) + " --window --window-frames 60 --window-state " +
+      quoted(state.string()) + " --exports " + quoted((out_dir() / "exports").string());
+  // The studio in the background, the helper clicks once the first frame is up; the helper's
+  // failure is exit 10, else the studio's status.
+  const std::string script = studio + " & P=$!; " + quoted(OCC_WINDOW_CLICK) + " " +
+                             quoted(state.string()) +
+                             " play; H=$?; wait $P; O=$?; [ $H -eq 0 ] || exit 10; exit $O";
+  const fs::path log = out_dir() / "click.log";
+  const int rc = run("xvfb-run -a -s '-screen 0 1920x1080x24' sh -c " + quoted(script), log);
+  const std::string text = text_of(log);
+  ASSERT_EQ(rc, 0) << text;
+  const std::string last = text_of(state);
+  const nlohmann::json j = nlohmann::json::parse(last, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << last;
+  EXPECT_EQ(j.value("t", ""), "state") << last;
+  EXPECT_TRUE(j.value("playing", false)) << "the click on Play did not reach the UI\n"
+                                         << text << "\n"
+                                         << last;
 }
 
 }  // namespace

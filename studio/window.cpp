@@ -227,7 +227,6 @@ StudioWindow::StudioWindow(std::shared_ptr<StudioData> data, WindowOptions optio
     throw Error(kWhere, std::string("no display to open a window on (neither DISPLAY nor "
                                     "WAYLAND_DISPLAY is set).") +
                             kUseBrowser);
-  s.options.export_dir = make_export_dir(s.options.export_dir);
   if (window_open.exchange(true))
     throw Error(kWhere, "a studio window is already open in this process");
   glfwSetErrorCallback(record_glfw_error);
@@ -249,6 +248,15 @@ StudioWindow::StudioWindow(std::shared_ptr<StudioData> data, WindowOptions optio
     window_open = false;
     throw Error(kWhere, "cannot open a window with an EGL OpenGL 3.3 core context on " +
                             (display.empty() ? wayland : display) + ": " + why + "." + kUseBrowser);
+  }
+  try {  // only once the window is up, so a failed --window leaves no empty temp folder
+    s.options.export_dir = make_export_dir(s.options.export_dir);
+  } catch (...) {
+    glfwDestroyWindow(s.window);
+    s.window = nullptr;
+    glfwTerminate();
+    window_open = false;
+    throw;
   }
   glfwMakeContextCurrent(s.window);
   glfwSwapInterval(1);

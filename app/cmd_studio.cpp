@@ -130,7 +130,8 @@ void add_studio_command(CLI::App& app) {
       "export what you see.");
   cmd->footer(
       "Prints 'studio: http://127.0.0.1:PORT/?token=TOKEN'. On a remote server: ssh -L "
-      "PORT:127.0.0.1:PORT server, then open the link locally. See docs/STUDIO.md.");
+      "PORT:127.0.0.1:PORT server, then open the link locally. With --window, the same studio "
+      "opens in a window on this machine's display instead. See docs/STUDIO.md.");
   cmd->add_option("data", args->data,
                   "dataset root (occ_infos.json, gts/), a labels.npz or a folder holding one")
       ->required();

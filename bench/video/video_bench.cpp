@@ -95,7 +95,7 @@ void run(benchmark::State& state, Backend backend, const char* name, VideoLayout
   job.walk = views::VideoWalk::Rolling;
   job.horizon_steps = 1;  // a forecast for every frame but the first
   job.backend = backend;
-  job.view = view;
+  job.camera.view = view;
   job.video.preset = state.range(0) ? "veryfast" : "ultrafast";
   job.output = fx.out / (std::string("bench_") + name + ".mp4");
   views::VideoResult r;

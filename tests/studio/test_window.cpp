@@ -132,8 +132,10 @@ TEST(StudioWindow, UnderXvfbTheWindowShowsTheStudio) {
   const fs::path shot = out_dir() / "window.png";
   fs::remove(shot);
   const fs::path log = out_dir() / "xvfb.log";
+  // Each window test's xvfb-run -a searches from its own display number: they run in parallel,
+  // and two xvfb-run -a starting together can pick the same free one.
   const int rc =
-      run("xvfb-run -a -s '-screen 0 1920x1080x24' " + quoted(OCC_EXECUTABLE) + " studio " +
+      run("xvfb-run -a -n 150 -s '-screen 0 1920x1080x24' " + quoted(OCC_EXECUTABLE) + " studio " +
               quoted(world.data.string()) + " -f " + quoted(world.copy.string()) +
               " --window --window-frames 4" + " --window-screenshot " + quoted(shot.string()) +
               " --exports " + quoted((out_dir() / "exports").string()),
@@ -208,7 +210,7 @@ TEST(StudioWindow, UnderXvfbAClickOnPlayPlays) {
                              quoted(state.string()) +
                              " play; H=$?; wait $P; O=$?; [ $H -eq 0 ] || exit 10; exit $O";
   const fs::path log = out_dir() / "click.log";
-  const int rc = run("xvfb-run -a -s '-screen 0 1920x1080x24' sh -c " + quoted(script), log);
+  const int rc = run("xvfb-run -a -n 170 -s '-screen 0 1920x1080x24' sh -c " + quoted(script), log);
   const std::string text = text_of(log);
   ASSERT_EQ(rc, 0) << text;
   const std::string last = text_of(state);

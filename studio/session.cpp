@@ -79,8 +79,8 @@ class Session::Source : public ViewportSource {
 };
 
 Session::Session(std::shared_ptr<StudioData> data, std::shared_ptr<ClientLink> link,
-                 std::function<void()> wake)
-    : data_(std::move(data)), link_(std::move(link)), wake_(std::move(wake)) {
+                 std::function<void()> wake, SessionPlatform* platform)
+    : data_(std::move(data)), link_(std::move(link)), wake_(std::move(wake)), platform_(platform) {
   select_scene(state_, *data_, 0);
 }
 
@@ -119,7 +119,12 @@ std::optional<Clock::time_point> Session::next_frame_due() const {
     if (closed_) return std::nullopt;
     input = !queue_.empty();
   }
+  if (platform_ != nullptr) input = platform_->input_waiting();
   if (input || settle_frames_ > 0) return Clock::now();
+  for (const auto& t : exports_)
+    if (t->changed.load()) return Clock::now();  // a progress bar to redraw
+  if (!data_->forecasts().empty() && data_->scores().generation() != scores_seen_)
+    return Clock::now();  // more scene scores for the browser and the curves
   const double wait = seconds_to_next_frame(state_);
   if (!std::isfinite(wait)) return std::nullopt;
   return last_playback_ +
@@ -136,8 +141,12 @@ void Session::ensure_context(UiRenderer& ui) {
   ImGuiIO& io = ImGui::GetIO();
   io.IniFilename = nullptr;  // no imgui.ini on the server
   io.LogFilename = nullptr;
-  io.BackendPlatformName = "occ-studio-websocket";
-  configure_key_map(io);
+  if (platform_ != nullptr) {
+    platform_->init();  // the native window's backend sets its name and key map
+  } else {
+    io.BackendPlatformName = "occ-studio-websocket";
+    configure_key_map(io);
+  }
   ImGui::StyleColorsDark();
   ui.init_imgui();
 }
@@ -149,6 +158,7 @@ void Session::release(UiRenderer& ui) {
   if (imgui_ != nullptr) {
     ImGui::SetCurrentContext(imgui_);
     ui.shutdown_imgui();
+    if (platform_ != nullptr) platform_->shutdown();
     ImGui::DestroyContext(imgui_);
     imgui_ = nullptr;
   }
@@ -186,32 +196,57 @@ void Session::render_viewports(RenderResources& r, const UiOutput& out, FrameTim
   r.ui.make_current();
 }
 
-void Session::export_png(RenderResources& r, const UiOutput& out) {
-  // The viewports side by side, exactly as rendered (the renderer `occ render` uses, same
-  // scene and camera), with a 4-pixel gap.
-  int width = 0, height = 0;
-  for (size_t i = 0; i < out.viewports.size() && i < panels_.size(); ++i) {
-    width += panels_[i].color.width + (i > 0 ? 4 : 0);
-    height = std::max(height, panels_[i].color.height);
-  }
-  if (width == 0 || height == 0) return;
-  ImageRGBA sheet(width, height, 0xffffffff);
-  int x0 = 0;
-  for (size_t i = 0; i < out.viewports.size() && i < panels_.size(); ++i) {
-    const ImageRGBA& c = panels_[i].color;
-    for (int y = 0; y < c.height; ++y)
-      std::copy(c.at(0, y), c.at(0, y) + size_t(c.width) * 4, sheet.at(x0, y));
-    x0 += c.width + 4;
-  }
+std::string Session::export_name(const std::string& what, const std::string& extension) {
   const Scene& sc = data_->dataset().scenes[size_t(state_.scene)];
-  const std::string name = "studio-" + std::to_string(link_->id()) + "-" +
-                           std::to_string(++export_count_) + "-" + sc.name + "-" +
-                           std::to_string(state_.frame) + ".png";
-  const auto path = r.export_dir / name;
-  write_png(path, sheet, PngWriteOptions{6, true, false});
-  const std::string url = r.downloads.add({path, name, "image/png"});
-  memo_.export_message = "exported " + name;
-  link_->send_text(nlohmann::json{{"t", "download"}, {"url", url}, {"name", name}}.dump());
+  return "studio-" + std::to_string(link_->id()) + "-" + std::to_string(++export_count_) + "-" +
+         sc.name + "-" + std::to_string(state_.frame) + what + extension;
+}
+
+void Session::start_exports(RenderResources& r, const UiOutput& out) {
+  for (ExportKind kind : out.requests.exports) {
+    static const char* const extension[] = {".png", ".pdf", ".svg", ".mp4", ".glb"};
+    static const char* const what[] = {"", "-figure", "-figure", "", ""};
+    const std::string name = export_name(what[int(kind)], extension[int(kind)]);
+    // The panels' size as drawn (device pixels), for the PNG.
+    int w = 640, h = 360;
+    if (!panels_.empty() && panels_[0].width > 0)
+      std::tie(w, h) = std::pair{panels_[0].width, panels_[0].height};
+    try {
+      ExportJob job = plan_export(kind, state_, *data_, w, h, r.gl_context, r.export_dir / name);
+      exports_.push_back(r.exporter.submit(std::move(job), name));
+      memo_.export_message.clear();
+    } catch (const Error& e) {
+      memo_.export_message = e.what();
+    }
+  }
+}
+
+void Session::collect_exports(RenderResources& r) {
+  memo_.exports.clear();
+  std::vector<std::shared_ptr<ExportTicket>> running;
+  for (auto& t : exports_) {
+    t->changed.store(false);
+    if (!t->finished.load()) {
+      memo_.exports.push_back({t->name, t->progress.load()});
+      running.push_back(t);
+      continue;
+    }
+    if (!t->error.empty()) {
+      memo_.export_message = t->error;
+      link_->send_text(nlohmann::json{{"t", "error"}, {"message", t->error}}.dump());
+      continue;
+    }
+    static const char* const types[] = {"image/png", "application/pdf", "image/svg+xml",
+                                        "video/mp4", "model/gltf-binary"};
+    const std::string url = r.downloads.add({t->job.output, t->name, types[int(t->job.kind)]});
+    memo_.export_message = "exported " + t->name;
+    std::string command = "occ";
+    for (const std::string& a : t->job.command()) command += " " + a;
+    link_->send_text(
+        nlohmann::json{{"t", "download"}, {"url", url}, {"name", t->name}, {"command", command}}
+            .dump());
+  }
+  exports_ = std::move(running);
 }
 
 void Session::export_screen(RenderResources& r, const std::vector<uint8_t>& rgba, int w, int h) {
@@ -220,7 +255,7 @@ void Session::export_screen(RenderResources& r, const std::vector<uint8_t>& rgba
     std::copy(rgba.begin() + ptrdiff_t(size_t(h - 1 - y) * size_t(w) * 4),
               rgba.begin() + ptrdiff_t(size_t(h - y) * size_t(w) * 4), image.at(0, y));
   const std::string name = "studio-" + std::to_string(link_->id()) + "-" +
-                           std::to_string(++export_count_) + "-screen.png";
+                           std::to_string(++export_count_) + "-screen.png";  // not of a scene
   const auto path = r.export_dir / name;
   write_png(path, image, PngWriteOptions{6, true, false});
   const std::string url = r.downloads.add({path, name, "image/png"});
@@ -271,12 +306,18 @@ FrameTimes Session::render(RenderResources& r) {
   ensure_context(r.ui);
   ImGuiIO& io = ImGui::GetIO();
   bool had_input = false, more_input = false;
-  {
+  float ratio = 1.0f;
+  if (platform_ != nullptr) {
+    ratio = platform_->new_frame(had_input);
+    display_.css_width = std::max(1, int(std::lround(io.DisplaySize.x / ratio)));
+    display_.css_height = std::max(1, int(std::lround(io.DisplaySize.y / ratio)));
+    display_.pixel_ratio = ratio;
+  } else {
     std::lock_guard<std::mutex> lock(mutex_);
     had_input = queue_.apply_frame(io, display_) > 0;
     more_input = !queue_.empty();
+    ratio = display_.effective_ratio();
   }
-  const float ratio = display_.effective_ratio();
   if (ratio != style_scale_) {
     ImGuiStyle style;
     ImGui::StyleColorsDark(&style);
@@ -285,15 +326,19 @@ FrameTimes Session::render(RenderResources& r) {
     io.FontGlobalScale = ratio;
     style_scale_ = ratio;
   }
-  const int width = display_.pixel_width(), height = display_.pixel_height();
+  const int width =
+      platform_ != nullptr ? std::max(1, int(io.DisplaySize.x)) : display_.pixel_width();
+  const int height =
+      platform_ != nullptr ? std::max(1, int(io.DisplaySize.y)) : display_.pixel_height();
   io.DisplaySize = ImVec2(float(width), float(height));
   io.DeltaTime = float(std::clamp(ms_between(last_frame_, t0) / 1000.0, 1e-3, 0.5));
   last_frame_ = t0;
   advance_playback(state_, *data_, ms_between(last_playback_, t0) / 1000.0);
   last_playback_ = t0;
 
+  collect_exports(r);
+  if (!data_->forecasts().empty()) scores_seen_ = data_->scores().generation();
   UiOutput out;
-  std::vector<uint8_t> pixels_copy;
   try {
     if (!camera_initialised_) {
       state_.camera.apply_preset("chase", GridSpec::occ3d(), ego_height(state_, *data_, memo_),
@@ -324,14 +369,16 @@ FrameTimes Session::render(RenderResources& r) {
         std::string_view(reinterpret_cast<const char*>(pixels.data()), pixels.size()));
     if (hash != last_hash_ || frames_sent_ == 0) {
       last_hash_ = hash;
-      auto jpeg = std::make_shared<const std::string>(
-          r.jpeg.encode(pixels.data(), width, height, /*bottom_up=*/true, r.jpeg_quality));
+      if (r.stream) {
+        auto jpeg = std::make_shared<const std::string>(
+            r.jpeg.encode(pixels.data(), width, height, /*bottom_up=*/true, r.jpeg_quality));
+        link_->send_frame(std::move(jpeg));
+      }
       ++frames_sent_;
-      link_->send_frame(std::move(jpeg));
       link_->send_text(state_json(out));
     }
     times.encode_ms = ms_between(t3, Clock::now());
-    if (out.requests.export_png) export_png(r, out);
+    start_exports(r, out);
     if (out.requests.export_screen) export_screen(r, pixels, width, height);
     error_.clear();
   } catch (const Error& e) {

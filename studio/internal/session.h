@@ -15,6 +15,7 @@
 
 #include "render/camera.h"
 #include "render/renderer.h"
+#include "studio/exports.h"
 #include "studio/frame_encoder.h"
 #include "studio/input.h"
 #include "studio/panel_scene.h"
@@ -55,8 +56,26 @@ struct RenderResources {
   JpegEncoder& jpeg;
   DownloadRegistry& downloads;
   PreparedCache& prepared;
+  ExportWorker& exporter;
+  GlContextKind gl_context;  // the render thread's, for the exports' GL contexts
   std::filesystem::path export_dir;
   int jpeg_quality = 85;
+  bool stream = true;  // encode frames and send them over the link (false: a native window)
+};
+
+// Where a session's input and display size come from when not from a page: a native window's
+// platform backend (studio/window.cpp, ImGui's GLFW backend). Render thread only.
+class SessionPlatform {
+ public:
+  virtual ~SessionPlatform() = default;
+  // The session's ImGui context was just created and is current: start the backend.
+  virtual void init() = 0;
+  virtual void shutdown() = 0;
+  // Before ImGui::NewFrame(): feeds input and sets io.DisplaySize in device pixels. Returns the
+  // pixel ratio (device pixels per window unit) and sets `had_input`.
+  virtual float new_frame(bool& had_input) = 0;
+  // Input arrived since the last frame?
+  virtual bool input_waiting() const = 0;
 };
 
 // Frame timing figures for the log and docs/PERFORMANCE.md.
@@ -68,8 +87,10 @@ struct FrameTimes {
 class Session : public ClientHandler {
  public:
   // `wake` tells the render thread a session may want a frame.
+  // `platform` (not owned, outlives the session): input and display size come from it instead
+  // of on_event() (a native window; null for a browser connection).
   Session(std::shared_ptr<StudioData> data, std::shared_ptr<ClientLink> link,
-          std::function<void()> wake);
+          std::function<void()> wake, SessionPlatform* platform = nullptr);
   ~Session() override;
 
   // ClientHandler (network thread).
@@ -101,13 +122,16 @@ class Session : public ClientHandler {
 
   void ensure_context(UiRenderer& ui);
   void render_viewports(RenderResources& r, const UiOutput& out, FrameTimes& times);
-  void export_png(RenderResources& r, const UiOutput& out);
+  void start_exports(RenderResources& r, const UiOutput& out);
+  void collect_exports(RenderResources& r);
+  std::string export_name(const std::string& what, const std::string& extension);
   void export_screen(RenderResources& r, const std::vector<uint8_t>& rgba_bottom_up, int w, int h);
   std::string state_json(const UiOutput& out) const;
 
   std::shared_ptr<StudioData> data_;
   std::shared_ptr<ClientLink> link_;
   std::function<void()> wake_;
+  SessionPlatform* platform_ = nullptr;
 
   mutable std::mutex mutex_;  // guards queue_, closed_, frame_sent_
   InputQueue queue_;
@@ -126,6 +150,8 @@ class Session : public ClientHandler {
   size_t last_hash_ = 0;
   uint64_t frames_sent_ = 0;
   int export_count_ = 0;
+  int scores_seen_ = -1;  // SceneScores::generation() at the last frame
+  std::vector<std::shared_ptr<ExportTicket>> exports_;  // in flight
   std::string error_;
   bool camera_initialised_ = false;
 };

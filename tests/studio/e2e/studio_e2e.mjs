@@ -1,11 +1,12 @@
 // End to end: the real `occ studio` in headless Chromium, driven by playwright-core. Opens the
 // printed URL, waits for the first frame, presses play, drags the timeline, picks a preset,
-// orbits, exports a PNG and downloads it, and checks that the studio's state and the screenshots
+// orbits, exports a PNG, a glTF, an MP4 and a figure PDF and downloads them (checking each file:
+// PNG signature, the Khronos glTF validator, ffprobe, %PDF-), and checks that the studio's state and the screenshots
 // changed as they should. With --measure it also times frames while orbiting, input-to-frame
 // latency and idle CPU (docs/PERFORMANCE.md). Exits non-zero on any failure, including a
 // browser or module that cannot start: this test never skips.
 //
-//   node studio_e2e.mjs --occ build/bin/occ --work DIR [--screenshots DIR] [--measure]
+//   node studio_e2e.mjs --occ build/bin/occ --work DIR [--screenshots DIR] [--real LABELS_NPZ] [--measure]
 import { spawn, execFileSync } from "node:child_process";
 import { createRequire } from "node:module";
 import fs from "node:fs";
@@ -19,13 +20,19 @@ const args = Object.fromEntries(process.argv.slice(2).reduce((acc, a, i, all) =>
 }, []));
 const fail = (msg) => { console.error("studio e2e: FAIL: " + msg); process.exitCode = 1; throw new Error(msg); };
 const log = (msg) => console.log("studio e2e: " + msg);
-if (!args.occ || !args.work) { console.error("usage: studio_e2e.mjs --occ OCC --work DIR [--screenshots DIR] [--measure]"); process.exit(2); }
+if (!args.occ || !args.work) { console.error("usage: studio_e2e.mjs --occ OCC --work DIR [--screenshots DIR] [--real LABELS_NPZ] [--measure]"); process.exit(2); }
 
 let chromium;
 try {
   chromium = createRequire(path.join(here, "node", "x.js"))("playwright-core").chromium;
 } catch (e) {
   console.error("studio e2e: FAIL: playwright-core is not installed: run scripts/install-studio-e2e.sh (" + e.message + ")");
+  process.exit(1);
+}
+// The Khronos glTF validator (scripts/install-deps.sh puts it in tests/exports_fig/node).
+const gltfValidator = process.env.OCC_GLTF_VALIDATOR_DIR || path.join(here, "..", "..", "exports_fig", "node", "node_modules");
+if (!fs.existsSync(path.join(gltfValidator, "gltf-validator"))) {
+  console.error("studio e2e: FAIL: gltf-validator is not installed in " + gltfValidator + ": run scripts/install-deps.sh");
   process.exit(1);
 }
 const browserPath = process.env.OCC_CHROMIUM || "/usr/bin/chromium";
@@ -50,20 +57,32 @@ if (!fs.existsSync(path.join(work, "complete"))) {
 // Step 2: the studio, and its URL from the one line it prints.
 const exportsDir = path.join(work, "exports");
 fs.rmSync(exportsDir, { recursive: true, force: true });
-const studio = spawn(args.occ, ["studio", data, "-f", forecast, "--exports", exportsDir].concat(args.measure ? ["--log-frames"] : []),
-                     { stdio: ["ignore", "pipe", "pipe"] });
-let stderr = "";
-studio.stderr.on("data", (d) => { stderr += d; });
-const url = await new Promise((resolve, reject) => {
-  let out = "";
-  const timer = setTimeout(() => reject(new Error("no URL within 60 s; stderr:\n" + stderr)), 60000);
-  studio.stdout.on("data", (d) => {
-    out += d;
-    const m = out.match(/studio: (http:\/\/\S+\?token=[0-9a-f]{32})/);
-    if (m) { clearTimeout(timer); resolve(m[1]); }
+const startStudio = async (argv) => {
+  const proc = spawn(args.occ, ["studio"].concat(argv), { stdio: ["ignore", "pipe", "pipe"] });
+  const st = { proc, stderr: "" };
+  proc.stderr.on("data", (d) => { st.stderr += d; });
+  st.url = await new Promise((resolve, reject) => {
+    let out = "";
+    const timer = setTimeout(() => reject(new Error("no URL within 60 s; stderr:\n" + st.stderr)), 60000);
+    proc.stdout.on("data", (d) => {
+      out += d;
+      const m = out.match(/studio: (http:\/\/\S+\?token=[0-9a-f]{32})/);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    });
+    proc.on("exit", (code) => reject(new Error("occ studio exited with " + code + ":\n" + st.stderr)));
   });
-  studio.on("exit", (code) => reject(new Error("occ studio exited with " + code + ":\n" + stderr)));
-});
+  return st;
+};
+const stopStudio = async (st) => {
+  st.proc.kill("SIGTERM");
+  await new Promise((r) => {
+    if (st.proc.exitCode !== null) return r();
+    const t = setTimeout(r, 5000);
+    st.proc.on("exit", () => { clearTimeout(t); r(); });
+  });
+};
+const main = await startStudio([data, "-f", forecast, "--exports", exportsDir].concat(args.measure ? ["--log-frames"] : []));
+const studio = main.proc, url = main.url;
 log("studio at " + url.replace(/token=.*/, "token=..."));
 
 let browser;
@@ -97,6 +116,13 @@ try {
     await page.mouse.up();
   };
   const frames = () => page.evaluate(() => window.studio.frames);
+  // Presses an export button and waits for the file: the export runs in the background, so the
+  // UI keeps drawing (a progress bar) until the download message comes.
+  const exportAndDownload = async (st, name) => {
+    const downloadPromise = page.waitForEvent("download", { timeout: 60000 });
+    await click(st, name);
+    return await downloadPromise;
+  };
   const shot = async (name) => {
     await page.waitForTimeout(300);  // the last frame drawn
     const file = path.join(shots, name + ".png");
@@ -176,10 +202,8 @@ try {
   await shot("studio-hover");
   log("hover voxel " + JSON.stringify(s.hover));
 
-  // Step 9: export a PNG; the browser downloads it.
-  const downloadPromise = page.waitForEvent("download", { timeout: 30000 });
-  await click(s, "export_png");
-  const download = await downloadPromise;
+  // Step 9: export a PNG; it is made in the background and the browser downloads it.
+  const download = await exportAndDownload(s, "export_png");
   const saved = path.join(work, "downloaded-" + download.suggestedFilename());
   await download.saveAs(saved);
   const png = fs.readFileSync(saved);
@@ -187,7 +211,70 @@ try {
   const pngWidth = png.readUInt32BE(16), pngHeight = png.readUInt32BE(20);
   const sum = [0, 1, 2].map((i) => s.widgets["viewport_" + i][2]).reduce((a, b) => a + b, 0);
   if (Math.abs(pngWidth - (sum + 8)) > 3) fail("exported PNG is " + pngWidth + " wide, viewports sum to " + (sum + 8));
+  const pngMessage = (await page.evaluate(() => window.studio.downloads)).slice(-1)[0];
+  if (!/^occ render \S+:\S+:\d+ --view custom --eye /.test(pngMessage.command || ""))
+    fail("the PNG export names no occ render command for its truth panel: " + pngMessage.command);
+  const exported = fs.readFileSync(path.join(exportsDir, download.suggestedFilename()));
+  if (Buffer.compare(exported, png) !== 0) fail("the download differs from the exported file");
   log("downloaded " + download.suggestedFilename() + " (" + pngWidth + "x" + pngHeight + ", " + png.length + " bytes)");
+
+  // Step 9b: a glTF of the frame, the same way; the Khronos validator must accept it.
+  const glb = await exportAndDownload(s, "export_gltf");
+  const glbPath = path.join(work, "downloaded-" + glb.suggestedFilename());
+  await glb.saveAs(glbPath);
+  if (fs.readFileSync(glbPath).toString("latin1", 0, 4) !== "glTF") fail("the glTF download is not a GLB: " + glbPath);
+  const glbMessage = (await page.evaluate(() => window.studio.downloads)).slice(-1)[0];
+  if (!/^occ export-mesh \S+:\S+:\d+ -o /.test(glbMessage.command || ""))
+    fail("the glTF export names no occ export-mesh command: " + glbMessage.command);
+  try {
+    const report = execFileSync("node", [path.join(here, "..", "..", "exports_fig", "validate_gltf.js"), gltfValidator, glbPath],
+                                { encoding: "utf8" });
+    log("downloaded " + glb.suggestedFilename() + ": " + report.trim().split("\n")[0]);
+  } catch (e) {
+    fail("the Khronos glTF validator rejects " + glbPath + ": " + (e.stdout || "") + (e.stderr || e.message));
+  }
+
+  // Step 9c: an MP4 of the scene. It takes a while, so the UI must stay live meanwhile: the
+  // progress bar shows and a key still moves the frame before the download comes.
+  const mp4Promise = page.waitForEvent("download", { timeout: 240000 });
+  await click(s, "export_mp4");
+  s = await waitState((x) => x.widgets.export_progress, "the MP4 export's progress bar");
+  const fBusy = s.frame;
+  await page.keyboard.press("ArrowLeft");
+  // A frame drawn for the key while the progress bar is still up: the export is not in the way.
+  s = await waitState((x) => x.frame === fBusy - 1 && x.widgets.export_progress,
+                      "the left arrow to step a frame back while the MP4 export runs");
+  await page.keyboard.press("ArrowRight");
+  s = await waitState((x) => x.frame === fBusy, "the right arrow to step forward again");
+  const mp4 = await mp4Promise;
+  const mp4Path = path.join(work, "downloaded-" + mp4.suggestedFilename());
+  await mp4.saveAs(mp4Path);
+  let probe;
+  try {
+    probe = JSON.parse(execFileSync("ffprobe", ["-v", "error", "-count_frames", "-show_streams", "-show_format",
+                                                "-of", "json", mp4Path], { encoding: "utf8" }));
+  } catch (e) {
+    fail("ffprobe cannot read the MP4 download " + mp4Path + ": " + (e.stderr || e.message));
+  }
+  const video = (probe.streams || []).find((x) => x.codec_type === "video");
+  if (!video) fail("the MP4 download has no video stream: " + JSON.stringify(probe));
+  if (video.width !== 1280 || video.height !== 720) fail("the MP4 is " + video.width + "x" + video.height + ", not 1280x720");
+  if (!(+video.nb_read_frames >= 2)) fail("the MP4 has " + video.nb_read_frames + " frames");
+  const mp4Message = (await page.evaluate(() => window.studio.downloads)).slice(-1)[0];
+  if (!/^occ video \S+:\S+ /.test(mp4Message.command || "")) fail("the MP4 export names no occ video command: " + mp4Message.command);
+  log("downloaded " + mp4.suggestedFilename() + ": " + video.codec_name + " " + video.width + "x" + video.height + ", " +
+      video.nb_read_frames + " frames; the UI stayed live during the export");
+
+  // Step 9d: the paper figure as a PDF.
+  const pdfPromise = page.waitForEvent("download", { timeout: 240000 });
+  await click(s, "export_figure_pdf");
+  const pdf = await pdfPromise;
+  const pdfPath = path.join(work, "downloaded-" + pdf.suggestedFilename());
+  await pdf.saveAs(pdfPath);
+  if (fs.readFileSync(pdfPath).toString("latin1", 0, 5) !== "%PDF-") fail("the figure download is not a PDF: " + pdfPath);
+  const pdfMessage = (await page.evaluate(() => window.studio.downloads)).slice(-1)[0];
+  if (!/^occ figure \S+:\S+:\d+ -f /.test(pdfMessage.command || "")) fail("the figure export names no occ figure command: " + pdfMessage.command);
+  log("downloaded " + pdf.suggestedFilename() + " (" + fs.statSync(pdfPath).size + " bytes)");
 
   // Step 10: keys: right arrow steps back from... the last frame is the end; left steps back.
   const f0 = s.frame;
@@ -208,10 +295,13 @@ try {
     }
     lat.sort((a, b) => a - b);
     results.latency_ms = { median: lat[10], p90: lat[18], max: lat[19] };
-    // Orbiting: continuous drag for 4 s; frames drawn per second.
+    // Orbiting: continuous drag for 4 s; frames drawn per second, and the studio's CPU time per
+    // frame drawn (user + system, all its threads; what bounds the frame rate on an idle machine).
+    const cpu = () => { const f = fs.readFileSync("/proc/" + studio.pid + "/stat", "utf8").split(") ")[1].split(" "); return (+f[11] + +f[12]); };
     await click(s, "preset_chase");
     await page.waitForTimeout(500);
     const f1 = await frames();
+    const cpuOrbit = cpu();
     const tStart = Date.now();
     await page.mouse.move(v[0] + v[2] * 0.2, v[1] + v[3] * 0.5);
     await page.mouse.down();
@@ -223,25 +313,67 @@ try {
     }
     await page.mouse.up();
     const elapsed = (Date.now() - tStart) / 1000;
-    results.orbit_fps = ((await frames()) - f1) / elapsed;
+    const orbitFrames = (await frames()) - f1;
+    results.orbit_fps = orbitFrames / elapsed;
+    results.orbit_cpu_ms_per_frame = 10 * (cpu() - cpuOrbit) / Math.max(1, orbitFrames);  // 100 ticks/s
+    results.load_average = fs.readFileSync("/proc/loadavg", "utf8").split(" ").slice(0, 3).map(Number);
     // Idle: nothing happens for 5 s; the studio's CPU time over that span.
     await page.mouse.move(5, 5);
     await page.waitForTimeout(1500);
-    const cpu = () => { const f = fs.readFileSync("/proc/" + studio.pid + "/stat", "utf8").split(") ")[1].split(" "); return (+f[11] + +f[12]); };
     const c0 = cpu(), w0 = Date.now();
     await page.waitForTimeout(5000);
     const ticks = cpu() - c0;
     results.idle_cpu_percent = 100 * (ticks / 100) / ((Date.now() - w0) / 1000);
     log("measured " + JSON.stringify(results));
     fs.writeFileSync(path.join(work, "measure.json"), JSON.stringify(results, null, 2));
-    fs.writeFileSync(path.join(work, "studio-stderr.log"), stderr);
+    fs.writeFileSync(path.join(work, "studio-stderr.log"), main.stderr);
   }
+  // Step 11: a single labels.npz someone sent (the real Occ3D frame): its own studio, one truth
+  // viewport, and its PNG export is `occ render` of that file.
+  const realFrame = path.resolve(args.real || path.join(here, "..", "..", "..", "..", "shared", "data", "occ3d_sample", "labels.npz"));
+  if (!fs.existsSync(realFrame)) fail("no real frame at " + realFrame + " (--real PATH)");
+  const single = await startStudio([realFrame, "--exports", path.join(exportsDir, "single")]);
+  try {
+    const page2 = await context.newPage();
+    await page2.goto(single.url);
+    const state2 = () => page2.evaluate(() => window.studio && window.studio.state);
+    let s2;
+    for (const t0 = Date.now(); ; await page2.waitForTimeout(50)) {
+      s2 = await state2();
+      if (s2 && s2.width === 1280 && s2.panels === 1 && s2.frames === 1) break;
+      if (Date.now() - t0 > 30000) fail("the single labels.npz studio shows no one-panel frame; last state " + JSON.stringify(s2 && { ...s2, widgets: undefined }));
+    }
+    await page2.screenshot({ path: path.join(shots, "studio-single-frame.png") });
+    const p = s2.widgets.export_png;
+    const dl = page2.waitForEvent("download", { timeout: 60000 });
+    await page2.mouse.move(p[0] + p[2] / 2, p[1] + p[3] / 2);
+    await page2.mouse.down();
+    await page2.waitForTimeout(60);
+    await page2.mouse.up();
+    const d2 = await dl;
+    const singlePng = path.join(work, "downloaded-single-" + d2.suggestedFilename());
+    await d2.saveAs(singlePng);
+    const bytes = fs.readFileSync(singlePng);
+    if (bytes.toString("latin1", 1, 4) !== "PNG") fail("the single frame's download is not a PNG: " + singlePng);
+    if (Math.abs(bytes.readUInt32BE(16) - s2.widgets.viewport_0[2]) > 2)
+      fail("the single frame's PNG is " + bytes.readUInt32BE(16) + " wide, its viewport " + s2.widgets.viewport_0[2]);
+    const m2 = (await page2.evaluate(() => window.studio.downloads)).slice(-1)[0];
+    if (!(m2.command || "").startsWith("occ render " + realFrame + " "))
+      fail("the single frame's PNG names no occ render of " + realFrame + ": " + m2.command);
+    log("single labels.npz: scene " + s2.scene_name + ", one panel; downloaded " + d2.suggestedFilename());
+    await page2.close();
+  } catch (e) {
+    console.error("single-frame studio stderr:\n" + single.stderr.split("\n").slice(-20).join("\n"));
+    throw e;
+  } finally {
+    await stopStudio(single);
+  }
+
   log("PASS");
 } catch (e) {
   if (!process.exitCode) { console.error("studio e2e: FAIL: " + e.message); process.exitCode = 1; }
-  console.error("studio stderr:\n" + stderr.split("\n").slice(-30).join("\n"));
+  console.error("studio stderr:\n" + main.stderr.split("\n").slice(-30).join("\n"));
 } finally {
   if (browser) await browser.close().catch(() => {});
-  studio.kill("SIGTERM");
-  await new Promise((r) => { const t = setTimeout(r, 5000); studio.on("exit", () => { clearTimeout(t); r(); }); });
+  await stopStudio(main);
 }

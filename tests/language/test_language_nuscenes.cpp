@@ -173,10 +173,15 @@ fs::path convert_mini_infos(const fs::path& dir) {
 class LanguageRealInfos : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    ASSERT_EQ(std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1"), 0)
-        << "python3-numpy is needed (label python)";
     dir_ = new test::LanguageTempDir;
-    root_ = new fs::path(convert_mini_infos(dir_->path()));
+    if (std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0)
+      root_ = new fs::path(convert_mini_infos(dir_->path()));
+  }
+  // Every test fails (never skips) when the fixture could not be made.
+  void SetUp() override {
+    ASSERT_TRUE(root_) << "/usr/bin/python3 with numpy is needed to write the fixture (label "
+                          "python; scripts/install-deps.sh installs python3-numpy)";
+    ASSERT_TRUE(fs::exists(*root_ / kDatasetInfoFile)) << "the fixture was not converted";
   }
   static void TearDownTestSuite() {
     delete root_;

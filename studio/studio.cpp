@@ -1,7 +1,5 @@
 #include "studio/studio.h"
 
-#include <stdlib.h>
-
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -14,6 +12,7 @@
 #include "scenes/error.h"
 #include "studio/access.h"
 #include "studio/embedded_page.h"
+#include "studio/exports.h"
 #include "studio/frame_encoder.h"
 #include "studio/internal/session.h"
 #include "studio/internal/ui_renderer.h"
@@ -55,16 +54,9 @@ Studio::Studio(std::shared_ptr<StudioData> data, StudioOptions options)
   if (s.options.jpeg_quality < 1 || s.options.jpeg_quality > 100)
     throw Error("studio", "JPEG quality must be 1..100");
   s.token = s.options.token.empty() ? random_token() : s.options.token;
-  if (s.options.export_dir.empty()) {
-    std::string tmpl = (fs::temp_directory_path() / "occ-studio-XXXXXX").string();
-    if (mkdtemp(tmpl.data()) == nullptr)
-      throw Error(tmpl, "cannot create the studio's export folder");
-    s.options.export_dir = tmpl;
-  } else {
-    std::error_code ec;
-    fs::create_directories(s.options.export_dir, ec);
-    if (ec) throw Error(s.options.export_dir.string(), "cannot create: " + ec.message());
-  }
+  s.options.export_dir = make_export_dir(s.options.export_dir);
+  Impl* const woken = impl_.get();
+  s.data->set_wake([woken]() { woken->wake(); });  // more scene scores to show
   ServerOptions so;
   so.host = s.options.host;
   so.port = s.options.port;
@@ -84,7 +76,9 @@ Studio::Studio(std::shared_ptr<StudioData> data, StudioOptions options)
       s.downloads);
 }
 
-Studio::~Studio() = default;
+Studio::~Studio() {
+  impl_->data->set_wake(nullptr);  // the data may outlive the studio
+}
 
 int Studio::port() const {
   return impl_->server->port();
@@ -129,8 +123,17 @@ void Studio::run() {
   std::unique_ptr<Renderer> renderer = create_renderer(Backend::GL, renderer_options);
   JpegEncoder jpeg;
   PreparedCache prepared;
-  RenderResources resources{
-      ui, *renderer, jpeg, *s.downloads, prepared, s.options.export_dir, s.options.jpeg_quality};
+  // Exports run beside the render thread, with their own GL contexts of the same kind.
+  ExportWorker exporter([&s]() { s.wake(); });
+  RenderResources resources{ui,
+                            *renderer,
+                            jpeg,
+                            *s.downloads,
+                            prepared,
+                            exporter,
+                            ui.context_kind(),
+                            s.options.export_dir,
+                            s.options.jpeg_quality};
   std::fprintf(stderr, "studio: rendering with %s; UI on %s\n", renderer->description().c_str(),
                ui.description().c_str());
 

@@ -4,6 +4,8 @@
 
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
+#include "studio/scene_scores.h"
+#include "views/frame_ref.h"
 
 namespace occ::studio {
 
@@ -20,14 +22,22 @@ std::shared_ptr<StudioData> StudioData::open(const fs::path& data,
     labels = data / "labels.npz";
   if (fs::is_regular_file(labels, ec)) {
     // One frame someone sent: a scene of one frame, read now so a bad file fails at start.
+    // Inside a dataset (ROOT/gts/SCENE/TOKEN/labels.npz) it keeps its frame record, so its ego
+    // path is drawn, as occ render draws it for the same file (views/frame_ref.h).
     d->single_file_ = true;
     d->single_path_ = labels;
-    auto grid = std::make_shared<const OccupancyGrid>(read_labels_npz(labels));
+    views::LoadedFrame loaded = views::load_frame(views::parse_frame_ref(labels.string()));
+    auto grid = std::make_shared<const OccupancyGrid>(std::move(loaded.grid));
     Scene scene;
-    scene.name = labels.parent_path().filename().string();
-    if (scene.name.empty()) scene.name = labels.filename().string();
     Frame frame;
-    frame.token = labels.filename().string();
+    if (const Frame* record = loaded.frame()) {
+      scene.name = loaded.scene()->name;
+      frame = *record;
+    } else {
+      scene.name = labels.parent_path().filename().string();
+      if (scene.name.empty()) scene.name = labels.filename().string();
+      frame.token = labels.filename().string();
+    }
     scene.frames.push_back(frame);
     d->dataset_.root = labels.parent_path().string();
     d->dataset_.scenes.push_back(std::move(scene));
@@ -52,6 +62,27 @@ std::shared_ptr<StudioData> StudioData::open(const fs::path& data,
     d->forecasts_.push_back(std::move(f));
   }
   return d;
+}
+
+StudioData::~StudioData() = default;
+
+SceneScores& StudioData::scores() {
+  std::lock_guard<std::mutex> lock(wake_mutex_);
+  if (!scores_)
+    scores_ = std::make_unique<SceneScores>(*this, [this]() {
+      std::function<void()> wake;
+      {
+        std::lock_guard<std::mutex> l(wake_mutex_);
+        wake = wake_;
+      }
+      if (wake) wake();
+    });
+  return *scores_;
+}
+
+void StudioData::set_wake(std::function<void()> wake) {
+  std::lock_guard<std::mutex> lock(wake_mutex_);
+  wake_ = std::move(wake);
 }
 
 int StudioData::horizon() const {
@@ -85,7 +116,17 @@ std::shared_ptr<const OccupancyGrid> StudioData::truth(int scene, int frame) {
   return grid;
 }
 
+fs::path StudioData::truth_path(int scene, int frame) const {
+  if (single_file_) return single_path_;
+  const Scene& s = dataset_.scenes.at(size_t(scene));
+  return frame_labels_path(dataset_.root, s, s.frames.at(size_t(frame)));
+}
+
 std::shared_ptr<const Forecast> StudioData::forecast_sample(int forecaster, int scene, int anchor) {
+  if (forecaster < 0 || forecaster >= int(forecasts_.size()) || single_file_ || scene < 0 ||
+      scene >= int(dataset_.scenes.size()) || anchor < 0 ||
+      anchor >= int(dataset_.scenes[size_t(scene)].frames.size()))
+    return nullptr;
   const auto key = std::make_tuple(forecaster, scene, anchor);
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "render/camera.h"
 #include "render/scene_geometry.h"
@@ -37,25 +40,154 @@ void apply_preset(ViewState& state, StudioData& data, UiMemo& memo, const std::s
   state.camera.apply_preset(name, GridSpec::occ3d(), ego_height(state, data, memo), 1280, 720);
 }
 
-// Step: the dataset browser (scenes with their split and length).
-void draw_browser(ViewState& state, StudioData& data, UiOutput& out, float s) {
+// The per-scene scores and horizon curves, refreshed when a scene more is scored.
+void update_scores(const ViewState& state, StudioData& data, UiMemo& memo) {
+  if (data.forecasts().empty() || data.single_file()) {
+    memo.scores.clear();
+    return;
+  }
+  SceneScores& scores = data.scores();
+  const auto key =
+      std::make_tuple(int(state.convention), state.horizon, state.scene, scores.generation());
+  if (memo.scores_key == key && memo.scores.size() == data.forecasts().size()) return;
+  memo.scores_key = key;
+  memo.scores.clear();
+  for (size_t f = 0; f < data.forecasts().size(); ++f)
+    memo.scores.push_back(scores.view(int(f), state.convention, state.horizon, state.scene));
+}
+
+// The scenes in the order the table shows them (state.scene_sort), ties in dataset order;
+// scenes without a score yet go last whatever the direction.
+std::vector<int> scene_order(const ViewState& state, const StudioData& data, const UiMemo& memo) {
+  std::vector<int> order(data.dataset().scenes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = int(i);
+  const SceneSort key = state.scene_sort;
+  const bool by_score = key == SceneSort::MIoU || key == SceneSort::IoU;
+  if (key == SceneSort::Order || (by_score && memo.scores.empty())) {
+    if (state.sort_descending) std::reverse(order.begin(), order.end());
+    return order;
+  }
+  const auto& scenes = data.dataset().scenes;
+  const std::vector<std::optional<StepScores>> none;
+  const auto& sc = memo.scores.empty() ? none : memo.scores[0].scenes;
+  auto score = [&](int i) -> std::optional<double> {
+    if (size_t(i) >= sc.size() || !sc[size_t(i)]) return std::nullopt;
+    return key == SceneSort::MIoU ? sc[size_t(i)]->miou : sc[size_t(i)]->iou;
+  };
+  // -1, 0, 1 as a is before, with or after b in ascending order.
+  auto compare = [&](int a, int b) -> int {
+    switch (key) {
+      case SceneSort::Name:
+        return scenes[size_t(a)].name.compare(scenes[size_t(b)].name);
+      case SceneSort::Split:
+        return data.split_of(a).compare(data.split_of(b));
+      case SceneSort::Frames:
+        return int(scenes[size_t(a)].frames.size()) - int(scenes[size_t(b)].frames.size());
+      default: {
+        const double x = *score(a), y = *score(b);
+        return x < y ? -1 : x > y ? 1 : 0;
+      }
+    }
+  };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (by_score) {
+      const bool ha = score(a).has_value(), hb = score(b).has_value();
+      if (ha != hb) return ha;
+      if (!ha) return false;
+    }
+    const int c = compare(a, b);
+    return state.sort_descending ? c > 0 : c < 0;
+  });
+  return order;
+}
+
+// Step: the dataset browser: a table of the scenes (name, split, length and the first forecast's
+// mIoU and IoU at the horizon over the scene), sorted by the column header last clicked (again:
+// the other way round); click a row to open that scene.
+void draw_browser(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& out, float s) {
   const Dataset& ds = data.dataset();
   ImGui::TextDisabled("%s", data.single_file() ? "single frame" : "dataset");
   ImGui::TextWrapped("%s", data.source().c_str());
-  if (ImGui::BeginListBox("##scenes", ImVec2(-1, 110 * s))) {
-    for (int i = 0; i < int(ds.scenes.size()); ++i) {
-      const Scene& sc = ds.scenes[size_t(i)];
-      char label[256];
-      const std::string& split = data.split_of(i);
-      std::snprintf(label, sizeof label, "%s  %s%s%s  %d frames##%d", sc.name.c_str(),
-                    split.empty() ? "" : "[", split.c_str(), split.empty() ? "" : "]",
-                    int(sc.frames.size()), i);
-      if (ImGui::Selectable(label, i == state.scene) && i != state.scene)
-        select_scene(state, data, i);
-      remember(out, ("scene_" + std::to_string(i)).c_str());
-    }
-    ImGui::EndListBox();
+  const bool scored = !memo.scores.empty();
+  if (scored) {
+    const ScoreView& v = memo.scores[0];
+    if (v.done < v.total)
+      ImGui::TextDisabled("scores: %s at +%.1f s, scoring %d/%d", data.forecasts()[0].label.c_str(),
+                          state.horizon * 0.5, v.done, v.total);
+    else
+      ImGui::TextDisabled("scores: %s at +%.1f s over each scene",
+                          data.forecasts()[0].label.c_str(), state.horizon * 0.5);
   }
+  const ImGuiTableFlags flags = ImGuiTableFlags_ScrollY | ImGuiTableFlags_RowBg |
+                                ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingStretchProp;
+  if (!ImGui::BeginTable("##scenes", scored ? 5 : 3, flags, ImVec2(-1, 130 * s))) return;
+  ImGui::TableSetupScrollFreeze(0, 1);
+  ImGui::TableSetupColumn("scene", ImGuiTableColumnFlags_WidthStretch, 3.0f);
+  ImGui::TableSetupColumn("split", ImGuiTableColumnFlags_WidthStretch, 1.2f);
+  ImGui::TableSetupColumn("frames", ImGuiTableColumnFlags_WidthStretch, 1.2f);
+  if (scored) {
+    ImGui::TableSetupColumn("mIoU", ImGuiTableColumnFlags_WidthStretch, 1.2f);
+    ImGui::TableSetupColumn("IoU", ImGuiTableColumnFlags_WidthStretch, 1.2f);
+  }
+  // The header: each column a button that sorts by it.
+  struct Column {
+    const char* title;
+    SceneSort key;
+    const char* widget;
+  };
+  static const Column columns[] = {{"scene", SceneSort::Name, "sort_scene"},
+                                   {"split", SceneSort::Split, "sort_split"},
+                                   {"frames", SceneSort::Frames, "sort_frames"},
+                                   {"mIoU", SceneSort::MIoU, "sort_miou"},
+                                   {"IoU", SceneSort::IoU, "sort_iou"}};
+  ImGui::TableNextRow(ImGuiTableRowFlags_Headers);
+  for (int c = 0; c < (scored ? 5 : 3); ++c) {
+    ImGui::TableSetColumnIndex(c);
+    const Column& col = columns[c];
+    const bool current = state.scene_sort == col.key;
+    const std::string label = std::string(col.title) +
+                              (current ? (state.sort_descending ? " v" : " ^") : "") + "##" +
+                              col.widget;
+    if (ImGui::Selectable(label.c_str(), current)) {
+      if (current) {
+        state.sort_descending = !state.sort_descending;
+      } else {
+        state.scene_sort = col.key;
+        state.sort_descending = false;  // mIoU, IoU: worst first
+      }
+    }
+    remember(out, col.widget);
+  }
+  int row = 0;
+  for (int i : scene_order(state, data, memo)) {
+    const Scene& sc = ds.scenes[size_t(i)];
+    ImGui::TableNextRow();
+    ImGui::TableSetColumnIndex(0);
+    const std::string label = sc.name + "##scene" + std::to_string(i);
+    if (ImGui::Selectable(label.c_str(), i == state.scene, ImGuiSelectableFlags_SpanAllColumns) &&
+        i != state.scene)
+      select_scene(state, data, i);
+    remember(out, ("scene_" + std::to_string(i)).c_str());
+    remember(out, ("scene_row_" + std::to_string(row++)).c_str());
+    ImGui::TableSetColumnIndex(1);
+    ImGui::TextUnformatted(data.split_of(i).c_str());
+    ImGui::TableSetColumnIndex(2);
+    ImGui::Text("%d", int(sc.frames.size()));
+    if (!scored) continue;
+    const auto& v = memo.scores[0].scenes;
+    const bool has = size_t(i) < v.size() && v[size_t(i)];
+    ImGui::TableSetColumnIndex(3);
+    if (has)
+      ImGui::Text("%.1f", 100.0 * v[size_t(i)]->miou);
+    else
+      ImGui::TextDisabled("-");
+    ImGui::TableSetColumnIndex(4);
+    if (has)
+      ImGui::Text("%.1f", 100.0 * v[size_t(i)]->iou);
+    else
+      ImGui::TextDisabled("-");
+  }
+  ImGui::EndTable();
 }
 
 // Step: the legend, each class with its colour and a visibility toggle.
@@ -79,9 +211,48 @@ void draw_classes(ViewState& state, UiOutput& out) {
   ImGui::EndTable();
 }
 
+// The horizon curves: mIoU and IoU against the step ahead, over this scene and over every scene
+// scored (the values in %, "-" where nothing was scored).
+void draw_curves(StudioData& data, const UiMemo& memo, UiOutput& out) {
+  if (memo.scores.empty()) return;
+  ImGui::TextDisabled("by horizon, +0.5 .. +%.1f s (%%)",
+                      0.5 * double(memo.scores[0].all_curve.size()));
+  for (size_t f = 0; f < memo.scores.size(); ++f) {
+    const ScoreView& v = memo.scores[f];
+    struct Curve {
+      const std::vector<double>* values;
+      const char* what;
+      const char* widget;
+    };
+    const Curve curves[] = {{&v.scene_curve, "mIoU, scene", "curve_scene"},
+                            {&v.all_curve, "mIoU, all", "curve_all"},
+                            {&v.scene_iou_curve, "IoU, scene", "curve_scene_iou"},
+                            {&v.all_iou_curve, "IoU, all", "curve_all_iou"}};
+    for (size_t k = 0; k < 4; ++k) {
+      std::vector<float> values;
+      std::string text;
+      for (double x : *curves[k].values) {
+        values.push_back(std::isnan(x) ? 0.0f : float(100.0 * x));
+        char b[16] = "-";
+        if (!std::isnan(x)) std::snprintf(b, sizeof b, "%.0f", 100.0 * x);
+        text += (text.empty() ? "" : " ") + std::string(b);
+      }
+      const std::string label = data.forecasts()[f].label + " " + curves[k].what;
+      ImGui::PushID(int(f * 4 + k));
+      ImGui::PlotLines(
+          "##curve", values.data(), int(values.size()), 0, text.c_str(), 0.0f, 100.0f,
+          ImVec2(ImGui::GetContentRegionAvail().x * 0.55f, ImGui::GetFrameHeight() * 2));
+      ImGui::PopID();
+      if (f == 0) remember(out, curves[k].widget);
+      ImGui::SameLine();
+      ImGui::TextUnformatted(label.c_str());
+    }
+  }
+}
+
 // Step: per-class IoU of each forecast at the current frame and horizon, from the same
 // accumulator `occ eval` uses.
-void draw_metrics(ViewState& state, StudioData& data, UiMemo& memo) {
+void draw_metrics(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& out) {
   if (data.forecasts().empty()) {
     ImGui::TextDisabled("no forecasts (open with -f FORECAST_DIR)");
     return;
@@ -110,6 +281,8 @@ void draw_metrics(ViewState& state, StudioData& data, UiMemo& memo) {
       memo.metrics[f] = m.scores(0);
     }
   }
+  // The horizon curves first (the scene at a glance), then this frame's per-class IoU.
+  draw_curves(data, memo, out);
   ImGui::Text("frame %d, +%.1f s ahead", state.frame, state.horizon * 0.5);
   const int columns = 1 + int(data.forecasts().size());
   if (!ImGui::BeginTable("##iou", columns, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit))
@@ -200,12 +373,35 @@ void draw_timeline(ViewState& state, StudioData& data, UiMemo& memo, UiOutput& o
     if (current) ImGui::PopStyleColor();
     remember(out, ("preset_" + name).c_str());
   }
-  ImGui::SameLine(0, 30 * s);
-  if (ImGui::Button("Export PNG")) out.requests.export_png = true;
-  remember(out, "export_png");
+
+  // Exports: each runs in the background (studio/exports.h) and downloads when done.
+  ImGui::TextUnformatted("export");
+  static const std::pair<ExportKind, const char*> kinds[] = {
+      {ExportKind::Png, "export_png"},
+      {ExportKind::FigurePdf, "export_figure_pdf"},
+      {ExportKind::FigureSvg, "export_figure_svg"},
+      {ExportKind::Video, "export_mp4"},
+      {ExportKind::Gltf, "export_gltf"}};
+  for (const auto& [kind, name] : kinds) {
+    ImGui::SameLine();
+    const std::string why = export_unavailable(kind, state, data);
+    if (!why.empty()) ImGui::BeginDisabled();
+    if (ImGui::Button(export_label(kind))) out.requests.exports.push_back(kind);
+    if (!why.empty()) {
+      ImGui::EndDisabled();
+      if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+        ImGui::SetTooltip("%s", why.c_str());
+    }
+    remember(out, name);
+  }
   ImGui::SameLine();
   if (ImGui::Button("Screenshot")) out.requests.export_screen = true;
   remember(out, "export_screen");
+  for (const UiMemo::ExportLine& e : memo.exports) {
+    ImGui::SameLine();
+    ImGui::ProgressBar(float(e.progress), ImVec2(110 * s, 0), e.name.c_str());
+    remember(out, "export_progress");
+  }
   if (!memo.export_message.empty()) {
     ImGui::SameLine();
     ImGui::TextDisabled("%s", memo.export_message.c_str());
@@ -346,18 +542,19 @@ UiOutput draw_ui(ViewState& state, StudioData& data, ViewportSource& viewports, 
   UiOutput out;
   const ImVec2 display = ImGui::GetIO().DisplaySize;
   const float side = std::min(360 * s, display.x * 0.35f);
-  const float timeline_h = std::min(data.horizon() > 0 ? 104 * s : 80 * s, display.y * 0.4f);
+  const float timeline_h = std::min(data.horizon() > 0 ? 128 * s : 104 * s, display.y * 0.4f);
 
   handle_shortcuts(state, data);
+  update_scores(state, data, memo);
 
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(side, display.y));
   ImGui::Begin("OccLLaMA studio", nullptr, kFixedWindow);
   if (ImGui::CollapsingHeader("Scenes", ImGuiTreeNodeFlags_DefaultOpen))
-    draw_browser(state, data, out, s);
+    draw_browser(state, data, memo, out, s);
   if (ImGui::CollapsingHeader("Classes", ImGuiTreeNodeFlags_DefaultOpen)) draw_classes(state, out);
   if (ImGui::CollapsingHeader("Metrics", ImGuiTreeNodeFlags_DefaultOpen))
-    draw_metrics(state, data, memo);
+    draw_metrics(state, data, memo, out);
   ImGui::End();
 
   ImGui::SetNextWindowPos(ImVec2(side, display.y - timeline_h));

@@ -10,18 +10,21 @@
 #include "render/render_scene.h"
 #include "scenes/classes.h"
 #include "studio/camera_control.h"
+#include "views/panel.h"
 
 namespace occ::studio {
 
 class StudioData;
 
-enum class PanelKind { Truth, Forecast, Diff };
+using PanelKind = views::PanelKind;  // one "what a panel shows" (views/panel.h)
 
 struct PanelSpec {
   PanelKind kind = PanelKind::Truth;
   int forecaster = -1;  // Forecast, Diff: index into StudioData::forecasts()
   std::string title;    // "ground truth", "copy (+1.5 s)", "diff: copy"
 };
+
+enum class SceneSort { Order, Name, Split, Frames, MIoU, IoU };
 
 // Keyframes are 2 Hz: playback at speed 1 advances one frame every 0.5 s.
 constexpr double kPlaybackFramesPerSecond = 2.0;
@@ -40,6 +43,10 @@ struct ViewState {
   bool shadows = true;
   bool trajectory = true;
   MetricConvention convention = MetricConvention::OccWorld;
+  // The scene table's order: a column (the dataset's order when Order), ascending or not. The
+  // scores are the first forecast's at the horizon; scenes not scored yet always go last.
+  SceneSort scene_sort = SceneSort::Order;
+  bool sort_descending = false;
 
   ViewState();
   // Every class visible?

@@ -279,7 +279,10 @@ TEST(Limits, TwoGigabyteJsonStringIsRefusedBeforeReading) {
 TEST(Limits, DeepNestingIsRefusedByEveryJsonReader) {
   const std::string deep = std::string(100000, '[') + std::string(100000, ']');
   const std::string fragment = "nesting is deeper than the limit of 128 levels";
-  expect_refused([&] { occ::parse_dataset_info(deep, "occ_infos.json"); }, {fragment});
+  // The info file is read by simdjson, whose own limit (1024 levels, parsed without recursion)
+  // refuses it.
+  expect_refused([&] { occ::parse_dataset_info("{\"scenes\": " + deep + "}", "occ_infos.json"); },
+                 {"occ_infos.json", "too deep"});
   expect_refused([&] { occ::parse_qa_questions(deep, "q.json"); }, {fragment});
   expect_refused([&] { occ::parse_qa_predictions(deep, "p.json"); }, {fragment});
   expect_refused([&] { occ::parse_forecast_manifest(deep, "forecast.json"); }, {fragment});

@@ -24,9 +24,11 @@ namespace {
 // Bounds set from measurement (docs/MODEL.md): the tiny config reaches 95 mIoU on its frame in
 // about N steps; the shipped weights score this on the real frame.
 constexpr int kOverfitSteps = 300;
-constexpr double kShippedIouFloor = 0.20;   // measured 0.221 at step 42000 (docs/MODEL.md)
-constexpr double kShippedMiouFloor = 0.40;  // measured 0.488, OccWorld convention
-constexpr float kShippedMargin = 0.25f, kShippedCorrection = 0.25f;  // its decision rule, tuned on gen-calib
+// The shipped weights: 42,000 steps on solid towns + 9,000 on LiDAR-labelled ones (docs/MODEL.md).
+// The old weights (0.221 / 0.488) fail the IoU floor.
+constexpr double kShippedIouFloor = 0.26;   // measured 0.273 (all voxels)
+constexpr double kShippedMiouFloor = 0.49;  // measured 0.5175, OccWorld convention
+constexpr float kShippedMargin = -0.5f, kShippedCorrection = 0.5f;  // its rule, tuned on LiDAR calib scenes
 
 StepScores recon_scores(const OccupancyGrid& pred, const OccupancyGrid& gt) {
   OccupancyMetrics m = OccupancyMetrics::reconstruction(MetricConvention::OccWorld);

@@ -19,7 +19,8 @@ endforeach()
 
 if(TARGET occ_model)
   add_library(occ_model_commands MODULE model_commands/plugin.cpp model_commands/cmd_train.cpp model_commands/train_console.cpp model_commands/cmd_train_thresholds.cpp
-              model_commands/cmd_tokenize.cpp model_commands/cmd_reconstruct.cpp model_commands/cmd_model_forecast.cpp model_commands/cmd_llama.cpp progress.cpp)
+              model_commands/cmd_tokenize.cpp model_commands/cmd_reconstruct.cpp model_commands/cmd_model_forecast.cpp model_commands/cmd_llama.cpp
+              model_commands/cmd_train_world_model.cpp model_commands/world_model_run.cpp model_commands/cmd_answer.cpp progress.cpp)
   target_link_libraries(occ_model_commands PRIVATE occ_model occ_analysis occ_scenes CLI11::CLI11 occ_warnings)
   set_target_properties(occ_model_commands PROPERTIES PREFIX "" OUTPUT_NAME occ-model-commands
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})

@@ -27,5 +27,7 @@ void add_tokenize_command(CLI::App& app);
 void add_reconstruct_command(CLI::App& app);
 void add_model_forecast_command(CLI::App& app);  // occ forecast's model methods
 void add_llama_command(CLI::App& app);  // occ llama logits
+void add_train_world_model_command(CLI::App& train);  // occ train world-model
+void add_answer_commands(CLI::App& app);              // occ answer, occ ask
 
 }  // namespace occ::app

@@ -84,11 +84,13 @@ void add_model_commands(CLI::App& app, int& status) {
   // The descriptions match the plugin's own subcommands (`occ <name> --help` shows the options).
   static const Entry entries[] = {
       {"train",
-       "Train a model stage (tokenizer; thresholds: tune its decision rule; text-tokenizer: "
-       "SentencePiece on captions and questions, no libtorch needed)"},
+       "Train a model stage (tokenizer; thresholds: tune its decision rule; world-model: stages 2 "
+       "and 3; text-tokenizer: SentencePiece on captions and questions, no libtorch needed)"},
       {"tokenize",
        "Encode occupancy into scene tokens: FRAME (labels.npz) -> .npy, or DATASET -> token cache "
        "folder"},
+      {"answer", "Answer a question file with the world model -> answers.json (for occ eval --qa)"},
+      {"ask", "Ask the world model one question about one frame (DATASET:SCENE:FRAME)"},
       {"reconstruct",
        "Encode and decode occupancy through the tokenizer (or decode a token .npy) into "
        "labels.npz"},

@@ -15,15 +15,22 @@ add_library(occ_model STATIC
   tokenizer_config.cpp
   tokenizer_net.cpp
   train_tokenizer.cpp
+  train_world_model.cpp
   training_loop.cpp
   world_model.cpp
   world_model_config.cpp
+  world_model_data.cpp
+  world_model_forecast.cpp
 )
 target_include_directories(occ_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(occ_model PRIVATE OCC_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(occ_model PUBLIC occ_scenes PRIVATE ${TORCH_LIBRARIES} Threads::Threads occ_warnings)
 if(TARGET occ_analysis)
   target_link_libraries(occ_model PUBLIC occ_analysis)
+endif()
+# The world model's sequences use the unified vocabulary, action bins and text tokenizer.
+if(TARGET occ_language)
+  target_link_libraries(occ_model PUBLIC occ_language)
 endif()
 # Torch headers in the private sources and the tests that include model/internal/.
 target_include_directories(occ_model SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})

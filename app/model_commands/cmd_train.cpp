@@ -75,7 +75,7 @@ void run_train_tokenizer(TrainTokenizerArgs& args) {
 
 void add_train_command(CLI::App& app) {
   CLI::App* train = app.add_subcommand(
-      "train", "Train a model stage (tokenizer; thresholds: tune its decision rule)");
+      "train", "Train a model stage (tokenizer; thresholds: tune its decision rule; world-model: stages 2 and 3)");
   train->require_subcommand(1);
   train->footer(
       "occ train text-tokenizer (SentencePiece on captions and questions) runs in occ itself, "
@@ -106,6 +106,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr (train.log still gets it)");
   cmd->callback([args] { run_train_tokenizer(*args); });
   add_train_thresholds_command(*train);
+  add_train_world_model_command(*train);
 }
 
 }  // namespace occ::app

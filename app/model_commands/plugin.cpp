@@ -16,6 +16,7 @@ extern "C" int occ_model_commands_main(int argc, char** argv) {
   occ::app::add_reconstruct_command(app);
   occ::app::add_model_forecast_command(app);
   occ::app::add_llama_command(app);
+  occ::app::add_answer_commands(app);
   return occ::app::run_cli(app, argc, argv);
 }
 

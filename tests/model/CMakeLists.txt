@@ -18,3 +18,6 @@ target_compile_definitions(thread_environment_test PRIVATE
 add_dependencies(thread_environment_test thread_env_probe)
 # The token-shift baseline's grid motion (no torch in the test itself).
 occ_add_test(model_token_shift_test SOURCES token_shift_test.cpp LIBS occ_model occ_malloc)
+# The world model's training sequences (no torch) and its trainer (stages 2 and 3, resume, LoRA).
+occ_add_test(model_world_model_data_test SOURCES world_model_data_test.cpp LIBS occ_model occ_malloc)
+occ_add_test(model_world_model_train_test SOURCES world_model_train_test.cpp LIBS occ_model occ_malloc TIMEOUT 240)

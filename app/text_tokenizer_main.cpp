@@ -3,6 +3,7 @@
 // needs no torch, and SentencePiece's protobuf-lite cannot share a process with libtorch's
 // protobuf (language/CMakeLists.txt): the launcher (model_commands_launcher.cpp) executes this
 // program, next to `occ`, with the arguments after `text-tokenizer`.
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -68,7 +69,8 @@ int run_train_text_tokenizer(int argc, char** argv) {
   CLI::App app{
       "Train the text tokenizer: SentencePiece (BPE by default) on the caption, question and "
       "instruction-template text, LLaMA-2's id layout (0 <unk>, 1 <s>, 2 </s>), byte fallback, "
-      "digits split. The result loads like LLaMA-2's tokenizer.model (language/text_tokenizer.h).",
+      "digits split. The result loads like LLaMA-2's tokenizer.model (language/text_tokenizer.h). "
+      "(`occ-text-tokenizer --serve MODEL` serves encode/decode to the torch commands.)",
       "occ train text-tokenizer"};
   TextTokenizerArgs a;
   app.add_option("--captions,-c", a.captions, "captions.jsonl of occ caption (repeatable)");
@@ -87,5 +89,17 @@ int run_train_text_tokenizer(int argc, char** argv) {
 }  // namespace occ::app
 
 int main(int argc, char** argv) {
+  // `occ-text-tokenizer --serve MODEL`: the text tokenizer of a torch process
+  // (language/text_tokenizer_process.h), JSON lines on stdin/stdout until stdin ends.
+  if (argc >= 2 && std::string(argv[1]) == "--serve") {
+    if (argc != 3) {
+      std::fprintf(stderr, "usage: occ-text-tokenizer --serve MODEL\n");
+      return 2;
+    }
+    // Ctrl-C in the terminal reaches the whole process group: the torch process finishes its
+    // step and may still need text, so the server ends only when its input does.
+    std::signal(SIGINT, SIG_IGN);
+    return occ::language::serve_text_tokenizer(argv[2], stdin, stdout);
+  }
   return occ::app::run_train_text_tokenizer(argc, argv);
 }

@@ -8,6 +8,7 @@ add_library(occ_language STATIC
   qa_program.cpp
   qa_templates.cpp
   scene_graph.cpp
+  text_tokenizer_process.cpp
   vocabulary.cpp
 )
 target_include_directories(occ_language PUBLIC ${PROJECT_SOURCE_DIR})

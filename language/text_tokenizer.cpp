@@ -3,6 +3,8 @@
 #include <sentencepiece_processor.h>
 #include <sentencepiece_trainer.h>
 
+#include <nlohmann/json.hpp>
+
 #include "language/internal/digest.h"
 #include "scenes/atomic_file.h"
 #include "scenes/error.h"
@@ -147,6 +149,66 @@ void train_text_tokenizer(const std::vector<std::string>& sentences,
   // Load what was trained before writing it: a model that does not load is never written.
   (void)TextTokenizer::from_bytes(model, where);
   write_file_atomic(out, model.data(), model.size());
+}
+
+namespace {
+
+// One line of `in` (without its newline); false at the end of the input.
+bool read_line(std::FILE* in, std::string& line) {
+  line.clear();
+  int c;
+  while ((c = std::fgetc(in)) != EOF) {
+    if (c == '\n') return true;
+    line.push_back(char(c));
+  }
+  return !line.empty();
+}
+
+void write_line(std::FILE* out, const nlohmann::json& j) {
+  const std::string s = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  std::fwrite(s.data(), 1, s.size(), out);
+  std::fflush(out);
+}
+
+}  // namespace
+
+// The protocol (docs/LANGUAGE.md, "The text tokenizer in a torch process"): the first line says
+// {"ready": true, "size", "bos", "eos", "unk", "pad", "fingerprint", "file"} or {"error"}; then
+// {"encode": "text"} -> {"ids": [...]}, {"decode": [ids]} -> {"text": "..."}, a bad request ->
+// {"error": "..."} (and the server goes on).
+int serve_text_tokenizer(const std::filesystem::path& model, std::FILE* in, std::FILE* out) {
+  std::unique_ptr<TextTokenizer> tok;
+  try {
+    tok = std::make_unique<TextTokenizer>(TextTokenizer::load(model));
+  } catch (const std::exception& e) {
+    write_line(out, {{"error", e.what()}});
+    return 1;
+  }
+  const TextVocabularyInfo info = tok->info();
+  write_line(out, {{"ready", true},
+                   {"size", info.size},
+                   {"bos", info.bos},
+                   {"eos", info.eos},
+                   {"unk", info.unk},
+                   {"pad", info.pad},
+                   {"fingerprint", info.fingerprint},
+                   {"file", info.file}});
+  std::string line;
+  while (read_line(in, line)) {
+    try {
+      const nlohmann::json req = nlohmann::json::parse(line);
+      if (req.contains("encode")) {
+        write_line(out, {{"ids", tok->encode(req.at("encode").get<std::string>())}});
+      } else if (req.contains("decode")) {
+        write_line(out, {{"text", tok->decode(req.at("decode").get<std::vector<int>>())}});
+      } else {
+        write_line(out, {{"error", "unknown request (encode or decode)"}});
+      }
+    } catch (const std::exception& e) {
+      write_line(out, {{"error", e.what()}});
+    }
+  }
+  return 0;
 }
 
 }  // namespace occ::language

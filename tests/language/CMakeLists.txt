@@ -2,6 +2,12 @@
 # scene graphs, NuScenes-QA generation and captions (docs/LANGUAGE.md).
 occ_add_test(test_language_actions SOURCES test_actions.cpp LIBS occ_language TIMEOUT 120)
 occ_add_test(test_language_vocabulary SOURCES test_vocabulary.cpp LIBS occ_text_tokenizer TIMEOUT 60)
+# The text tokenizer served by occ-text-tokenizer --serve (what the torch commands use).
+occ_add_test(test_language_text_tokenizer_process SOURCES test_text_tokenizer_process.cpp
+             LIBS occ_text_tokenizer TIMEOUT 60)
+target_compile_definitions(test_language_text_tokenizer_process PRIVATE
+  OCC_TEXT_TOKENIZER_PROGRAM="$<TARGET_FILE:occ_text_tokenizer_exe>")
+add_dependencies(test_language_text_tokenizer_process occ_text_tokenizer_exe)
 
 occ_add_test(test_language_qa_program SOURCES test_qa_program.cpp LIBS occ_language TIMEOUT 60)
 occ_add_test(test_language_qa_generate SOURCES test_qa_generate.cpp LIBS occ_language TIMEOUT 120)

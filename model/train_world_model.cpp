@@ -34,7 +34,8 @@ struct ExampleLoss {
 ExampleLoss example_loss(LlamaNet& net, const TrainingExample& ex, double scene_weight) {
   const torch::Device device = net->inv_freq.device();
   const std::vector<const TokenSequence*> seqs{&ex.tokens};
-  const torch::Tensor hidden = net->forward_hidden(make_ids(seqs, device), make_layout(seqs, device))[0];  // (T, d)
+  const torch::Tensor hidden =
+      net->forward_hidden(make_ids(seqs, device), make_layout(seqs, device))[0];  // (T, d)
   std::vector<int64_t> scene_rows, scene_targets, causal_rows, causal_targets;
   for (size_t i = 0; i < ex.target.size(); ++i) {
     if (ex.target[i] < 0) continue;
@@ -54,7 +55,8 @@ ExampleLoss example_loss(LlamaNet& net, const TrainingExample& ex, double scene_
   if (!scene_rows.empty()) {
     // Queries pick from the scene codes at inference, so their CE runs over those logits only.
     const int64_t b = net->config.vocab.scene_begin, k = net->config.vocab.scene_codes;
-    const torch::Tensor logits = net->logits(hidden.index_select(0, as_tensor(scene_rows))).narrow(1, b, k);  // (n, K)
+    const torch::Tensor logits =
+        net->logits(hidden.index_select(0, as_tensor(scene_rows))).narrow(1, b, k);  // (n, K)
     const torch::Tensor target = as_tensor(scene_targets);
     const torch::Tensor ce = torch::nn::functional::cross_entropy(logits, target);
     out.total = out.total + scene_weight * ce;
@@ -63,8 +65,10 @@ ExampleLoss example_loss(LlamaNet& net, const TrainingExample& ex, double scene_
     out.scene_correct = logits.argmax(1).eq(target).sum().item<int64_t>();
   }
   if (!causal_rows.empty()) {
-    const torch::Tensor logits = net->logits(hidden.index_select(0, as_tensor(causal_rows)));  // (n, V)
-    const torch::Tensor ce = torch::nn::functional::cross_entropy(logits, as_tensor(causal_targets));
+    const torch::Tensor logits =
+        net->logits(hidden.index_select(0, as_tensor(causal_rows)));  // (n, V)
+    const torch::Tensor ce =
+        torch::nn::functional::cross_entropy(logits, as_tensor(causal_targets));
     out.total = out.total + ce;
     out.causal_ce = ce.item<double>();
   }
@@ -79,9 +83,11 @@ NamedParameters lora_parameters(LlamaNet& net) {
   return out;
 }
 
-SafeTensors adapters_file(LlamaNet& net, const LoraOptions& lora, const std::map<std::string, std::string>& meta) {
+SafeTensors adapters_file(LlamaNet& net, const LoraOptions& lora,
+                          const std::map<std::string, std::string>& meta) {
   SafeTensors st;
-  for (const auto& p : lora_parameters(net)) st.tensors[p.key()] = tensor_to_data(p.value(), DType::F32);
+  for (const auto& p : lora_parameters(net))
+    st.tensors[p.key()] = tensor_to_data(p.value(), DType::F32);
   st.metadata = meta;
   st.metadata["format"] = "occllama-lora-adapters";
   st.metadata["lora_rank"] = std::to_string(lora.rank);
@@ -93,25 +99,28 @@ SafeTensors adapters_file(LlamaNet& net, const LoraOptions& lora, const std::map
 }
 
 // The base weights with every adapter merged in (W + scale B A), leaving the network as it is.
-SafeTensors merged_weights(LlamaNet& net, const LoraOptions& lora, const std::map<std::string, std::string>& meta) {
+SafeTensors merged_weights(LlamaNet& net, const LoraOptions& lora,
+                           const std::map<std::string, std::string>& meta) {
   torch::NoGradGuard no_grad;
   SafeTensors st = world_model_weights(net, DType::F32, meta);
   for (auto& [name, linear] : net->linears(lora.targets)) {
     if (!linear->lora) continue;
-    const torch::Tensor w =
-        linear->weight.to(torch::kFloat) + torch::matmul(linear->lora->b, linear->lora->a) * linear->lora->scale;
+    const torch::Tensor w = linear->weight.to(torch::kFloat) +
+                            torch::matmul(linear->lora->b, linear->lora->a) * linear->lora->scale;
     st.tensors[name + ".weight"] = tensor_to_data(w, DType::F32);
   }
   return st;
 }
 
 // The vocabulary a weight file was trained with must be the data's: ids would mean other tokens.
-void check_vocabulary(const SafeTensors& st, const language::Vocabulary& data_vocab, const std::string& where) {
+void check_vocabulary(const SafeTensors& st, const language::Vocabulary& data_vocab,
+                      const std::string& where) {
   const language::Vocabulary v = language::Vocabulary::from_metadata(st.metadata, where);
   if (v != data_vocab)
-    throw Error(where,
-                "was trained with another vocabulary than this data's (text tokenizer, token cache or "
-                "action bins differ)");
+    throw Error(
+        where,
+        "was trained with another vocabulary than this data's (text tokenizer, token cache or "
+        "action bins differ)");
 }
 
 std::filesystem::path resolve_from(const std::filesystem::path& from) {
@@ -134,7 +143,8 @@ std::filesystem::path lora_adapters_path(const std::filesystem::path& out) {
   return out / "lora.safetensors";
 }
 
-WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o, const WorldModelSources& src,
+WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o,
+                                        const WorldModelSources& src,
                                         const WorldModelCallbacks& cb) {
   const auto t_start = std::chrono::steady_clock::now();
   auto message = [&](const std::string& m) {
@@ -155,14 +165,16 @@ WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o, const W
   int start = 0;
   SafeTensors ckpt;
   if (instruct) {
-    if (o.from.empty()) throw Error("train world-model", "--stage instruct needs --from (a stage-2 run or weights)");
+    if (o.from.empty())
+      throw Error("train world-model", "--stage instruct needs --from (a stage-2 run or weights)");
     const std::filesystem::path base = resolve_from(o.from);
     const SafeTensors st = read_safetensors(base);
     check_vocabulary(st, data.vocabulary(), base.string());
     net = load_world_model_weights(st, base.string());
     for (auto& p : net->parameters()) p.set_requires_grad(false);
     torch::manual_seed(o.seed);
-    for (auto& [name, linear] : net->linears(o.lora.targets)) linear->add_lora(o.lora.rank, o.lora.alpha);
+    for (auto& [name, linear] : net->linears(o.lora.targets))
+      linear->add_lora(o.lora.rank, o.lora.alpha);
     if (o.resume) {
       if (!std::filesystem::exists(lora_adapters_path(o.out)))
         throw Error(lora_adapters_path(o.out).string(), "no adapters to resume from");
@@ -172,30 +184,38 @@ WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o, const W
       for (const auto& p : adapters) {
         auto it = ckpt.tensors.find(p.key());
         if (it == ckpt.tensors.end())
-          throw Error(lora_adapters_path(o.out).string(), "lacks adapter " + p.key() + " (other rank or targets?)");
+          throw Error(lora_adapters_path(o.out).string(),
+                      "lacks adapter " + p.key() + " (other rank or targets?)");
         const torch::Tensor t = data_to_tensor(it->second);
         if (t.sizes() != p.value().sizes())
-          throw Error(lora_adapters_path(o.out).string(), "adapter " + p.key() + " has the wrong shape");
+          throw Error(lora_adapters_path(o.out).string(),
+                      "adapter " + p.key() + " has the wrong shape");
         p.value().copy_(t);
       }
       start = std::stoi(ckpt.metadata.at("step"));
     }
   } else if (o.resume) {
-    if (!std::filesystem::exists(ckpt_path)) throw Error(ckpt_path.string(), "no checkpoint to resume from");
+    if (!std::filesystem::exists(ckpt_path))
+      throw Error(ckpt_path.string(), "no checkpoint to resume from");
     ckpt = read_safetensors(ckpt_path);
     check_vocabulary(ckpt, data.vocabulary(), ckpt_path.string());
     net = load_world_model_weights(ckpt, ckpt_path.string());
     start = std::stoi(ckpt.metadata.at("step"));
     if (!o.config.empty()) {
-      const WorldModelConfig wanted = with_vocabulary(load_world_model_config(o.config), data.vocabulary(), o.config);
+      const WorldModelConfig wanted =
+          with_vocabulary(load_world_model_config(o.config), data.vocabulary(), o.config);
       const std::string key = net->config.decoder_difference(wanted);
       if (!key.empty())
-        throw Error(o.config, "\"" + key + "\" differs from the checkpoint's config in " + ckpt_path.string() +
-                                  "; a resumed run keeps its network");
+        throw Error(o.config, "\"" + key + "\" differs from the checkpoint's config in " +
+                                  ckpt_path.string() + "; a resumed run keeps its network");
     }
   } else {
-    const WorldModelConfig config = with_vocabulary(load_world_model_config(o.config.empty() ? "wm-default" : o.config),
-                                                    data.vocabulary(), o.config.empty() ? "wm-default" : o.config);
+    // The config states the vocabulary it was built for; the data's (text tokenizer, codebook,
+    // action bins) must be exactly that, else the error names the config file and what it needs.
+    const std::string name = o.config.empty() ? "wm-default" : o.config;
+    const std::string file = world_model_config_file(name).string();
+    const WorldModelConfig config = load_world_model_config(name);
+    require_vocabulary(config, data.vocabulary(), file);
     net = LlamaNet(config, torch::TensorOptions(), true, o.seed);
   }
   net->train();
@@ -204,10 +224,11 @@ WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o, const W
   for (const auto& p : trainable) params.push_back(p.value());
   torch::optim::AdamW opt(params, torch::optim::AdamWOptions(o.lr).weight_decay(o.weight_decay));
   if (o.resume) {
-    const SafeTensors os = read_optimizer_state(world_model_optimizer_path(o.out), ckpt.metadata["step"]);
+    const SafeTensors os =
+        read_optimizer_state(world_model_optimizer_path(o.out), ckpt.metadata["step"]);
     load_adamw_state(opt, trainable, os, world_model_optimizer_path(o.out).string());
-    message("resumed from " + (instruct ? lora_adapters_path(o.out) : ckpt_path).string() + " at step " +
-            std::to_string(start));
+    message("resumed from " + (instruct ? lora_adapters_path(o.out) : ckpt_path).string() +
+            " at step " + std::to_string(start));
   }
 
   WorldModelTrainResult result;
@@ -241,15 +262,16 @@ WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o, const W
   };
 
   auto metadata = [&](int step) {
-    std::map<std::string, std::string> meta = {{"step", std::to_string(step)},
-                                               {"seed", std::to_string(o.seed)},
-                                               {"steps", std::to_string(o.steps)},
-                                               {"batch", std::to_string(o.batch)},
-                                               {"lr", std::to_string(o.lr)},
-                                               {kStageKey, stage_name(o.stage)},
-                                               {"history_frames", std::to_string(data.options().history_frames)},
-                                               {"future_frames", std::to_string(data.options().future_frames)},
-                                               {"train_data", src.name}};
+    std::map<std::string, std::string> meta = {
+        {"step", std::to_string(step)},
+        {"seed", std::to_string(o.seed)},
+        {"steps", std::to_string(o.steps)},
+        {"batch", std::to_string(o.batch)},
+        {"lr", std::to_string(o.lr)},
+        {kStageKey, stage_name(o.stage)},
+        {"history_frames", std::to_string(data.options().history_frames)},
+        {"future_frames", std::to_string(data.options().future_frames)},
+        {"train_data", src.name}};
     data.vocabulary().store_in(meta);
     if (instruct) meta["from"] = o.from.string();
     if (last_val.samples > 0) {
@@ -266,9 +288,11 @@ WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o, const W
     if (instruct) {
       const SafeTensors adapters = adapters_file(net, o.lora, meta);
       const SafeTensors merged = merged_weights(net, o.lora, meta);
-      write_checkpoint(world_model_optimizer_path(o.out), moments, step,
-                       {{lora_adapters_path(o.out), &adapters}, {world_model_weights_path(o.out), &merged}});
-      message("adapters at step " + std::to_string(step) + " -> " + lora_adapters_path(o.out).string());
+      write_checkpoint(
+          world_model_optimizer_path(o.out), moments, step,
+          {{lora_adapters_path(o.out), &adapters}, {world_model_weights_path(o.out), &merged}});
+      message("adapters at step " + std::to_string(step) + " -> " +
+              lora_adapters_path(o.out).string());
     } else {
       const SafeTensors weights = world_model_weights(net, DType::F32, meta);
       write_checkpoint(world_model_optimizer_path(o.out), moments, step,
@@ -280,14 +304,16 @@ WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o, const W
   // Batch items of step s: which objective and which item are functions of (seed, s, b).
   std::filesystem::create_directories(o.out);
   const size_t n_main = instruct ? src.instructions.size() : src.train.size();
-  DataOrder main_order(n_main, o.seed), caption_order(std::max<size_t>(1, src.captions.size()), o.seed + 1);
+  DataOrder main_order(n_main, o.seed),
+      caption_order(std::max<size_t>(1, src.captions.size()), o.seed + 1);
   const bool captions = !instruct && !src.captions.empty() && o.caption_share > 0;
   BatchLoader<std::vector<TrainingExample>> loader(
       [&](int step) {
         std::vector<TrainingExample> batch;
         for (int b = 0; b < o.batch; ++b) {
           auto rng = step_rng(o.seed, step, 100 + uint64_t(b));
-          const bool caption = captions && std::uniform_real_distribution<double>(0, 1)(rng) < o.caption_share;
+          const bool caption =
+              captions && std::uniform_real_distribution<double>(0, 1)(rng) < o.caption_share;
           if (caption) {
             const CaptionItem& c = src.captions[caption_order.item(step, o.batch, b)];
             batch.push_back(data.caption_example(*c.scene, c.frame, c.text));
@@ -305,6 +331,8 @@ WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o, const W
   int64_t tokens_seen = 0;
   LoopHooks hooks;
   hooks.train_step = [&](int step) {
+    // Gradients on even when the caller holds a NoGradGuard.
+    torch::AutoGradMode grad_mode(true);
     const std::vector<TrainingExample> batch = loader.pop();
     const double lr = learning_rate(o, step);
     set_learning_rate(opt, lr);
@@ -347,7 +375,8 @@ WorldModelTrainResult train_world_model(const TrainWorldModelOptions& o, const W
   hooks.message = message;
   result.steps_done = run_training_loop(start, o, hooks);
   result.validation = last_val;
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  result.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return result;
 }
 

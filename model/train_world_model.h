@@ -56,8 +56,8 @@ struct InstructionItem {
 };
 struct WorldModelSources {
   const WorldModelData* data = nullptr;
-  std::vector<SampleRef> train, val;     // world-model samples
-  std::vector<CaptionItem> captions;     // scene-caption pairs (stage 2)
+  std::vector<SampleRef> train, val;          // world-model samples
+  std::vector<CaptionItem> captions;          // scene-caption pairs (stage 2)
   std::vector<InstructionItem> instructions;  // QA and planning prompts (stage 3)
   const SceneTokenizer* tokenizer = nullptr;  // decodes validation forecasts (null: no validation)
   std::string name;                           // for messages, e.g. "runs/gen:train"

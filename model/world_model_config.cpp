@@ -263,7 +263,7 @@ std::string WorldModelConfig::decoder_difference(const WorldModelConfig& other) 
   return {};
 }
 
-WorldModelConfig load_world_model_config(const std::string& name_or_path) {
+std::filesystem::path world_model_config_file(const std::string& name_or_path) {
   std::filesystem::path path(name_or_path);
   if (!std::filesystem::exists(path) && path.extension().empty()) {
     const std::filesystem::path dir = model_data_dir() / "configs";
@@ -275,6 +275,11 @@ WorldModelConfig load_world_model_config(const std::string& name_or_path) {
                                     ".json in " + dir.string());
     path = shipped;
   }
+  return path;
+}
+
+WorldModelConfig load_world_model_config(const std::string& name_or_path) {
+  const std::filesystem::path path = world_model_config_file(name_or_path);
   return WorldModelConfig::from_json(read_file(path), path.string());
 }
 

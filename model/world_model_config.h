@@ -80,6 +80,8 @@ struct WorldModelConfig {
 // `name_or_path`: a JSON file, or a shipped config: "wm-default", "wm-paper-qa", "wm-paper" (the
 // "wm-" may be left out).
 WorldModelConfig load_world_model_config(const std::string& name_or_path);
+// The file load_world_model_config reads (for messages); throws like it when there is none.
+std::filesystem::path world_model_config_file(const std::string& name_or_path);
 
 // The decoder of a Hugging Face LLaMA config.json (hidden_size, num_hidden_layers,
 // num_attention_heads, num_key_value_heads, head_dim, intermediate_size, rms_norm_eps, rope_theta,

@@ -36,13 +36,60 @@ WorldModelConfig with_vocabulary(WorldModelConfig config, const language::Vocabu
   const auto& s = v.scene_info();
   if (s.height != config.scene_tokens_x || s.width != config.scene_tokens_y)
     throw Error(where, "the vocabulary's scenes are " + std::to_string(s.height) + " x " +
-                           std::to_string(s.width) + " tokens, the config " + config.name +
-                           "'s " + std::to_string(config.scene_tokens_x) + " x " +
+                           std::to_string(s.width) + " tokens, the config " + config.name + "'s " +
+                           std::to_string(config.scene_tokens_x) + " x " +
                            std::to_string(config.scene_tokens_y));
   config.vocab = vocab_layout(v);
   config.vocab_size = v.size();
   config.validate(where);
   return config;
+}
+
+void require_vocabulary(const WorldModelConfig& config, const language::Vocabulary& v,
+                        const std::string& where) {
+  const WorldModelConfig data = with_vocabulary(config, v, where);
+  const VocabLayout &a = config.vocab, &b = data.vocab;
+  const std::pair<const char*, std::pair<int, int>> keys[] = {
+      {"vocab_size", {config.vocab_size, data.vocab_size}},
+      {"vocab.text_tokens", {a.text_tokens, b.text_tokens}},
+      {"vocab.scene_begin", {a.scene_begin, b.scene_begin}},
+      {"vocab.scene_codes", {a.scene_codes, b.scene_codes}},
+      {"vocab.action_begin", {a.action_begin, b.action_begin}},
+      {"vocab.action_bins", {a.action_bins, b.action_bins}},
+      {"vocab.bos", {a.bos, b.bos}},
+      {"vocab.eos", {a.eos, b.eos}},
+      {"vocab.occ_begin", {a.occ_begin, b.occ_begin}},
+      {"vocab.occ_end", {a.occ_end, b.occ_end}},
+      {"vocab.act_begin", {a.act_begin, b.act_begin}},
+      {"vocab.act_end", {a.act_end, b.act_end}},
+      {"vocab.query_begin", {a.query_begin, b.query_begin}},
+  };
+  for (const auto& [key, values] : keys) {
+    if (values.first == values.second) continue;
+    const std::string needed = "\"vocab_size\": " + std::to_string(data.vocab_size) +
+                               ", \"vocab\": {\"text_tokens\": " + std::to_string(b.text_tokens) +
+                               ", \"scene_begin\": " + std::to_string(b.scene_begin) +
+                               ", \"scene_codes\": " + std::to_string(b.scene_codes) +
+                               ", \"action_begin\": " + std::to_string(b.action_begin) +
+                               ", \"action_bins\": " + std::to_string(b.action_bins) +
+                               ", \"bos\": " + std::to_string(b.bos) +
+                               ", \"eos\": " + std::to_string(b.eos) +
+                               ", \"occ_begin\": " + std::to_string(b.occ_begin) +
+                               ", \"occ_end\": " + std::to_string(b.occ_end) +
+                               ", \"act_begin\": " + std::to_string(b.act_begin) +
+                               ", \"act_end\": " + std::to_string(b.act_end) +
+                               ", \"query_begin\": " + std::to_string(b.query_begin) + "}";
+    const std::string text_file = v.text_info().file.empty() ? "" : " of " + v.text_info().file;
+    throw Error(where, std::string("does not fit the data's vocabulary: ") + key + " is " +
+                           std::to_string(values.first) + " in the config, " +
+                           std::to_string(values.second) + " for the data (text tokenizer" +
+                           text_file + ": " + std::to_string(v.text_size()) + " pieces; " +
+                           std::to_string(v.scene_size()) + " scene codes; " +
+                           std::to_string(v.action_bins_per_axis()) +
+                           " action bins per axis). Train the text tokenizer and fit the action "
+                           "bins to the config's sizes, or give a config with " +
+                           needed);
+  }
 }
 
 WorldModelData::WorldModelData(const Dataset& dataset, TokenCache cache, std::string cache_where,
@@ -85,8 +132,8 @@ std::vector<int32_t> WorldModelData::action_ids(const Scene& scene, int frame) c
   const Frame& f = scene.frames.at(size_t(frame));
   if (f.ego_future.points.empty() || f.ego_future.valid.empty() || !f.ego_future.valid[0])
     throw Error(scene.name + "/" + f.token, "has no next ego position for its action tokens");
-  const language::EncodedActions e = language::encode_waypoints(
-      bins_, {f.ego_future.points[0]}, scene.name + "/" + f.token);
+  const language::EncodedActions e =
+      language::encode_waypoints(bins_, {f.ego_future.points[0]}, scene.name + "/" + f.token);
   std::vector<int32_t> ids;
   for (int t : e.tokens) ids.push_back(vocabulary_.action_id(t));
   return ids;
@@ -132,8 +179,10 @@ TrainingExample WorldModelData::world_model_example(const SampleRef& s) const {
                                std::to_string(options_.future_frames) + " frames)");
   TrainingExample ex;
   ex.label = s.label();
-  const int32_t occ = vocabulary_.special(Special::Occ), occ_end = vocabulary_.special(Special::OccEnd);
-  const int32_t act = vocabulary_.special(Special::Act), act_end = vocabulary_.special(Special::ActEnd);
+  const int32_t occ = vocabulary_.special(Special::Occ),
+                occ_end = vocabulary_.special(Special::OccEnd);
+  const int32_t act = vocabulary_.special(Special::Act),
+                act_end = vocabulary_.special(Special::ActEnd);
   if (vocabulary_.bos() >= 0) append_causal(ex, {vocabulary_.bos()});
   const int last = s.frame + options_.future_frames;
   for (int f = first; f <= last; ++f) {
@@ -230,7 +279,8 @@ TrainingExample WorldModelData::qa_example(const Scene& scene, int frame,
                            scene.name + "/" + scene.frames.at(size_t(frame)).token + " qa");
 }
 
-TokenSequence WorldModelData::plan_prompt(const SampleRef& s, const std::vector<int>& prompt) const {
+TokenSequence WorldModelData::plan_prompt(const SampleRef& s,
+                                          const std::vector<int>& prompt) const {
   using language::Special;
   TokenSequence seq = forecast_prompt(s);
   // forecast_prompt ends "... </occ> <act>": planning asks instead.
@@ -245,7 +295,8 @@ TokenSequence WorldModelData::plan_prompt(const SampleRef& s, const std::vector<
   return seq;
 }
 
-TrainingExample WorldModelData::plan_example(const SampleRef& s, const std::vector<int>& prompt) const {
+TrainingExample WorldModelData::plan_example(const SampleRef& s,
+                                             const std::vector<int>& prompt) const {
   using language::Special;
   if (s.frame + options_.future_frames >= int(s.scene->frames.size()))
     throw Error(s.label(), "has no " + std::to_string(options_.future_frames) + " future frames");

@@ -48,6 +48,12 @@ VocabLayout vocab_layout(const language::Vocabulary& vocabulary);
 // naming `where` when the vocabulary's scene grid differs from the config's.
 WorldModelConfig with_vocabulary(WorldModelConfig config, const language::Vocabulary& vocabulary,
                                  const std::string& where);
+// A new run's check: the config's vocab_size and vocab layout must be the vocabulary's (the
+// embedding rows and the ids the model was built for). Throws occ::Error naming `where` (the
+// config file) with the first key that differs, what the data's vocabulary is made of (text
+// pieces, codes, bins) and the "vocab_size" / "vocab" that a config for this data needs.
+void require_vocabulary(const WorldModelConfig& config, const language::Vocabulary& vocabulary,
+                        const std::string& where);
 
 struct SequenceOptions {
   int history_frames = 5;  // observed frames incl. the current one (2 s)

@@ -14,7 +14,8 @@ Eigen::Vector2d generate_step(Generation& g, const WorldModelData& data, Sampler
   const int n = v.action_bins_per_axis(), b = v.action_begin();
   const std::vector<int32_t> x = g.generate(1, {}, sampler, b, b + n);
   const std::vector<int32_t> y = g.generate(1, {}, sampler, b + n, b + 2 * n);
-  return language::decode_waypoints(data.action_bins(), {v.action_local(x.at(0)), v.action_local(y.at(0))}, where)
+  return language::decode_waypoints(data.action_bins(),
+                                    {v.action_local(x.at(0)), v.action_local(y.at(0))}, where)
       .at(0);
 }
 
@@ -27,24 +28,26 @@ Trajectory chained(const std::vector<Eigen::Vector2d>& steps) {
 }  // namespace
 
 Trajectory plan_without_scenes(const WorldModel& model, const WorldModelData& data,
-                               const language::TextTokenizer& text, const SampleRef& s,
+                               const language::TextCodec& text, const SampleRef& s,
                                const SamplingOptions& sampling) {
   const language::InstructionTemplates& t = language::instruction_templates();
   Sampler sampler(sampling);
   Generation g = model.start(data.plan_prompt(s, text.encode(t.plan.at(0))));
   g.feed({data.vocabulary().special(language::Special::Act)});
   std::vector<Eigen::Vector2d> steps;
-  for (int k = 0; k < data.options().future_frames; ++k) steps.push_back(generate_step(g, data, sampler, s.label()));
+  for (int k = 0; k < data.options().future_frames; ++k)
+    steps.push_back(generate_step(g, data, sampler, s.label()));
   return chained(steps);
 }
 
 std::string answer_question(const WorldModel& model, const WorldModelData& data,
-                            const language::TextTokenizer& text, const Scene& scene, int frame,
+                            const language::TextCodec& text, const Scene& scene, int frame,
                             const std::string& question, int max_tokens) {
   const language::InstructionTemplates& t = language::instruction_templates();
   const language::Vocabulary& v = data.vocabulary();
   Sampler sampler;
-  Generation g = model.start(data.qa_prompt(scene, frame, text.encode(t.qa.at(0) + " " + question)));
+  Generation g =
+      model.start(data.qa_prompt(scene, frame, text.encode(t.qa.at(0) + " " + question)));
   std::vector<int32_t> ids = g.generate(max_tokens, {v.eos()}, sampler, 0, v.text_size());
   if (!ids.empty() && ids.back() == v.eos()) ids.pop_back();
   return text.decode(std::vector<int>(ids.begin(), ids.end()));
@@ -89,7 +92,9 @@ Forecast world_model_forecast(const WorldModel& model, const SceneTokenizer& tok
   f.steps = tokenizer.decode(ptrs);
   f.ego_trajectory = std::move(future.trajectory);
   if (!o.scene_prediction) {
-    if (!o.text) throw Error("world model forecast", "planning without scene prediction needs the text tokenizer");
+    if (!o.text)
+      throw Error("world model forecast",
+                  "planning without scene prediction needs the text tokenizer");
     f.ego_trajectory = plan_without_scenes(model, data, *o.text, s, o.sampling);
   }
   return f;

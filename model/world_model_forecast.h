@@ -9,7 +9,7 @@
 
 #include "analysis/forecast_io.h"
 #include "analysis/occupancy_metrics.h"
-#include "language/text_tokenizer.h"
+#include "language/text_codec.h"
 #include "model/tokenizer.h"
 #include "model/world_model.h"
 #include "model/world_model_data.h"
@@ -23,7 +23,7 @@ struct WorldModelForecastOptions {
   // (the paper's Ours-O-dagger row); the scenes are still predicted for the forecast. Needs the
   // text tokenizer for the prompt.
   bool scene_prediction = true;
-  const language::TextTokenizer* text = nullptr;
+  const language::TextCodec* text = nullptr;
 };
 
 // The generated tokens of one sample: future_frames scenes (codes in [0, K)) and as many
@@ -36,13 +36,13 @@ struct GeneratedFuture {
 // The trajectory from the planning prompt alone: future_frames steps of action tokens after
 // "<user> plan <assistant> <act>".
 Trajectory plan_without_scenes(const WorldModel& model, const WorldModelData& data,
-                               const language::TextTokenizer& text, const SampleRef& sample,
+                               const language::TextCodec& text, const SampleRef& sample,
                                const SamplingOptions& sampling = {});
 
 // A QA answer: "<occ> scene </occ> <user> qa-template question <assistant>", then text tokens
 // until <eos> (at most max_tokens).
 std::string answer_question(const WorldModel& model, const WorldModelData& data,
-                            const language::TextTokenizer& text, const Scene& scene, int frame,
+                            const language::TextCodec& text, const Scene& scene, int frame,
                             const std::string& question, int max_tokens = 48);
 
 GeneratedFuture generate_future(const WorldModel& model, const WorldModelData& data,

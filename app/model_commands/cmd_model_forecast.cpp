@@ -10,11 +10,11 @@
 
 #include "analysis/forecast_runner.h"
 #include "app/commands.h"
-#include "app/progress.h"
 #include "app/model_commands/world_model_run.h"
+#include "app/progress.h"
 #include "model/token_shift.h"
-#include "model/world_model_forecast.h"
 #include "model/tokenizer.h"
+#include "model/world_model_forecast.h"
 #include "scenes/error.h"
 #include "scenes/occ3d_io.h"
 
@@ -78,17 +78,20 @@ void run_occllama(const ModelForecastArgs& a, const Dataset& dataset) {
   manifest.method = "occllama";
   manifest.history_frames = m.run.data->options().history_frames;  // the weights' own
   manifest.horizon = m.run.data->options().future_frames;
-  manifest.notes = "OccLLaMA world model " + m.weights.string() + " (step " + m.step + "), scenes by " +
-                   a.generation + (o.scene_prediction ? "" : ", trajectory planned without scene prediction") +
-                   ", decoded by " + (a.tokenizer.empty() ? std::string("the shipped tokenizer") : a.tokenizer);
-  std::fprintf(stderr, "occ forecast: occllama on split %s of %s -> %s\n", a.split.c_str(), a.data.c_str(),
-               a.out.c_str());
+  manifest.notes =
+      "OccLLaMA world model " + m.weights.string() + " (step " + m.step + "), scenes by " +
+      a.generation + (o.scene_prediction ? "" : ", trajectory planned without scene prediction") +
+      ", decoded by " + (a.tokenizer.empty() ? std::string("the shipped tokenizer") : a.tokenizer);
+  std::fprintf(stderr, "occ forecast: occllama on split %s of %s -> %s\n", a.split.c_str(),
+               a.data.c_str(), a.out.c_str());
   const ForecastRunStats st = run_forecaster(
       dataset, a.split, a.out, manifest,
-      [&](const SampleRef& s, int) { return model::world_model_forecast(m.model, *m.run.tokenizer, *m.run.data, s, o); },
+      [&](const SampleRef& s, int) {
+        return model::world_model_forecast(m.model, *m.run.tokenizer, *m.run.data, s, o);
+      },
       1, progress_printer("forecast", a.quiet));
-  std::printf("wrote %zu forecasts to %s in %.1f s (manifest %s/%s)\n", st.samples, a.out.c_str(), st.seconds,
-              a.out.c_str(), kForecastManifestFile);
+  std::printf("wrote %zu forecasts to %s in %.1f s (manifest %s/%s)\n", st.samples, a.out.c_str(),
+              st.seconds, a.out.c_str(), kForecastManifestFile);
 }
 
 void run_model_forecast(const ModelForecastArgs& a) {
@@ -115,15 +118,19 @@ void add_model_forecast_command(CLI::App& app) {
   cmd->add_option("--tokenizer", args->tokenizer,
                   "tokenizer weights [default: model/weights/tokenizer-default.safetensors]");
   cmd->add_option("--weights,-w", args->weights,
-                  "occllama: world-model weights (a run's world_model.safetensors; its folder holds actions.json "
+                  "occllama: world-model weights (a run's world_model.safetensors; its folder "
+                  "holds actions.json "
                   "and text.model)");
-  cmd->add_option("--generation", args->generation, "occllama: queries (one pass per scene) | tokens")
+  cmd->add_option("--generation", args->generation,
+                  "occllama: queries (one pass per scene) | tokens")
       ->capture_default_str();
   cmd->add_flag("--no-scene-prediction", args->no_scene_prediction,
                 "occllama: plan from the planning prompt, without alternating scene predictions");
-  cmd->add_option("--tokens", args->inputs.tokens, "occllama: token cache of the dataset [DATA/tokens]");
+  cmd->add_option("--tokens", args->inputs.tokens,
+                  "occllama: token cache of the dataset [DATA/tokens]");
   cmd->add_option("--actions", args->inputs.actions, "occllama: action bins [beside the weights]");
-  cmd->add_option("--text-tokenizer", args->inputs.text_tokenizer, "occllama: text tokenizer [beside the weights]");
+  cmd->add_option("--text-tokenizer", args->inputs.text_tokenizer,
+                  "occllama: text tokenizer [beside the weights]");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress line");
   cmd->callback([args] { run_model_forecast(*args); });
 }

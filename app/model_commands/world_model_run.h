@@ -12,7 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "language/text_tokenizer.h"
+#include "language/text_codec.h"
 #include "model/tokenizer.h"
 #include "model/train_world_model.h"
 #include "model/world_model.h"
@@ -32,7 +32,7 @@ void add_run_input_options(CLI::App& cmd, RunInputs& inputs);
 
 struct RunData {
   std::unique_ptr<model::SceneTokenizer> tokenizer;
-  std::unique_ptr<language::TextTokenizer> text;
+  std::unique_ptr<language::TextCodec> text;
   std::unique_ptr<model::WorldModelData> data;
 };
 
@@ -59,7 +59,7 @@ LoadedWorldModel load_world_model_run(const Dataset& dataset, const std::filesys
 // Stage 3's examples from a split: the QA questions of `questions` (occ qa-generate's file) on
 // that split's samples, and a planning prompt per world-model sample.
 std::vector<model::InstructionItem> instruction_examples(const model::WorldModelData& data,
-                                                         const language::TextTokenizer& text,
+                                                         const language::TextCodec& text,
                                                          const std::string& questions,
                                                          const std::string& split, uint64_t seed);
 

@@ -18,7 +18,7 @@ TEST(WorldModelData, WorldModelExampleHasTheDocumentedLayoutAndTargets) {
   const language::Vocabulary& v = d.vocabulary();
   const std::vector<SampleRef> samples = d.samples("train");
   ASSERT_EQ(samples.size(), 14u - 2 - 3 + 1);  // history 2 + future 3 frames in 14
-  const SampleRef s = samples[2];               // current frame 3
+  const SampleRef s = samples[2];              // current frame 3
   ASSERT_EQ(s.frame, 3);
   const TrainingExample ex = d.world_model_example(s);
   const WorldModelConfig config = tw::tiny_world_config(v);
@@ -33,7 +33,9 @@ TEST(WorldModelData, WorldModelExampleHasTheDocumentedLayoutAndTargets) {
   for (int k = 0; k < 4; ++k) {
     EXPECT_EQ(ex.tokens.ids[size_t(2 + k)], v.scene_id((2 + k) % 8));
     EXPECT_EQ(ex.tokens.block[size_t(2 + k)], 0);
-    if (k < 3) EXPECT_EQ(ex.target[size_t(2 + k)], -1);
+    if (k < 3) {
+      EXPECT_EQ(ex.target[size_t(2 + k)], -1);
+    }
   }
   EXPECT_EQ(ex.target[1], -1);
   EXPECT_EQ(ex.target[5], v.special(Special::OccEnd));  // the last scene token -> </occ>
@@ -110,18 +112,84 @@ TEST(WorldModelData, RejectsACacheOfAnotherTokenizerAndMissingFrames) {
   TokenCache other;
   other.height = other.width = 2;
   other.codebook_size = 16;  // another codebook
-  EXPECT_THROW(WorldModelData(w.dataset, other, "other-cache", w.data->vocabulary(), w.data->action_bins()),
-               Error);
+  EXPECT_THROW(
+      WorldModelData(w.dataset, other, "other-cache", w.data->vocabulary(), w.data->action_bins()),
+      Error);
   TokenCache empty;
   empty.height = empty.width = 2;
   empty.codebook_size = 8;
   empty.tokenizer_step = "1";
-  const WorldModelData d(w.dataset, empty, "empty-cache", w.data->vocabulary(), w.data->action_bins(), {2, 3});
+  const WorldModelData d(w.dataset, empty, "empty-cache", w.data->vocabulary(),
+                         w.data->action_bins(), {2, 3});
   try {
     d.world_model_example(d.samples("train")[0]);
     ADD_FAILURE() << "a frame missing from the cache was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("empty-cache"), std::string::npos) << e.what();
+  }
+}
+
+// The shipped configs' vocabulary layouts are what language/vocabulary.h builds from their text
+// tokenizer (LLaMA-2 style: bos 1, eos 2 among the text pieces; LLaMA-3: 128000 / 128009), the
+// tokenizer's codebook and grid, and occ actions fit's default N bins per axis: a run with the
+// default inputs keeps the config's ids, and its vocab_size is the embedding's row count.
+TEST(WorldModelData, ShippedConfigsHaveTheVocabularysLayout) {
+  std::vector<Eigen::Vector2d> offsets;
+  for (int i = 0; i < 4000; ++i) offsets.push_back(Eigen::Vector2d(0.001 * i, -2 + 0.001 * i));
+  const language::ActionBins bins =
+      language::fit_action_bins(offsets, language::kDefaultActionBins, "test");
+  auto vocabulary = [&](const WorldModelConfig& c, int text_size) {
+    language::TextVocabularyInfo text;
+    text.size = text_size;
+    text.bos = c.vocab.bos;
+    text.eos = c.vocab.eos;
+    text.unk = 0;
+    text.file = "text.model";
+    language::SceneVocabularyInfo scene;
+    scene.codebook_size = c.vocab.scene_codes;
+    scene.height = c.scene_tokens_x;
+    scene.width = c.scene_tokens_y;
+    return language::Vocabulary::create(text, scene, bins);
+  };
+  for (const char* name : {"wm-default", "wm-paper-qa", "wm-paper"}) {
+    const WorldModelConfig c = load_world_model_config(name);
+    const language::Vocabulary v = vocabulary(c, c.vocab.text_tokens);
+    EXPECT_NO_THROW(require_vocabulary(c, v, name)) << name;
+    const WorldModelConfig derived = with_vocabulary(c, v, name);
+    EXPECT_EQ(derived.vocab_size, c.vocab_size) << name;
+    EXPECT_EQ(derived.to_json(), c.to_json()) << name;
+    EXPECT_EQ(c.vocab.query_begin + c.tokens_per_scene(), c.vocab_size) << name;
+  }
+  // wm-default is the 2658-id layout (not the 2399 of a vocabulary without the chat markers and
+  // with one action axis).
+  const WorldModelConfig d = load_world_model_config("wm-default");
+  EXPECT_EQ(d.vocab_size, 2658);
+  // A text tokenizer of another size does not fit: the error names the config file, the key, the
+  // text model, and says what a config for this data needs.
+  const std::string file = world_model_config_file("wm-default").string();
+  EXPECT_NE(file.find("wm-default.json"), std::string::npos) << file;
+  try {
+    require_vocabulary(d, vocabulary(d, 300), file);
+    ADD_FAILURE() << "a 300-piece text vocabulary was accepted for wm-default";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(file), std::string::npos) << m;
+    EXPECT_NE(m.find("vocab_size is 2658 in the config, 1958 for the data"), std::string::npos)
+        << m;
+    EXPECT_NE(m.find("text.model: 300 pieces"), std::string::npos) << m;
+    EXPECT_NE(
+        m.find("\"vocab_size\": 1958, \"vocab\": {\"text_tokens\": 300, \"scene_begin\": 300"),
+        std::string::npos)
+        << m;
+  }
+  // A vocabulary of another scene grid than the config's is an error naming the config.
+  const auto w = tw::tiny_world();
+  try {
+    require_vocabulary(d, w.data->vocabulary(), "wm-default.json");
+    ADD_FAILURE() << "a 2 x 2 vocabulary was accepted for 25 x 25 scenes";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("wm-default.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("2 x 2"), std::string::npos) << e.what();
   }
 }
 

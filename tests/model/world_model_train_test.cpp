@@ -20,13 +20,14 @@ using namespace occ::model;
 namespace tw = occ::model::testing;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("occ_wm_train_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("occ_wm_train_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
 }
 
-WorldModelSources sources(const testing::TinyWorld& w) {
+WorldModelSources sources(const tw::TinyWorld& w) {
   WorldModelSources s;
   s.data = w.data.get();
   s.train = w.data->samples("train");
@@ -36,8 +37,10 @@ WorldModelSources sources(const testing::TinyWorld& w) {
   return s;
 }
 
-TrainWorldModelOptions options(const fs::path& dir, const std::string& run) {
-  write_text_atomic(dir / "tiny.json", tw::tiny_world_config_json());
+// The tiny decoder with the data's vocabulary layout (a new run requires it).
+TrainWorldModelOptions options(const fs::path& dir, const std::string& run,
+                               const language::Vocabulary& vocabulary) {
+  write_text_atomic(dir / "tiny.json", tw::tiny_world_config(vocabulary).to_json());
   TrainWorldModelOptions o;
   o.config = (dir / "tiny.json").string();
   o.out = dir / run;
@@ -62,7 +65,7 @@ TEST(WorldModelTrain, LearnsAndResumesBitExactly) {
   const fs::path dir = temp_dir("resume");
   const auto w = tw::tiny_world();
   const WorldModelSources src = sources(w);
-  TrainWorldModelOptions o = options(dir, "full");
+  TrainWorldModelOptions o = options(dir, "full", w.data->vocabulary());
   double first = 0, last = 0;
   WorldModelCallbacks cb;
   cb.on_step = [&](const WorldModelProgress& p) {
@@ -85,8 +88,10 @@ TEST(WorldModelTrain, LearnsAndResumesBitExactly) {
   EXPECT_EQ(train_world_model(o, src, stop).steps_done, 3);
   o.resume = true;
   EXPECT_EQ(train_world_model(o, src).steps_done, 6);
-  expect_same_tensors(world_model_checkpoint_path(dir / "six"), world_model_checkpoint_path(dir / "split"));
-  expect_same_tensors(world_model_optimizer_path(dir / "six"), world_model_optimizer_path(dir / "split"));
+  expect_same_tensors(world_model_checkpoint_path(dir / "six"),
+                      world_model_checkpoint_path(dir / "split"));
+  expect_same_tensors(world_model_optimizer_path(dir / "six"),
+                      world_model_optimizer_path(dir / "split"));
   // Resuming where there is no checkpoint is an error naming the file.
   o.out = dir / "none";
   EXPECT_THROW(train_world_model(o, src), Error);
@@ -97,12 +102,13 @@ TEST(WorldModelTrain, InstructionTuningMergedEqualsBasePlusAdapters) {
   const fs::path dir = temp_dir("lora");
   const auto w = tw::tiny_world();
   WorldModelSources src = sources(w);
-  TrainWorldModelOptions o = options(dir, "pretrain");
+  TrainWorldModelOptions o = options(dir, "pretrain", w.data->vocabulary());
   train_world_model(o, src);
 
-  for (const SampleRef& s : w.data->samples("train")) src.instructions.push_back({w.data->plan_example(s, {6, 7})});
+  for (const SampleRef& s : w.data->samples("train"))
+    src.instructions.push_back({w.data->plan_example(s, {6, 7})});
   src.instructions.push_back({w.data->qa_example(w.dataset.scenes[0], 3, {8, 9}, {4, 4})});
-  TrainWorldModelOptions i = options(dir, "instruct");
+  TrainWorldModelOptions i = options(dir, "instruct", w.data->vocabulary());
   i.stage = WorldModelStage::Instruct;
   i.from = dir / "pretrain";
   i.steps = 4;
@@ -111,7 +117,8 @@ TEST(WorldModelTrain, InstructionTuningMergedEqualsBasePlusAdapters) {
   i.lora.alpha = 4;
   i.lora.targets = {"q_proj", "v_proj", "down_proj"};
   const WorldModelTrainResult r = train_world_model(i, src);
-  EXPECT_EQ(r.trainable, 1 * (2 * (32 + 32) + 2 * (32 + 16) + 2 * (48 + 32)));  // A and B of 3 layers
+  EXPECT_EQ(r.trainable,
+            1 * (2 * (32 + 32) + 2 * (32 + 16) + 2 * (48 + 32)));  // A and B of 3 layers
   ASSERT_TRUE(fs::exists(lora_adapters_path(dir / "instruct")));
 
   // Base + adapters (unmerged) against the merged export, on one training sequence.
@@ -122,26 +129,33 @@ TEST(WorldModelTrain, InstructionTuningMergedEqualsBasePlusAdapters) {
   {
     torch::NoGradGuard no_grad;
     for (const auto& p : unmerged->named_parameters(true))
-      if (p.key().find(".lora.") != std::string::npos) p.value().copy_(data_to_tensor(adapters.tensors.at(p.key())));
+      if (p.key().find(".lora.") != std::string::npos)
+        p.value().copy_(data_to_tensor(adapters.tensors.at(p.key())));
   }
   const SafeTensors merged_file = read_safetensors(world_model_weights_path(dir / "instruct"));
   LlamaNet merged = load_world_model_weights(merged_file, "merged");
   const TrainingExample ex = src.instructions.front().example;
   const std::vector<const TokenSequence*> seqs{&ex.tokens};
-  torch::NoGradGuard no_grad;
-  const auto a = unmerged->forward(make_ids(seqs, torch::kCPU), make_layout(seqs, torch::kCPU));
-  const auto b = merged->forward(make_ids(seqs, torch::kCPU), make_layout(seqs, torch::kCPU));
-  EXPECT_LT((a - b).abs().max().item<double>(), 1e-4);
+  {
+    torch::NoGradGuard no_grad;
+    const auto a = unmerged->forward(make_ids(seqs, torch::kCPU), make_layout(seqs, torch::kCPU));
+    const auto b = merged->forward(make_ids(seqs, torch::kCPU), make_layout(seqs, torch::kCPU));
+    EXPECT_LT((a - b).abs().max().item<double>(), 1e-4);
+  }
   // The adapters moved (B starts at zero), the base did not: the merged export differs from the
   // base only in the target layers.
   bool moved = false;
   for (const auto& [name, t] : adapters.tensors)
-    if (name.size() > 2 && name.substr(name.size() - 2) == ".b") moved |= data_to_tensor(t).abs().max().item<double>() > 0;
+    if (name.size() > 2 && name.substr(name.size() - 2) == ".b")
+      moved |= data_to_tensor(t).abs().max().item<double>() > 0;
   EXPECT_TRUE(moved);
   for (const auto& [name, t] : base_file.tensors) {
-    const bool target = name.find("q_proj") != std::string::npos || name.find("v_proj") != std::string::npos ||
+    const bool target = name.find("q_proj") != std::string::npos ||
+                        name.find("v_proj") != std::string::npos ||
                         name.find("down_proj") != std::string::npos;
-    if (!target) EXPECT_EQ(t.bytes, merged_file.tensors.at(name).bytes) << name;
+    if (!target) {
+      EXPECT_EQ(t.bytes, merged_file.tensors.at(name).bytes) << name;
+    }
   }
   // Stage 3 resumes bit-exactly too.
   i.out = dir / "instruct-split";
@@ -151,7 +165,29 @@ TEST(WorldModelTrain, InstructionTuningMergedEqualsBasePlusAdapters) {
   train_world_model(i, src, stop);
   i.resume = true;
   train_world_model(i, src);
-  expect_same_tensors(lora_adapters_path(dir / "instruct"), lora_adapters_path(dir / "instruct-split"));
+  expect_same_tensors(lora_adapters_path(dir / "instruct"),
+                      lora_adapters_path(dir / "instruct-split"));
+  fs::remove_all(dir);
+}
+
+TEST(WorldModelTrain, ANewRunNeedsTheConfigsVocabulary) {
+  const fs::path dir = temp_dir("layout");
+  const auto w = tw::tiny_world();
+  TrainWorldModelOptions o = options(dir, "run", w.data->vocabulary());
+  // The placeholder layout of tiny_world_config_json is not the data's.
+  write_text_atomic(dir / "placeholder.json", tw::tiny_world_config_json());
+  o.config = (dir / "placeholder.json").string();
+  try {
+    train_world_model(o, sources(w));
+    ADD_FAILURE() << "a config of another vocabulary layout was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("placeholder.json"), std::string::npos) << m;
+    EXPECT_NE(m.find("does not fit the data's vocabulary: vocab_size is 60 in the config"),
+              std::string::npos)
+        << m;
+  }
+  EXPECT_FALSE(fs::exists(world_model_checkpoint_path(dir / "run")));
   fs::remove_all(dir);
 }
 
@@ -159,7 +195,7 @@ TEST(WorldModelTrain, RejectsWeightsOfAnotherVocabulary) {
   const fs::path dir = temp_dir("vocab");
   const auto w = tw::tiny_world();
   WorldModelSources src = sources(w);
-  train_world_model(options(dir, "pretrain"), src);
+  train_world_model(options(dir, "pretrain", w.data->vocabulary()), src);
   // The same world with 17 action bins: other action ids, so the weights do not fit.
   auto other = tw::tiny_world();
   std::vector<Eigen::Vector2d> offsets;
@@ -177,7 +213,7 @@ TEST(WorldModelTrain, RejectsWeightsOfAnotherVocabulary) {
   s2.data = &d;
   s2.name = "tiny";
   s2.instructions.push_back({w.data->plan_example(w.data->samples("train")[0], {6})});
-  TrainWorldModelOptions i = options(dir, "instruct");
+  TrainWorldModelOptions i = options(dir, "instruct", w.data->vocabulary());
   i.stage = WorldModelStage::Instruct;
   i.from = dir / "pretrain";
   try {

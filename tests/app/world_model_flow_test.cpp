@@ -49,6 +49,23 @@ const char* kConfig = R"({"name": "wm-flow-test", "vocab_size": 2058,
             "occ_begin": 1424, "occ_end": 1425, "act_begin": 1426, "act_end": 1427,
             "query_begin": 1433}})";
 
+// SentencePiece's protobuf-lite and libtorch cannot share a process: the torch plugin has neither
+// the library nor its code; occ-text-tokenizer has it.
+TEST(WorldModelFlow, TheTorchPluginHasNoSentencePiece) {
+  const std::string plugin = (kBin / "occ-model-commands.so").string();
+  const std::string server = (kBin / "occ-text-tokenizer").string();
+  ASSERT_TRUE(fs::exists(plugin)) << plugin;
+  std::string out;
+  ASSERT_EQ(run("readelf -d " + plugin, &out), 0) << out;
+  EXPECT_TRUE(contains(out, "libtorch")) << out;
+  EXPECT_FALSE(contains(out, "sentencepiece")) << out;
+  EXPECT_FALSE(contains(out, "protobuf-lite")) << out;
+  ASSERT_EQ(run("nm -C " + plugin + " | grep -c 'sentencepiece::' || true", &out), 0) << out;
+  EXPECT_EQ(std::stoi(out), 0) << out;
+  ASSERT_EQ(run("nm -C " + server + " | grep -c 'sentencepiece::' || true", &out), 0) << out;
+  EXPECT_GT(std::stoi(out), 0) << "occ-text-tokenizer should hold SentencePiece: " << out;
+}
+
 TEST(WorldModelFlow, FromAGeneratedDatasetToForecastsAndAnswers) {
   ASSERT_TRUE(fs::exists(kOcc)) << "occ not built at " << kOcc;
   const fs::path dir = fs::temp_directory_path() / ("occ_wm_flow_" + std::to_string(::getpid()));
@@ -77,10 +94,11 @@ TEST(WorldModelFlow, FromAGeneratedDatasetToForecastsAndAnswers) {
   const std::string config = (dir / "wm-flow-test.json").string();
 
   // wm-default states 1000 text pieces: this data's 400 do not fit, and the error says where.
-  EXPECT_EQ(run(kOcc + " train world-model " + D + " -o " + (dir / "bad").string() + " --actions " +
-                    D + "/actions.json --text-tokenizer " + D + "/text.model --steps 1 -q",
-                &out),
-            1);
+  EXPECT_EQ(
+      run(kOcc + " train world-model " + D + " -o " + (dir / "bad").string() + " --actions " + D +
+              "/actions.json --text-tokenizer " + D + "/text.model --history 2 --steps 1 -q",
+          &out),
+      1);
   EXPECT_TRUE(
       contains(out,
                "wm-default.json: does not fit the data's vocabulary: vocab_size is 2658 in the "

@@ -8,6 +8,9 @@ occ_add_test(test_language_text_tokenizer_process SOURCES test_text_tokenizer_pr
 target_compile_definitions(test_language_text_tokenizer_process PRIVATE
   OCC_TEXT_TOKENIZER_PROGRAM="$<TARGET_FILE:occ_text_tokenizer_exe>")
 add_dependencies(test_language_text_tokenizer_process occ_text_tokenizer_exe)
+# A 32000-piece model with LLaMA-2's settings, loaded like LLaMA-2's tokenizer.model (label slow: every
+# test process trains it, ~17 s CPU).
+occ_add_test(test_language_llama2_tokenizer SOURCES test_llama2_tokenizer.cpp LIBS occ_text_tokenizer LABEL slow TIMEOUT 300)
 
 occ_add_test(test_language_qa_program SOURCES test_qa_program.cpp LIBS occ_language TIMEOUT 60)
 occ_add_test(test_language_qa_generate SOURCES test_qa_generate.cpp LIBS occ_language TIMEOUT 120)

@@ -2,6 +2,7 @@
 // and the checks (NaN pose, missing frame, unknown category, wrong sizes, ...).
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -50,6 +51,7 @@ Dataset small_dataset() {
       car.track_id = 8;
       car.category = AgentCategory::ConstructionVehicle;
       car.status = AgentStatus::Parked;
+      car.status_derived = s == 0;
       car.future = Trajectory{};
       if (s == 1 && i == 1) {  // a box whose velocity the source did not know
         car.velocity_known = false;
@@ -112,6 +114,8 @@ TEST(DatasetJson, RoundTrip) {
       EXPECT_LT((pa.future.points[5] - pb.future.points[5]).norm(), 1e-4);
       EXPECT_EQ(b.agents[1].category, AgentCategory::ConstructionVehicle);
       EXPECT_EQ(b.agents[1].status, AgentStatus::Parked);
+      EXPECT_EQ(b.agents[1].status_derived, s == 0);
+      EXPECT_FALSE(pb.status_derived);
       EXPECT_EQ(b.agents[1].velocity_known, a.agents[1].velocity_known);
       EXPECT_TRUE(pb.velocity_known);
       EXPECT_TRUE(b.agents[1].future.points.empty());
@@ -123,6 +127,8 @@ TEST(DatasetJson, RoundTrip) {
   EXPECT_NE(first.find("\"velocity\":null"), std::string::npos);
   EXPECT_NE(first.find("\"ego_speed_source\":\"poses\""), std::string::npos);
   EXPECT_EQ(first.find("\"ego_speed_source\":\"recorded\""), std::string::npos);
+  EXPECT_NE(first.find("\"status_derived\":true"), std::string::npos);
+  EXPECT_EQ(first.find("\"status_derived\":false"), std::string::npos);
   write_dataset_info(back, dir.path());
   EXPECT_EQ(read_file(dir.path() / kDatasetInfoFile), first);
 }
@@ -131,12 +137,15 @@ TEST(DatasetJson, RoundTrip) {
 std::filesystem::path dataset_with(const test::TempDir& dir, const json& doc) {
   write_text_atomic(dir.path() / kDatasetInfoFile, doc.dump(1));
   OccupancyGrid g = OccupancyGrid::empty();
-  for (const auto& s : doc["scenes"])
+  if (!doc.contains("scenes") || !doc["scenes"].is_array()) return dir.path();
+  for (const auto& s : doc["scenes"]) {
+    if (!s.is_object() || !s.contains("frames")) continue;
     for (const auto& f : s["frames"])
-      if (f.contains("token") && f["token"].is_string())
+      if (f.is_object() && f.contains("token") && f["token"].is_string())
         write_labels_npz(dir.path() / "gts" / s["name"].get<std::string>() /
                              f["token"].get<std::string>() / "labels.npz",
                          g);
+  }
   return dir.path();
 }
 
@@ -204,7 +213,9 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
       {"time order", [](json& d) { d["scenes"][0]["frames"][2]["timestamp"] = 0.2; },
        "not in time order"},
       {"duplicate token", [](json& d) { d["scenes"][1]["frames"][0]["token"] = "tok00"; },
-       "duplicate sample token"},
+       "scenes[1] (scene-0002).frames[0] (token tok00): duplicate sample token"},
+      {"duplicate scene", [](json& d) { d["scenes"][1]["name"] = "scene-0001"; },
+       "scenes[1] (scene-0001): duplicate scene name"},
       {"bad token", [](json& d) { d["scenes"][1]["frames"][0]["token"] = "../x"; },
        "cannot be used as a folder name"},
       {"split", [](json& d) { d["splits"]["val"] = {"scene-9999"}; },
@@ -214,7 +225,23 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
       {"format", [](json& d) { d["format"] = "something-else"; }, "'format'"},
       {"version", [](json& d) { d["version"] = 99; }, "newer than this reader"},
       {"wrong type", [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["status"] = 3; },
-       "malformed"},
+       "agents[0]: 'status' must be a string, found number"},
+      {"scene type", [](json& d) { d["scenes"][1] = "scene-0002"; },
+       "$.scenes[1]: a scene must be an object"},
+      {"scenes type",
+       [](json& d) {
+         d["scenes"] = {{"name", "x"}};
+       },
+       "'scenes' must be a list"},
+      {"no scenes", [](json& d) { d.erase("scenes"); }, "missing field 'scenes'"},
+      {"frame type", [](json& d) { d["scenes"][0]["frames"][1] = 7; },
+       "scenes[0] (scene-0001).frames[1]: frame must be an object"},
+      {"box format", [](json& d) { d["box_format"] = "xyz"; }, "'box_format' must be"},
+      {"split type",
+       [](json& d) {
+         d["splits"] = {1, 2};
+       },
+       "'splits' must map split names"},
       {"null centre",
        [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["center"][0] = nullptr; },
        "agents[0]: center is NaN or null"},
@@ -223,6 +250,9 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
        "velocity is NaN or null"},
       {"speed source", [](json& d) { d["scenes"][0]["frames"][0]["ego_speed_source"] = "guess"; },
        "unknown ego_speed_source"},
+      {"derived flag",
+       [](json& d) { d["scenes"][0]["frames"][0]["agents"][0]["status_derived"] = "yes"; },
+       "agents[0]: 'status_derived' must be true or false"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
@@ -233,6 +263,68 @@ TEST(DatasetJson, RejectsBadInfoFiles) {
   }
 }
 
+// The scenes are read on several threads: with many scenes and errors in several of them, the
+// error raised is always the first in file order, and a good file reads the same every time.
+TEST(DatasetJson, ManyScenesFirstErrorInFileOrder) {
+  Dataset ds;
+  for (int s = 0; s < 64; ++s) {
+    Scene scene = small_dataset().scenes[size_t(s % 2)];
+    scene.name = "scene-" + std::to_string(1000 + s);
+    for (Frame& f : scene.frames) f.token = "t" + std::to_string(s) + "_" + f.token;
+    ds.scenes.push_back(scene);
+    ds.splits[s % 5 ? "train" : "val"].push_back(scene.name);
+  }
+  test::TempDir dir;
+  write_frames(dir.path(), ds);
+  write_dataset_info(ds, dir.path());
+  for (int run = 0; run < 3; ++run) {
+    const Dataset back = read_dataset(dir.path());
+    ASSERT_EQ(back.scenes.size(), 64u);
+    for (size_t s = 0; s < 64; ++s) {
+      EXPECT_EQ(back.scenes[s].name, ds.scenes[s].name);
+      ASSERT_EQ(back.scenes[s].frames.size(), 3u);
+      EXPECT_EQ(back.scenes[s].frames[2].token, ds.scenes[s].frames[2].token);
+      EXPECT_EQ(back.scenes[s].frames[1].agents[1].status, ds.scenes[s].frames[1].agents[1].status);
+    }
+    EXPECT_EQ(back.splits.at("val").size(), 13u);
+  }
+  const json good = json::parse(read_file(dir.path() / kDatasetInfoFile));
+  auto expect_first = [&](const std::function<void(json&)>& edit, const std::string& fragment) {
+    json doc = good;
+    edit(doc);
+    write_text_atomic(dir.path() / kDatasetInfoFile, doc.dump());
+    for (int run = 0; run < 3; ++run) expect_dataset_error(dir.path(), kDatasetInfoFile, fragment);
+  };
+  // Errors in scenes 50, 40 and 41: scene 40's is raised.
+  expect_first(
+      [](json& d) {
+        d["scenes"][50]["frames"][0]["agents"][0]["category"] = "spaceship";
+        d["scenes"][41]["frames"][1]["command"] = "fly";
+        d["scenes"][40]["frames"][2]["agents"][1]["size"][0] = -1;
+      },
+      "scenes[40] (scene-1040).frames[2] (token t40_tok02).agents[1]: size must be positive");
+  // A duplicate scene name (scene 30 named as scene 3) before a bad frame of a later scene.
+  expect_first(
+      [](json& d) {
+        d["scenes"][30]["name"] = "scene-1003";
+        d["scenes"][31]["frames"][0]["timestamp"] = 9.0;
+      },
+      "scenes[30] (scene-1003): duplicate scene name");
+  // A duplicate token across scenes, and a bad frame in the scene after it.
+  expect_first(
+      [](json& d) {
+        d["scenes"][20]["frames"][1]["token"] = "t7_tok10";
+        d["scenes"][21]["frames"][1]["ego_to_global"]["rotation"] = {0, 0, 0, 0};
+      },
+      "scenes[20] (scene-1020).frames[1] (token t7_tok10): duplicate sample token");
+  // Missing frames on disk: the first in file order.
+  write_text_atomic(dir.path() / kDatasetInfoFile, good.dump());
+  std::filesystem::remove(frame_labels_path(dir.path(), ds.scenes[60], ds.scenes[60].frames[0]));
+  std::filesystem::remove(frame_labels_path(dir.path(), ds.scenes[33], ds.scenes[33].frames[2]));
+  for (int run = 0; run < 3; ++run)
+    expect_dataset_error(dir.path(), "gts/scene-1033/t33_tok12/labels.npz", "missing on disk");
+}
+
 TEST(DatasetJson, LiteralNaNIsRejected) {
   // Python's json.dump writes NaN unless told not to; it is not JSON, and says so.
   test::TempDir dir;
@@ -241,6 +333,11 @@ TEST(DatasetJson, LiteralNaNIsRejected) {
   text.replace(at, text.find(',', at) - at, "NaN");
   write_text_atomic(dir.path() / kDatasetInfoFile, text);
   expect_dataset_error(dir.path(), kDatasetInfoFile, "invalid JSON");
+  // And so is anything after the top-level object, or a top level that is no object.
+  write_text_atomic(dir.path() / kDatasetInfoFile, native_doc().dump() + " {}");
+  expect_dataset_error(dir.path(), kDatasetInfoFile, "invalid JSON");
+  write_text_atomic(dir.path() / kDatasetInfoFile, "[1, 2]");
+  expect_dataset_error(dir.path(), kDatasetInfoFile, "must hold a JSON object");
 }
 
 TEST(DatasetJson, MissingFrameOnDisk) {
@@ -474,6 +571,100 @@ TEST(DatasetJson, EgoSpeedFromPoses) {
   std::string first = read_file(out.path() / kDatasetInfoFile);
   write_dataset_info(back, out.path());
   EXPECT_EQ(read_file(out.path() / kDatasetInfoFile), first);
+}
+
+// A VAD frame with the given boxes (LiDAR velocities; NaN = unknown) and instance tokens.
+json vad_boxes_frame(const std::string& token, double timestamp_us,
+                     const std::vector<std::string>& names,
+                     const std::vector<std::pair<double, double>>& velocities) {
+  json f = vad_frame(token, timestamp_us);
+  json boxes = json::array(), velo = json::array(), inst = json::array(), fut = json::array(),
+       masks = json::array();
+  for (size_t k = 0; k < names.size(); ++k) {
+    boxes.push_back({double(k), 5.0, -1.0, 0.8, 1.9, 1.6, -M_PI});
+    if (std::isnan(velocities[k].first))
+      velo.push_back({nullptr, nullptr});
+    else
+      velo.push_back({velocities[k].first, velocities[k].second});
+    inst.push_back("inst-" + std::to_string(k));
+    fut.push_back(std::vector<double>(12, 0.0));
+    masks.push_back({1, 1, 1, 1, 1, 1});
+  }
+  f["gt_boxes"] = boxes;
+  f["gt_names"] = names;
+  f["gt_velocity"] = velo;
+  f["gt_ins_tokens"] = inst;
+  f["gt_agent_fut_trajs"] = fut;
+  f["gt_agent_fut_masks"] = masks;
+  f.erase("gt_attrs");
+  return f;
+}
+
+// Infos without attributes: statuses derived from class and velocity (docs/DATA.md), marked.
+TEST(DatasetJson, VadStatusesDerived) {
+  const double nan = std::nan("");
+  const std::vector<std::string> names = {"car",          "car",        "car",     "bus",
+                                          "pedestrian",   "pedestrian", "bicycle", "motorcycle",
+                                          "traffic_cone", "barrier",    "truck"};
+  // Per frame, LiDAR (vx, vy): the third car waits, then drives; the bicycle waits, then rides.
+  auto velocities = [&](int i) {
+    return std::vector<std::pair<double, double>>{
+        {0.0, 5.0},                 // car driving
+        {0.05, 0.1},                // car parked (velocity jitter)
+        {0.0, i == 2 ? 3.0 : 0.0},  // car stopped in frames 0, 1
+        {0.0, 0.1},                 // bus at a stop
+        {0.0, 1.2},                 // pedestrian walking
+        {nan, nan},                 // pedestrian without a velocity
+        {0.0, i == 0 ? 0.0 : 4.0},  // bicycle waiting in frame 0
+        {0.1, 0.0},                 // motorcycle parked
+        {0.0, 0.0},                 // cone
+        {0.0, 0.0},                 // barrier
+        {0.0, 0.15}};               // truck parked
+  };
+  test::TempDir dir;
+  std::vector<json> frames;
+  for (int i = 0; i < 3; ++i)
+    frames.push_back(
+        vad_boxes_frame("d" + std::to_string(i), 1e15 + 5e5 * i, names, velocities(i)));
+  json with_attrs = vad_boxes_frame("e0", 2e15, {"car", "pedestrian", "bicycle"},
+                                    {{0.0, 5.0}, {0.0, 0.0}, {0.0, 0.0}});
+  with_attrs["gt_attrs"] = {"vehicle.parked", "sitting_lying_down", "with_rider"};  // short names
+  json doc = {{"scenes", json::array({one_scene("s", frames), one_scene("t", {with_attrs})})}};
+  Dataset ds = read_dataset(dataset_with(dir, doc));
+  using S = AgentStatus;
+  const std::vector<std::vector<S>> want = {
+      {S::Moving, S::Parked, S::Stopped, S::Stopped, S::Moving, S::None, S::WithRider,
+       S::WithoutRider, S::None, S::None, S::Parked},
+      {S::Moving, S::Parked, S::Stopped, S::Stopped, S::Moving, S::None, S::WithRider,
+       S::WithoutRider, S::None, S::None, S::Parked},
+      {S::Moving, S::Parked, S::Moving, S::Stopped, S::Moving, S::None, S::WithRider,
+       S::WithoutRider, S::None, S::None, S::Parked}};
+  for (int i = 0; i < 3; ++i) {
+    const auto& agents = ds.scenes[0].frames[size_t(i)].agents;
+    ASSERT_EQ(agents.size(), names.size());
+    for (size_t k = 0; k < names.size(); ++k) {
+      SCOPED_TRACE("frame " + std::to_string(i) + " box " + std::to_string(k));
+      EXPECT_EQ(agents[k].status, want[size_t(i)][k]) << status_name(agents[k].status);
+      // No status for cones, barriers and boxes without a velocity, and none marked derived.
+      EXPECT_EQ(agents[k].status_derived, want[size_t(i)][k] != S::None);
+    }
+  }
+  // The bicycle waiting in frame 0 rides later: with rider. Attributes, when given, are read.
+  const auto& e = ds.scenes[1].frames[0].agents;
+  EXPECT_EQ(e[0].status, S::Parked);
+  EXPECT_EQ(e[1].status, S::NotStanding);
+  EXPECT_EQ(e[2].status, S::WithRider);
+  for (const auto& a : e) EXPECT_FALSE(a.status_derived);
+
+  // Derived statuses stay marked through our dialect.
+  test::TempDir out;
+  write_frames(out.path(), ds);
+  write_dataset_info(ds, out.path());
+  Dataset back = read_dataset(out.path());
+  EXPECT_TRUE(back.scenes[0].frames[0].agents[2].status_derived);
+  EXPECT_EQ(back.scenes[0].frames[0].agents[2].status, S::Stopped);
+  EXPECT_FALSE(back.scenes[0].frames[0].agents[8].status_derived);
+  EXPECT_FALSE(back.scenes[1].frames[0].agents[1].status_derived);
 }
 
 TEST(DatasetJson, VadDefaultsAndErrors) {

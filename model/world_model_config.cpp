@@ -33,8 +33,7 @@ using Table = std::vector<std::pair<std::string, Field<S>>>;
 // checked for type and range first (a json::type_error, so that read_object names the key).
 int int_value(const json& j) {
   if (!j.is_number_integer() || j.get<int64_t>() < INT32_MIN || j.get<int64_t>() > INT32_MAX)
-    throw json::type_error::create(302, "expected an integer in int range, found " + j.dump(),
-                                   &j);
+    throw json::type_error::create(302, "expected an integer in int range, found " + j.dump(), &j);
   return int(j.get<int64_t>());
 }
 
@@ -287,7 +286,7 @@ std::string WorldModelConfig::decoder_difference(const WorldModelConfig& other) 
   return {};
 }
 
-WorldModelConfig load_world_model_config(const std::string& name_or_path) {
+std::filesystem::path world_model_config_file(const std::string& name_or_path) {
   std::filesystem::path path(name_or_path);
   if (!std::filesystem::exists(path) && path.extension().empty()) {
     const std::filesystem::path dir = model_data_dir() / "configs";
@@ -299,6 +298,11 @@ WorldModelConfig load_world_model_config(const std::string& name_or_path) {
                                     ".json in " + dir.string());
     path = shipped;
   }
+  return path;
+}
+
+WorldModelConfig load_world_model_config(const std::string& name_or_path) {
+  const std::filesystem::path path = world_model_config_file(name_or_path);
   return WorldModelConfig::from_json(read_json_file(path), path.string());
 }
 

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -36,7 +37,22 @@ struct StudioArgs {
   int window_frames = 0;          // hidden, for tests: close after this many frames
   std::string window_screenshot;  // hidden, for tests: the window's last frame as a PNG
   std::string window_state;       // hidden, for tests: the state message after each frame
+  std::string world_model, actions, text_tokenizer, tokens;  // the Ask window's `occ ask`
 };
+
+// The Ask window's world model, checked now (a missing file is an error before the studio
+// starts); `occ ask` runs as a child of this same executable.
+std::optional<studio::WorldModelSetup> world_model_of(const StudioArgs& a) {
+  if (a.world_model.empty()) {
+    if (!a.actions.empty() || !a.text_tokenizer.empty() || !a.tokens.empty())
+      throw Error("studio", "--actions, --text-tokenizer and --tokens need --world-model");
+    return std::nullopt;
+  }
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Error("/proc/self/exe", "cannot find the occ executable: " + ec.message());
+  return studio::resolve_world_model(self, a.world_model, a.actions, a.text_tokenizer, a.tokens);
+}
 
 void run_window(const StudioArgs& a, std::shared_ptr<studio::StudioData> data, sigset_t signals) {
   studio::WindowOptions options;
@@ -45,6 +61,7 @@ void run_window(const StudioArgs& a, std::shared_ptr<studio::StudioData> data, s
   options.close_after_frames = a.window_frames;
   options.screenshot = a.window_screenshot;
   options.state_file = a.window_state;
+  options.world_model = world_model_of(a);
   studio::StudioWindow window(data, options);
   std::fprintf(stderr,
                "studio: %s, %zu scene(s), %zu forecast folder(s) in a window; exports go "
@@ -77,6 +94,7 @@ void run_studio(const StudioArgs& a) {
   options.export_dir = a.exports;
   options.jpeg_quality = a.jpeg_quality;
   options.log_frames = a.log_frames;
+  options.world_model = world_model_of(a);
 
   // Ctrl-C / SIGTERM end the studio cleanly: the signals are blocked in every thread and one
   // thread waits for them (no work in a signal handler).
@@ -150,6 +168,15 @@ void add_studio_command(CLI::App& app) {
                 "open the studio in a window on this machine's display (GLFW) instead of serving "
                 "it to a browser; --host, --port and --jpeg-quality do not apply");
   // Test hooks for --window (tests/studio/test_window.cpp), hidden from --help.
+  cmd->add_option("--world-model", args->world_model,
+                  "a world-model run folder or its world_model.safetensors: the Ask window asks "
+                  "it about the frame on screen (occ ask in a child process)");
+  cmd->add_option("--actions", args->actions,
+                  "the world model's action bins [beside the weights] (with --world-model)");
+  cmd->add_option("--text-tokenizer", args->text_tokenizer,
+                  "the world model's text tokenizer [beside the weights] (with --world-model)");
+  cmd->add_option("--tokens", args->tokens,
+                  "the dataset's token cache [DATA/tokens] (with --world-model)");
   cmd->add_option("--window-frames", args->window_frames)->group("");
   cmd->add_option("--window-screenshot", args->window_screenshot)->group("");
   cmd->add_option("--window-state", args->window_state)->group("");

@@ -34,6 +34,7 @@ set_source_files_properties(${occ_imgui_gl3_source} PROPERTIES
 add_library(occ_studio STATIC
   access.cpp
   camera_control.cpp
+  ask.cpp
   exports.cpp
   frame_encoder.cpp
   imgui_gl_loader.cpp

@@ -123,6 +123,11 @@ std::optional<Clock::time_point> Session::next_frame_due() const {
   if (input || settle_frames_ > 0) return Clock::now();
   for (const auto& t : exports_)
     if (t->changed.load()) return Clock::now();  // a progress bar to redraw
+  if (ask_) {
+    if (ask_->finished.load()) return Clock::now();  // the answer to show
+    // The busy indicator moves a few times a second while the world model runs.
+    return last_frame_ + std::chrono::milliseconds(330);
+  }
   if (!data_->forecasts().empty() && data_->scores().generation() != scores_seen_)
     return Clock::now();  // more scene scores for the browser and the curves
   const double wait = seconds_to_next_frame(state_);
@@ -249,6 +254,31 @@ void Session::collect_exports(RenderResources& r) {
   exports_ = std::move(running);
 }
 
+void Session::start_ask(RenderResources& r, const UiOutput& out) {
+  if (!out.requests.ask) return;
+  const UiRequests::Ask& a = *out.requests.ask;
+  if (r.asker == nullptr || ask_) {  // the UI only asks when set up and idle
+    memo_.ask.busy = ask_ != nullptr;
+    if (r.asker == nullptr && !memo_.ask.history.empty())
+      memo_.ask.history.back().error = "no world model (start with --world-model)";
+    return;
+  }
+  ask_ = r.asker->submit(a.sample, a.question, a.arguments);
+}
+
+void Session::collect_asks() {
+  if (!ask_ || !ask_->finished.load()) return;
+  if (!memo_.ask.history.empty()) {
+    UiMemo::AskMemo::Entry& e = memo_.ask.history.back();
+    e.answer = ask_->answer;
+    e.error = ask_->error;
+  }
+  if (!ask_->error.empty())
+    link_->send_text(nlohmann::json{{"t", "error"}, {"message", ask_->error}}.dump());
+  ask_.reset();
+  memo_.ask.busy = false;
+}
+
 void Session::export_screen(RenderResources& r, const std::vector<uint8_t>& rgba, int w, int h) {
   ImageRGBA image(w, h);
   for (int y = 0; y < h; ++y)
@@ -337,6 +367,8 @@ FrameTimes Session::render(RenderResources& r) {
   last_playback_ = t0;
 
   collect_exports(r);
+  collect_asks();
+  if (r.world_model != nullptr && !memo_.ask.world_model) memo_.ask.world_model = *r.world_model;
   if (!data_->forecasts().empty()) scores_seen_ = data_->scores().generation();
   UiOutput out;
   try {
@@ -379,6 +411,7 @@ FrameTimes Session::render(RenderResources& r) {
     }
     times.encode_ms = ms_between(t3, Clock::now());
     start_exports(r, out);
+    start_ask(r, out);
     if (out.requests.export_screen) export_screen(r, pixels, width, height);
     error_.clear();
   } catch (const Error& e) {
@@ -394,6 +427,7 @@ FrameTimes Session::render(RenderResources& r) {
       more_input = true;
     }
     memo_.metrics_key = {-1, -1, -1, -1};
+    if (!ask_) memo_.ask.busy = false;  // a question the failed frame asked was not sent
   }
   if (had_input || more_input) {
     settle_frames_ = 1;

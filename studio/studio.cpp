@@ -134,6 +134,13 @@ void Studio::run() {
                             ui.context_kind(),
                             s.options.export_dir,
                             s.options.jpeg_quality};
+  // Questions for the world model run as `occ ask` children, one at a time.
+  std::unique_ptr<AskWorker> asker;
+  if (s.options.world_model) {
+    asker = std::make_unique<AskWorker>(s.options.world_model->occ, [&s]() { s.wake(); });
+    resources.world_model = &*s.options.world_model;
+    resources.asker = asker.get();
+  }
   std::fprintf(stderr, "studio: rendering with %s; UI on %s\n", renderer->description().c_str(),
                ui.description().c_str());
 

@@ -6,7 +6,10 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
+
+#include "studio/ask.h"
 
 namespace occ::studio {
 
@@ -19,6 +22,8 @@ struct StudioOptions {
   int jpeg_quality = 85;             // 1..100
   bool log_frames = false;           // one line of timings per frame on stderr
   std::string token;                 // empty = a fresh random one (tests pass their own)
+  // The world model the Ask window asks (`occ ask` in a child process); nullopt = none.
+  std::optional<WorldModelSetup> world_model;
 };
 
 class Studio {

@@ -526,6 +526,88 @@ void draw_viewports(ViewState& state, StudioData& data, ViewportSource& source, 
   ImGui::End();
 }
 
+// The Ask window: a question about the frame on screen for the world model (`occ ask` in a child
+// process, studio/ask.h); the answers below it, newest first, each with its question and frame.
+void draw_ask(const ViewState& state, StudioData& data, UiMemo& memo, UiOutput& out, ImVec2 pos,
+              float s) {
+  UiMemo::AskMemo& a = memo.ask;
+  ImGui::SetNextWindowPos(pos, ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(380 * s, 220 * s), ImGuiCond_FirstUseEver);
+  if (!ImGui::Begin("Ask", nullptr, ImGuiWindowFlags_NoSavedSettings)) {
+    remember(out, "ask_window");
+    ImGui::End();
+    return;
+  }
+  remember(out, "ask_window");
+  const Scene& sc = data.dataset().scenes[size_t(state.scene)];
+  const std::string where = sc.name + ", frame " + std::to_string(state.frame);
+  if (!a.world_model) {
+    ImGui::TextWrapped(
+        "No world model: start the studio with --world-model RUN_OR_WEIGHTS (a "
+        "stage-3 run of occ train world-model) to ask it about this frame.");
+  } else if (data.single_file()) {
+    ImGui::TextWrapped(
+        "A single labels.npz has no scene tokens: open a dataset to ask the world "
+        "model about its frames.");
+  } else {
+    ImGui::TextDisabled("about %s", where.c_str());
+    constexpr size_t kMaxQuestion = 256;
+    char buf[kMaxQuestion + 1] = {};
+    a.input.copy(buf, kMaxQuestion);
+    ImGui::SetNextItemWidth(std::max(60 * s, ImGui::GetContentRegionAvail().x - 70 * s));
+    bool send = false;
+    if (ImGui::InputText("##question", buf, sizeof buf, ImGuiInputTextFlags_EnterReturnsTrue))
+      send = true;
+    a.input = buf;
+    remember(out, "ask_input");
+    ImGui::SameLine();
+    if (a.busy) ImGui::BeginDisabled();
+    if (ImGui::Button("Ask")) send = true;
+    if (a.busy) ImGui::EndDisabled();
+    remember(out, "ask_button");
+    std::string question = a.input;
+    const size_t b = question.find_first_not_of(" \t"), e = question.find_last_not_of(" \t");
+    question = b == std::string::npos ? "" : question.substr(b, e - b + 1);
+    if (send && !a.busy) {
+      if (question.empty()) {
+        a.message = "type a question first";
+      } else {
+        UiRequests::Ask r;
+        r.sample = data.dataset().root + ":" + sc.name + ":" + std::to_string(state.frame);
+        r.question = question;
+        r.arguments = ask_arguments(*a.world_model, r.sample, question);
+        out.requests.ask = std::move(r);
+        a.history.push_back({where, question, "", ""});
+        a.busy = true;
+        a.message.clear();
+      }
+    }
+    if (a.busy) {
+      // A spinner of dots that moves with time (the session redraws while a question runs).
+      const int dots = 1 + int(ImGui::GetTime() * 3) % 3;
+      ImGui::TextDisabled("the world model is thinking%s", std::string(size_t(dots), '.').c_str());
+      remember(out, "ask_busy");
+    }
+    if (!a.message.empty()) ImGui::TextDisabled("%s", a.message.c_str());
+  }
+  for (size_t i = a.history.size(); i-- > 0;) {
+    const UiMemo::AskMemo::Entry& h = a.history[i];
+    ImGui::Separator();
+    ImGui::TextDisabled("%s", h.where.c_str());
+    ImGui::TextWrapped("Q: %s", h.question.c_str());
+    if (!h.error.empty()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+      ImGui::TextWrapped("%s", h.error.c_str());
+      ImGui::PopStyleColor();
+      if (i + 1 == a.history.size()) remember(out, "ask_error");
+    } else if (!h.answer.empty()) {
+      ImGui::TextWrapped("A: %s", h.answer.c_str());
+      if (i + 1 == a.history.size()) remember(out, "ask_answer");
+    }
+  }
+  ImGui::End();
+}
+
 }  // namespace
 
 float ego_height(const ViewState& state, StudioData& data, UiMemo& memo) {
@@ -565,6 +647,8 @@ UiOutput draw_ui(ViewState& state, StudioData& data, ViewportSource& viewports, 
 
   draw_viewports(state, data, viewports, memo, out, ImVec2(side, 0),
                  ImVec2(display.x - side, display.y - timeline_h), s);
+  // Drawn after the viewports so it floats over them (top right).
+  draw_ask(state, data, memo, out, ImVec2(display.x - 390 * s, 8 * s), s);
   return out;
 }
 

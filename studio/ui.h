@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "analysis/occupancy_metrics.h"
+#include "studio/ask.h"
 #include "studio/exports.h"
 #include "studio/scene_scores.h"
 #include "studio/view_state.h"
@@ -43,6 +44,13 @@ class ViewportSource {
 struct UiRequests {
   std::vector<ExportKind> exports;  // background exports asked for (studio/exports.h)
   bool export_screen = false;       // the whole studio frame as a lossless PNG
+  // A question for the world model about the frame on screen (the Ask window's button).
+  struct Ask {
+    std::string sample;  // DATASET_DIR:SCENE:FRAME
+    std::string question;
+    std::vector<std::string> arguments;  // `occ ask ...` (studio/ask.h), the executable left out
+  };
+  std::optional<Ask> ask;
 };
 
 // The voxel under the mouse.
@@ -80,6 +88,19 @@ struct UiMemo {
     double progress = 0;  // 0..1
   };
   std::vector<ExportLine> exports;
+  // The Ask window: the world model set up with --world-model (nullopt: the window says how),
+  // the question being typed, whether one is being answered, and the answers so far.
+  struct AskMemo {
+    std::optional<WorldModelSetup> world_model;
+    std::string input;  // the text field (kMaxQuestion bytes at most)
+    bool busy = false;
+    struct Entry {
+      std::string where;  // "scene-0000, frame 3"
+      std::string question, answer, error;
+    };
+    std::vector<Entry> history;  // newest last
+    std::string message;         // why the last Ask could not be sent
+  } ask;
 };
 
 // Draws every window for this frame and applies the user's input to `state`. `scale` is the

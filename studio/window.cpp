@@ -306,6 +306,12 @@ void StudioWindow::run() {
       ui, *renderer, jpeg, downloads, prepared, exporter, GlContextKind::Egl, s.options.export_dir,
       85};
   resources.stream = false;
+  std::unique_ptr<AskWorker> asker;  // `occ ask` children for the Ask window
+  if (s.options.world_model) {
+    asker = std::make_unique<AskWorker>(s.options.world_model->occ, [&s]() { s.post(); });
+    resources.world_model = &*s.options.world_model;
+    resources.asker = asker.get();
+  }
   std::fprintf(stderr, "studio: rendering with %s; UI on %s\n", renderer->description().c_str(),
                ui.description().c_str());
 

@@ -6,6 +6,9 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
+
+#include "studio/ask.h"
 
 namespace occ::studio {
 
@@ -22,6 +25,7 @@ struct WindowOptions {
   // For tests: the browser's state message ({"t":"state",...}: frame, playing, the named
   // widgets' rectangles in window coordinates, ...) written here after each changed frame.
   std::filesystem::path state_file;
+  std::optional<WorldModelSetup> world_model;  // the Ask window's (studio.h)
 };
 
 class StudioWindow {

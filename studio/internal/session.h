@@ -15,6 +15,7 @@
 
 #include "render/camera.h"
 #include "render/renderer.h"
+#include "studio/ask.h"
 #include "studio/exports.h"
 #include "studio/frame_encoder.h"
 #include "studio/input.h"
@@ -61,6 +62,9 @@ struct RenderResources {
   std::filesystem::path export_dir;
   int jpeg_quality = 85;
   bool stream = true;  // encode frames and send them over the link (false: a native window)
+  // The world model for the Ask window (nullptr: none given) and the worker that runs `occ ask`.
+  const WorldModelSetup* world_model = nullptr;
+  AskWorker* asker = nullptr;
 };
 
 // Where a session's input and display size come from when not from a page: a native window's
@@ -124,6 +128,8 @@ class Session : public ClientHandler {
   void render_viewports(RenderResources& r, const UiOutput& out, FrameTimes& times);
   void start_exports(RenderResources& r, const UiOutput& out);
   void collect_exports(RenderResources& r);
+  void start_ask(RenderResources& r, const UiOutput& out);
+  void collect_asks();
   std::string export_name(const std::string& what, const std::string& extension);
   void export_screen(RenderResources& r, const std::vector<uint8_t>& rgba_bottom_up, int w, int h);
   std::string state_json(const UiOutput& out) const;
@@ -152,6 +158,7 @@ class Session : public ClientHandler {
   int export_count_ = 0;
   int scores_seen_ = -1;  // SceneScores::generation() at the last frame
   std::vector<std::shared_ptr<ExportTicket>> exports_;  // in flight
+  std::shared_ptr<AskTicket> ask_;                      // the question being answered
   std::string error_;
   bool camera_initialised_ = false;
 };

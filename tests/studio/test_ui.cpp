@@ -2,6 +2,13 @@
 // ViewportSource stands in for the GL viewports, and InputQueue feeds events exactly as the page
 // sends them.
 #include <imgui.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
 
 #include <cmath>
 #include <memory>
@@ -10,6 +17,8 @@
 #include <gtest/gtest.h>
 
 #include "analysis/occupancy_metrics.h"
+#include "scenes/error.h"
+#include "studio/ask.h"
 #include "studio/input.h"
 #include "studio/studio_data.h"
 #include "studio/ui.h"
@@ -113,6 +122,8 @@ class UiDriver {
     queue.push(e);
     run();
   }
+
+  StudioData& data() { return *data_; }
 
   ViewState state;
   UiMemo memo;
@@ -400,6 +411,161 @@ TEST(StudioViewState, ForecastPanelsWalkLikeRollingVideo) {
   const Scene& sc = data->dataset().scenes[0];
   const Forecast f = read_forecast(test::studio_world().copy, sc.name, sc.frames[1].token);
   EXPECT_EQ(g->semantics, f.steps[1].semantics);
+}
+
+// The Ask window without --world-model says how to enable it and sends nothing.
+TEST(StudioUi, AskWithoutAWorldModelSaysHowToEnableIt) {
+  UiDriver ui(world_data());
+  EXPECT_TRUE(ui.out.widgets.count("ask_window"));
+  EXPECT_FALSE(ui.out.widgets.count("ask_input"));
+  EXPECT_FALSE(ui.out.widgets.count("ask_button"));
+  EXPECT_FALSE(ui.out.requests.ask.has_value());
+}
+
+// Typing a question and pressing Ask sends `occ ask` about the frame on screen with the world
+// model's files; while it runs the button is disabled and a second press sends nothing.
+TEST(StudioUi, TypingAQuestionAndPressingAskQueuesOccAsk) {
+  UiDriver ui(world_data());
+  WorldModelSetup wm;
+  wm.occ = "/usr/bin/occ";
+  wm.weights = "/runs/r3/world_model.safetensors";
+  wm.text_tokenizer = "/d/text.model";
+  ui.memo.ask.world_model = wm;
+  ui.run();
+  set_frame(ui.state, ui.data(), 2);
+  ui.run();
+  ASSERT_EQ(ui.state.frame, 2);
+  // An empty question is refused in the panel.
+  ui.click("ask_button");
+  EXPECT_FALSE(ui.out.requests.ask.has_value());
+  EXPECT_EQ(ui.memo.ask.message, "type a question first");
+
+  ui.click("ask_input");
+  InputEvent text;
+  text.kind = EventKind::Text;
+  text.text = "How many cars are there?";
+  ui.queue.push(text);
+  ui.run();
+  EXPECT_EQ(ui.memo.ask.input, "How many cars are there?");
+  EXPECT_EQ(ui.state.frame, 2);  // typing (spaces included) is not a shortcut
+  EXPECT_FALSE(ui.state.playing);
+
+  // Press Ask: the request comes out of exactly one frame.
+  const ImVec2 p = ui.at("ask_button");
+  ui.push(EventKind::MouseMove, p);
+  ui.push(EventKind::MouseDown, p);
+  ui.push(EventKind::MouseUp, p);
+  std::optional<UiRequests::Ask> asked;
+  int requests = 0;
+  do {
+    ui.frame();
+    if (ui.out.requests.ask) {
+      asked = ui.out.requests.ask;
+      ++requests;
+    }
+  } while (!ui.queue.empty());
+  ui.frame();
+  ASSERT_TRUE(asked.has_value());
+  EXPECT_EQ(requests, 1);
+  const auto& w = test::studio_world();
+  const std::string scene = ui.data().dataset().scenes[0].name;
+  const std::string sample = ui.data().dataset().root + ":" + scene + ":2";
+  EXPECT_EQ(asked->sample, sample);
+  EXPECT_EQ(asked->question, "How many cars are there?");
+  const std::vector<std::string> expected{"ask",
+                                          sample,
+                                          "How many cars are there?",
+                                          "-w",
+                                          "/runs/r3/world_model.safetensors",
+                                          "--text-tokenizer",
+                                          "/d/text.model"};
+  EXPECT_EQ(asked->arguments, expected);
+  EXPECT_EQ(std::filesystem::path(ui.data().dataset().root), std::filesystem::path(w.data));
+  EXPECT_TRUE(ui.memo.ask.busy);
+  EXPECT_TRUE(ui.out.widgets.count("ask_busy"));
+  ASSERT_EQ(ui.memo.ask.history.size(), 1u);
+  EXPECT_EQ(ui.memo.ask.history[0].where, scene + ", frame 2");
+
+  ui.click("ask_button");
+  EXPECT_FALSE(ui.out.requests.ask.has_value());
+
+  // The session fills the answer in (studio/session.cpp); the panel shows it below the question.
+  ui.memo.ask.history[0].answer = "There are 2 cars.";
+  ui.memo.ask.busy = false;
+  ui.run();
+  EXPECT_TRUE(ui.out.widgets.count("ask_answer"));
+  EXPECT_FALSE(ui.out.widgets.count("ask_busy"));
+  ui.memo.ask.history[0].error = "occ ask failed: x";
+  ui.run();
+  EXPECT_TRUE(ui.out.widgets.count("ask_error"));
+}
+
+// The worker runs the executable as a child: stdout is the answer, a failure is an error that
+// ends with the child's last stderr line, a missing executable is an error too.
+TEST(StudioAsk, TheWorkerRunsTheChildAndReportsAnswersAndErrors) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("occ_studio_ask_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path fake = dir / "occ";
+  {
+    std::ofstream f(fake);
+    f << "#!/bin/sh\n"
+         "if [ \"$3\" = fail ]; then echo 'loading' >&2; echo 'Error: x.safetensors: bad' >&2; "
+         "exit 1; fi\n"
+         "echo \"  $1|$2|$3  \"\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  std::atomic<int> wakes{0};
+  AskWorker worker(fake, [&wakes]() { ++wakes; });
+  auto wait = [](const std::shared_ptr<AskTicket>& t) {
+    for (int i = 0; i < 500 && !t->finished.load(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return t->finished.load();
+  };
+  auto ok = worker.submit("d:s:1", "how many?", {"ask", "d:s:1", "how many?"});
+  auto bad = worker.submit("d:s:1", "fail", {"ask", "d:s:1", "fail"});
+  ASSERT_TRUE(wait(ok));
+  EXPECT_EQ(ok->answer, "ask|d:s:1|how many?");
+  EXPECT_EQ(ok->error, "");
+  ASSERT_TRUE(wait(bad));
+  EXPECT_EQ(bad->answer, "");
+  EXPECT_EQ(bad->error, "occ ask failed: Error: x.safetensors: bad");
+  EXPECT_GE(wakes.load(), 2);
+
+  AskWorker missing(dir / "no-such-occ", []() {});
+  auto t = missing.submit("d:s:1", "q", {"ask"});
+  ASSERT_TRUE(wait(t));
+  EXPECT_NE(t->error.find("no-such-occ"), std::string::npos) << t->error;
+  fs::remove_all(dir);
+}
+
+// --world-model takes a run folder or its weights; the files beside them must be there.
+TEST(StudioAsk, ResolvingTheWorldModelNamesWhatIsMissing) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("occ_studio_wm_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto touch = [](const fs::path& p) { std::ofstream(p) << "x"; };
+  try {
+    resolve_world_model("occ", dir.string(), "", "", "");
+    ADD_FAILURE() << "no weights accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("world_model.safetensors"), std::string::npos);
+  }
+  touch(dir / "world_model.safetensors");
+  try {
+    resolve_world_model("occ", dir.string(), "", "", "");
+    ADD_FAILURE() << "no actions.json accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("actions.json"), std::string::npos);
+  }
+  touch(dir / "actions.json");
+  touch(dir / "text.model");
+  const WorldModelSetup s = resolve_world_model("occ", dir.string(), "", "", "");
+  EXPECT_EQ(s.weights, (dir / "world_model.safetensors").string());
+  EXPECT_EQ(s.actions, "");  // occ ask finds it beside the weights
+  EXPECT_EQ(ask_arguments(s, "d:s:0", "q"),
+            (std::vector<std::string>{"ask", "d:s:0", "q", "-w", s.weights}));
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -23,6 +23,12 @@ if(TARGET occ_studio)
       LIBS occ_studio occ_studio_test_world TIMEOUT 300)
     target_compile_definitions(test_studio_exports PRIVATE OCC_EXECUTABLE="$<TARGET_FILE:occ>")
     add_dependencies(test_studio_exports occ)
+    # The Ask window's `occ ask` child against a tiny world model trained in the test (~40 s).
+    occ_add_test(test_studio_ask
+      SOURCES test_ask_world_model.cpp
+      LIBS occ_studio TIMEOUT 300)
+    target_compile_definitions(test_studio_ask PRIVATE OCC_EXECUTABLE="$<TARGET_FILE:occ>")
+    add_dependencies(test_studio_ask occ)
     # --window under Xvfb with the real executable (xvfb-run: Debian's xvfb + xauth, test only);
     # fails, never skips, when xvfb-run is missing.
     occ_add_test(test_studio_window

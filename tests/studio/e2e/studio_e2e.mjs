@@ -328,6 +328,57 @@ try {
     fs.writeFileSync(path.join(work, "measure.json"), JSON.stringify(results, null, 2));
     fs.writeFileSync(path.join(work, "studio-stderr.log"), main.stderr);
   }
+  // Step 10b: the Ask window. Without --world-model it draws no input (it says how to enable it).
+  s = await state();
+  if (!s.widgets.ask_window || s.widgets.ask_input) fail("without --world-model the Ask window should show no input");
+  // With a world model whose weights are not weights: the question goes to an `occ ask` child of
+  // the studio's own executable, the panel is busy, then shows the child's error; the studio lives on.
+  const fakeRun = path.join(work, "fake-run");
+  fs.mkdirSync(fakeRun, { recursive: true });
+  fs.writeFileSync(path.join(fakeRun, "world_model.safetensors"), "not weights");
+  fs.writeFileSync(path.join(fakeRun, "actions.json"), "{}");
+  fs.writeFileSync(path.join(fakeRun, "text.model"), "x");
+  const asking = await startStudio([data, "--world-model", fakeRun, "--exports", path.join(exportsDir, "ask")]);
+  try {
+    const page3 = await context.newPage();
+    await page3.goto(asking.url);
+    const state3 = () => page3.evaluate(() => window.studio && window.studio.state);
+    const wait3 = async (pred, what) => {
+      for (const t0 = Date.now(); ; await page3.waitForTimeout(50)) {
+        const x = await state3();
+        if (x && pred(x)) return x;
+        if (Date.now() - t0 > 60000) fail("Ask: timed out waiting for " + what + "; last state " + JSON.stringify(x && { ...x, widgets: undefined }));
+      }
+    };
+    const press = async (x, name) => {
+      const r = x.widgets[name];
+      await page3.mouse.move(r[0] + r[2] / 2, r[1] + r[3] / 2);
+      await page3.mouse.down();
+      await page3.waitForTimeout(60);
+      await page3.mouse.up();
+    };
+    let s3 = await wait3((x) => x.width === 1280 && x.widgets.ask_input, "the Ask window's input");
+    await press(s3, "ask_input");
+    await page3.waitForTimeout(200);
+    await page3.keyboard.type("How many cars are there?");
+    await page3.waitForTimeout(300);
+    s3 = await state3();
+    await press(s3, "ask_button");
+    await wait3((x) => x.widgets.ask_busy, "the busy indicator");
+    s3 = await wait3((x) => x.widgets.ask_error && !x.widgets.ask_busy, "the failing occ ask's error in the panel");
+    const errors = await page3.evaluate(() => window.studio.errors);
+    const err = errors.find((e) => e.startsWith("occ ask failed"));
+    if (!err) fail("Ask: no occ ask error reached the page: " + JSON.stringify(errors));
+    if (asking.proc.exitCode !== null) fail("Ask: the studio exited after a failing occ ask");
+    log("Ask: a failing occ ask child is shown in the panel: " + err);
+    await page3.close();
+  } catch (e) {
+    console.error("ask studio stderr:\n" + asking.stderr.split("\n").slice(-20).join("\n"));
+    throw e;
+  } finally {
+    await stopStudio(asking);
+  }
+
   // Step 11: a single labels.npz someone sent (the real Occ3D frame): its own studio, one truth
   // viewport, and its PNG export is `occ render` of that file.
   const realFrame = path.resolve(args.real || path.join(here, "..", "..", "..", "..", "shared", "data", "occ3d_sample", "labels.npz"));

@@ -274,7 +274,8 @@ void Session::collect_asks() {
     e.error = ask_->error;
   }
   if (!ask_->error.empty())
-    link_->send_text(nlohmann::json{{"t", "error"}, {"message", ask_->error}}.dump());
+    link_->send_text(nlohmann::json{{"t", "error"}, {"message", ask_->error}}.dump(
+        -1, ' ', false, nlohmann::json::error_handler_t::replace));
   ask_.reset();
   memo_.ask.busy = false;
 }
@@ -326,8 +327,17 @@ std::string Session::state_json(const UiOutput& out) const {
                   {"truth", h.truth_class},
                   {"forecast", h.forecast_classes}};
   }
+  if (!memo_.ask.history.empty()) {
+    const UiMemo::AskMemo::Entry& e = memo_.ask.history.back();
+    j["ask"] = {{"busy", memo_.ask.busy},
+                {"where", e.where},
+                {"question", e.question},
+                {"answer", e.answer},
+                {"error", e.error}};
+  }
   if (!error_.empty()) j["error"] = error_;
-  return j.dump();
+  // An untrained model's answer may hold invalid UTF-8 (byte pieces): replaced, not thrown.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 FrameTimes Session::render(RenderResources& r) {

@@ -379,6 +379,74 @@ try {
     await stopStudio(asking);
   }
 
+  // Step 10c: a real (tiny) world model, trained here as tests/app/world_model_flow_test.cpp
+  // trains one (built once, reused): the answer shown is `occ ask`'s for the frame on screen.
+  const wmWork = path.join(work, "wm"), wmData = path.join(wmWork, "d"), wmRun3 = path.join(wmWork, "run3");
+  if (!fs.existsSync(path.join(wmWork, "complete"))) {
+    fs.rmSync(wmWork, { recursive: true, force: true });
+    fs.mkdirSync(wmWork, { recursive: true });
+    const occ = (a) => execFileSync(args.occ, a, { stdio: ["ignore", "ignore", "inherit"] });
+    occ(["generate", "-o", wmData, "-n", "2", "--frames", "10", "--seed", "3", "--val-ratio", "0.5", "-q"]);
+    occ(["tokenize", wmData, "-o", path.join(wmData, "tokens"), "-q"]);
+    occ(["qa-generate", wmData, "--split", "train", "-o", path.join(wmData, "qa.json"), "-q"]);
+    occ(["caption", wmData, "--truth", "-o", path.join(wmData, "captions.jsonl"), "-q"]);
+    occ(["actions", "fit", wmData, "-o", path.join(wmData, "actions.json")]);
+    occ(["train", "text-tokenizer", "--captions", path.join(wmData, "captions.jsonl"), "--questions",
+         path.join(wmData, "qa.json"), "--vocab-size", "400", "-o", path.join(wmData, "text.model")]);
+    // The flow test's one-layer decoder (its vocabulary: 400 text pieces, 512 codes, 2 x 256 bins).
+    fs.writeFileSync(path.join(wmWork, "wm.json"), JSON.stringify({ name: "wm-e2e", vocab_size: 2058,
+      dim: 32, layers: 1, heads: 2, kv_heads: 1, ffn_dim: 64, max_positions: 16384, init_std: 0.02,
+      scene_tokens_x: 25, scene_tokens_y: 25, attention_chunk: 512,
+      vocab: { text_tokens: 400, scene_begin: 400, scene_codes: 512, action_begin: 912, action_bins: 512,
+               bos: 1, eos: 2, occ_begin: 1424, occ_end: 1425, act_begin: 1426, act_end: 1427, query_begin: 1433 } }));
+    occ(["train", "world-model", wmData, "-o", path.join(wmWork, "run"), "--stage", "pretrain", "--config",
+         path.join(wmWork, "wm.json"), "--actions", path.join(wmData, "actions.json"), "--text-tokenizer",
+         path.join(wmData, "text.model"), "--history", "2", "--steps", "2", "--warmup", "1", "--val-every", "100", "-q"]);
+    occ(["train", "world-model", wmData, "-o", wmRun3, "--stage", "instruct", "--from", path.join(wmWork, "run"),
+         "--questions", path.join(wmData, "qa.json"), "--steps", "2", "-q"]);
+    fs.writeFileSync(path.join(wmWork, "complete"), "ok\n");
+  }
+  const answering = await startStudio([wmData, "--world-model", wmRun3, "--exports", path.join(exportsDir, "wm")]);
+  try {
+    const page4 = await context.newPage();
+    await page4.goto(answering.url);
+    const state4 = () => page4.evaluate(() => window.studio && window.studio.state);
+    const wait4 = async (pred, what) => {
+      for (const t0 = Date.now(); ; await page4.waitForTimeout(50)) {
+        const x = await state4();
+        if (x && pred(x)) return x;
+        if (Date.now() - t0 > 90000) fail("Ask (real model): timed out waiting for " + what + "; last state " + JSON.stringify(x && { ...x, widgets: undefined }));
+      }
+    };
+    let s4 = await wait4((x) => x.width === 1280 && x.widgets.ask_input, "the Ask window's input");
+    await page4.keyboard.press("ArrowRight");
+    s4 = await wait4((x) => x.frame === 1, "frame 1");
+    const r = s4.widgets.ask_input;
+    await page4.mouse.move(r[0] + r[2] / 2, r[1] + r[3] / 2);
+    await page4.mouse.down();
+    await page4.waitForTimeout(60);
+    await page4.mouse.up();
+    await page4.waitForTimeout(200);
+    await page4.keyboard.type("How many cars are there?");
+    await page4.keyboard.press("Enter");
+    s4 = await wait4((x) => x.ask && !x.ask.busy && (x.ask.answer || x.ask.error), "the world model's answer");
+    if (s4.ask.error) fail("Ask (real model): " + s4.ask.error);
+    if (s4.ask.question !== "How many cars are there?" || s4.ask.where !== s4.scene_name + ", frame 1")
+      fail("Ask (real model): asked the wrong thing: " + JSON.stringify(s4.ask));
+    if (!s4.widgets.ask_answer) fail("Ask (real model): the panel shows no answer");
+    const cli = execFileSync(args.occ, ["ask", wmData + ":" + s4.scene_name + ":1", "How many cars are there?", "-w",
+                                        path.join(wmRun3, "world_model.safetensors")], { encoding: "utf8" }).trim();
+    if (cli !== s4.ask.answer) fail("Ask (real model): the panel says " + JSON.stringify(s4.ask.answer) + ", occ ask " + JSON.stringify(cli));
+    await page4.screenshot({ path: path.join(shots, "studio-ask.png") });
+    log("Ask (real model): " + s4.ask.where + ": " + JSON.stringify(s4.ask.answer) + " (= occ ask)");
+    await page4.close();
+  } catch (e) {
+    console.error("world-model studio stderr:\n" + answering.stderr.split("\n").slice(-20).join("\n"));
+    throw e;
+  } finally {
+    await stopStudio(answering);
+  }
+
   // Step 11: a single labels.npz someone sent (the real Occ3D frame): its own studio, one truth
   // viewport, and its PNG export is `occ render` of that file.
   const realFrame = path.resolve(args.real || path.join(here, "..", "..", "..", "..", "shared", "data", "occ3d_sample", "labels.npz"));

@@ -134,20 +134,9 @@ int run_child(const fs::path& executable, const std::vector<std::string>& argume
 }
 
 AskWorker::AskWorker(fs::path occ, std::function<void()> wake)
-    : occ_(std::move(occ)), wake_(std::move(wake)) {
-  thread_ = std::thread([this]() { run(); });
-}
-
-AskWorker::~AskWorker() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stopping_ = true;
-    queue_.clear();
-  }
-  cancel_.store(true);
-  cv_.notify_one();
-  thread_.join();
-}
+    : occ_(std::move(occ)),
+      wake_(std::move(wake)),
+      worker_([this](AskTicket& t, const std::atomic<bool>& cancel) { handle(t, cancel); }) {}
 
 std::shared_ptr<AskTicket> AskWorker::submit(std::string sample, std::string question,
                                              std::vector<std::string> arguments) {
@@ -155,37 +144,23 @@ std::shared_ptr<AskTicket> AskWorker::submit(std::string sample, std::string que
   t->sample = std::move(sample);
   t->question = std::move(question);
   t->arguments = std::move(arguments);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    queue_.push_back(t);
-  }
-  cv_.notify_one();
+  worker_.submit(t);
   return t;
 }
 
-void AskWorker::run() {
-  for (;;) {
-    std::shared_ptr<AskTicket> t;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait(lock, [this]() { return stopping_ || !queue_.empty(); });
-      if (stopping_) return;
-      t = queue_.front();
-      queue_.pop_front();
-    }
-    std::string out, err;
-    const int rc = run_child(occ_, t->arguments, &out, &err, &cancel_);
-    if (rc == 0 && !trim(out).empty()) {
-      t->answer = trim(out);
-    } else {
-      const std::string why = last_line(err);
-      t->error = "occ ask " + std::string(rc == 0 ? "gave no answer" : "failed") +
-                 (why.empty() ? "" : ": " + why);
-    }
-    t->finished.store(true);
-    t->changed.store(true);
-    wake_();
+void AskWorker::handle(AskTicket& t, const std::atomic<bool>& cancel) {
+  std::string out, err;
+  const int rc = run_child(occ_, t.arguments, &out, &err, &cancel);
+  if (rc == 0 && !trim(out).empty()) {
+    t.answer = trim(out);
+  } else {
+    const std::string why = last_line(err);
+    t.error = "occ ask " + std::string(rc == 0 ? "gave no answer" : "failed") +
+              (why.empty() ? "" : ": " + why);
   }
+  t.finished.store(true);
+  t.changed.store(true);
+  wake_();
 }
 
 }  // namespace occ::studio

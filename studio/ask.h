@@ -5,15 +5,13 @@
 #pragma once
 
 #include <atomic>
-#include <condition_variable>
-#include <deque>
 #include <filesystem>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
+
+#include "studio/ticket_worker.h"
 
 namespace occ::studio {
 
@@ -57,24 +55,17 @@ int run_child(const std::filesystem::path& executable, const std::vector<std::st
 class AskWorker {
  public:
   AskWorker(std::filesystem::path occ, std::function<void()> wake);
-  ~AskWorker();  // kills the running child, drops the queued questions, joins
-  AskWorker(const AskWorker&) = delete;
-  AskWorker& operator=(const AskWorker&) = delete;
+  // Destroying it kills the running child, drops the queued questions and joins (TicketWorker).
 
   std::shared_ptr<AskTicket> submit(std::string sample, std::string question,
                                     std::vector<std::string> arguments);
 
  private:
-  void run();
+  void handle(AskTicket& t, const std::atomic<bool>& cancel);
 
   std::filesystem::path occ_;
   std::function<void()> wake_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<std::shared_ptr<AskTicket>> queue_;
-  bool stopping_ = false;
-  std::atomic<bool> cancel_{false};
-  std::thread thread_;
+  TicketWorker<AskTicket> worker_;  // last: its thread uses the members above
 };
 
 }  // namespace occ::studio

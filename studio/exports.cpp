@@ -267,63 +267,38 @@ void run_export(const ExportJob& job, const std::function<void(double)>& progres
   progress(1.0);
 }
 
-ExportWorker::ExportWorker(std::function<void()> wake) : wake_(std::move(wake)) {
-  thread_ = std::thread([this]() { run(); });
-}
-
-ExportWorker::~ExportWorker() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stopping_ = true;
-    queue_.clear();
-  }
-  cancel_.store(true);
-  cv_.notify_one();
-  thread_.join();
-}
+ExportWorker::ExportWorker(std::function<void()> wake)
+    : wake_(std::move(wake)),
+      worker_([this](ExportTicket& t, const std::atomic<bool>& cancel) { handle(t, cancel); },
+              [this] { renderer_.reset(); }) {}
 
 std::shared_ptr<ExportTicket> ExportWorker::submit(ExportJob job, std::string name) {
   auto ticket = std::make_shared<ExportTicket>();
   ticket->job = std::move(job);
   ticket->name = std::move(name);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    queue_.push_back(ticket);
-  }
-  cv_.notify_one();
+  worker_.submit(ticket);
   return ticket;
 }
 
-void ExportWorker::run() {
-  std::unique_ptr<Renderer> renderer;  // this thread's GL context, made on the first PNG
-  for (;;) {
-    std::shared_ptr<ExportTicket> t;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait(lock, [this]() { return stopping_ || !queue_.empty(); });
-      if (stopping_) return;
-      t = queue_.front();
-      queue_.pop_front();
+void ExportWorker::handle(ExportTicket& t, const std::atomic<bool>& cancel) {
+  int last_step = -1;
+  auto progress = [&](double p) {
+    t.progress.store(std::clamp(p, 0.0, 1.0));
+    const int step = int(std::floor(p * 50));
+    if (step != last_step) {
+      last_step = step;
+      t.changed.store(true);
+      wake_();
     }
-    int last_step = -1;
-    auto progress = [&](double p) {
-      t->progress.store(std::clamp(p, 0.0, 1.0));
-      const int step = int(std::floor(p * 50));
-      if (step != last_step) {
-        last_step = step;
-        t->changed.store(true);
-        wake_();
-      }
-    };
-    try {
-      run_export(t->job, progress, &cancel_, renderer);
-    } catch (const std::exception& e) {
-      t->error = e.what();
-    }
-    t->finished.store(true);
-    t->changed.store(true);
-    wake_();
+  };
+  try {
+    run_export(t.job, progress, &cancel, renderer_);
+  } catch (const std::exception& e) {
+    t.error = e.what();
   }
+  t.finished.store(true);
+  t.changed.store(true);
+  wake_();
 }
 
 }  // namespace occ::studio

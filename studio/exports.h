@@ -7,18 +7,15 @@
 #pragma once
 
 #include <atomic>
-#include <condition_variable>
-#include <deque>
 #include <filesystem>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "render/renderer.h"
+#include "studio/ticket_worker.h"
 #include "studio/view_state.h"
 #include "views/figure_job.h"
 #include "views/frame_mesh.h"
@@ -81,22 +78,16 @@ struct ExportTicket {
 class ExportWorker {
  public:
   explicit ExportWorker(std::function<void()> wake);
-  ~ExportWorker();  // cancels the running job, drops the queued ones, joins
-  ExportWorker(const ExportWorker&) = delete;
-  ExportWorker& operator=(const ExportWorker&) = delete;
+  // Destroying it cancels the running job, drops the queued ones and joins (TicketWorker).
 
   std::shared_ptr<ExportTicket> submit(ExportJob job, std::string name);
 
  private:
-  void run();
+  void handle(ExportTicket& t, const std::atomic<bool>& cancel);
 
   std::function<void()> wake_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<std::shared_ptr<ExportTicket>> queue_;
-  bool stopping_ = false;
-  std::atomic<bool> cancel_{false};
-  std::thread thread_;
+  std::unique_ptr<Renderer> renderer_;  // the worker thread's GL context, made on the first PNG
+  TicketWorker<ExportTicket> worker_;   // last: its thread uses the members above
 };
 
 }  // namespace occ::studio

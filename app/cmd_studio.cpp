@@ -54,6 +54,26 @@ std::optional<studio::WorldModelSetup> world_model_of(const StudioArgs& a) {
   return studio::resolve_world_model(self, a.world_model, a.actions, a.text_tokenizer, a.tokens);
 }
 
+// Runs app.run() while one thread waits for the (blocked) SIGINT / SIGTERM and calls app.stop();
+// the browser studio and the window share it.
+template <class App>
+void run_until_signal(App& app, const sigset_t& signals) {
+  std::thread watcher([&app, signals]() {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    if (sig == SIGINT || sig == SIGTERM) app.stop();
+  });
+  struct Unblock {
+    std::thread& w;
+    ~Unblock() {
+      // Wake the watcher if run() ended for another reason.
+      pthread_kill(w.native_handle(), SIGTERM);
+      w.join();
+    }
+  } unblock{watcher};
+  app.run();
+}
+
 void run_window(const StudioArgs& a, std::shared_ptr<studio::StudioData> data, sigset_t signals) {
   studio::WindowOptions options;
   options.export_dir = a.exports;
@@ -68,19 +88,7 @@ void run_window(const StudioArgs& a, std::shared_ptr<studio::StudioData> data, s
                "to %s\n",
                a.data.c_str(), data->dataset().scenes.size(), data->forecasts().size(),
                window.export_dir().c_str());
-  std::thread watcher([&window, signals]() {
-    int sig = 0;
-    sigwait(&signals, &sig);
-    if (sig == SIGINT || sig == SIGTERM) window.stop();
-  });
-  struct Unblock {
-    std::thread& w;
-    ~Unblock() {
-      pthread_kill(w.native_handle(), SIGTERM);
-      w.join();
-    }
-  } unblock{watcher};
-  window.run();
+  run_until_signal(window, signals);
   std::fprintf(stderr, "studio: window closed\n");
 }
 
@@ -121,20 +129,7 @@ void run_studio(const StudioArgs& a) {
   std::printf("studio: %s\n", app.url().c_str());
   std::fflush(stdout);
 
-  std::thread watcher([&app, signals]() {
-    int sig = 0;
-    sigwait(&signals, &sig);
-    if (sig == SIGINT || sig == SIGTERM) app.stop();
-  });
-  struct Unblock {
-    std::thread& w;
-    ~Unblock() {
-      // Wake the watcher if run() ended for another reason.
-      pthread_kill(w.native_handle(), SIGTERM);
-      w.join();
-    }
-  } unblock{watcher};
-  app.run();
+  run_until_signal(app, signals);
   std::fprintf(stderr, "studio: stopped\n");
 }
 

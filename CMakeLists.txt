@@ -57,7 +57,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # Libraries, in dependency order: scenes <- {render, analysis, language, exports, model} <- views <- studio <- app.
 set(occ_library_dirs scenes analysis language render exports model views studio app)
 if(OCC_FUZZ)
-  set(occ_library_dirs scenes analysis model)  # the parsers only
+  set(occ_library_dirs scenes analysis model studio)  # the parsers only (studio: its protocol)
 endif()
 foreach(dir ${occ_library_dirs})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

@@ -30,7 +30,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 all=(npy npz dataset_info forecast_manifest forecast_archive safetensors tokenizer_config qa token_cache
-  world_model_config)
+  world_model_config studio_messages)
 [ ${#targets[@]} -eq 0 ] && targets=("${all[@]}")
 
 build=build-fuzz

@@ -27,7 +27,7 @@ targets=(test_scenes_io test_scenes_numpy test_scenes_info test_scenes_gen
   test_language_qa_generate model_io_test test_limits
   fuzz_npy_replay fuzz_npz_replay fuzz_dataset_info_replay fuzz_forecast_manifest_replay
   fuzz_forecast_archive_replay fuzz_safetensors_replay fuzz_tokenizer_config_replay
-  fuzz_qa_replay fuzz_token_cache_replay fuzz_world_model_config_replay)
+  fuzz_qa_replay fuzz_token_cache_replay fuzz_world_model_config_replay fuzz_studio_messages_replay)
 if [ -n "${OCC_SANITIZE_TARGETS:-}" ]; then read -r -a targets <<<"$OCC_SANITIZE_TARGETS"; fi
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCC_SANITIZE=ON \
   -DOCC_WITH_TORCH=OFF -DOCC_BUILD_BENCH=OFF >/dev/null
@@ -39,7 +39,7 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # <target>_NOT_BUILT; a replay test whose target is not in the list is left out by name.
 skip="_NOT_BUILT|^studio_e2e_chromium\$"
 for t in npy npz dataset_info forecast_manifest forecast_archive safetensors tokenizer_config qa \
-  token_cache world_model_config; do
+  token_cache world_model_config studio_messages; do
   [[ " ${targets[*]} " == *" fuzz_${t}_replay "* ]] || skip="$skip|^fuzz_replay_${t}\$"
 done
 exec ctest -j"$jobs" --output-on-failure --timeout 900 -E "$skip" "$@"

@@ -2,6 +2,15 @@
 # the server and streamed to a browser over a WebSocket (docs/STUDIO.md). UI state and logic are
 # apart from the display backend, so tests drive them with synthetic input and no display.
 # Boost.Beast, turbojpeg, ImGui and GL types stay inside this folder.
+# The page -> studio protocol parser on its own (nlohmann only), so the fuzz build, which has no
+# GL, ImGui or Beast, can build its libFuzzer target (tests/fuzz/fuzz_studio_messages.cpp).
+add_library(occ_studio_protocol STATIC messages.cpp)
+target_include_directories(occ_studio_protocol PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_studio_protocol PUBLIC occ_scenes PRIVATE nlohmann_json::nlohmann_json occ_warnings)
+if(OCC_FUZZ)
+  return()
+endif()
+
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 # `occ studio --window`: the same UI in a native window. GLFW (Debian's libglfw3-dev) opens it;
@@ -39,7 +48,6 @@ add_library(occ_studio STATIC
   frame_encoder.cpp
   imgui_gl_loader.cpp
   input.cpp
-  messages.cpp
   panel_scene.cpp
   scene_scores.cpp
   server.cpp
@@ -56,7 +64,7 @@ add_library(occ_studio STATIC
 target_include_directories(occ_studio PUBLIC ${PROJECT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated /usr/include/imgui/backends)
 target_link_libraries(occ_studio
-  PUBLIC occ_scenes occ_render occ_analysis occ_exports occ_views
+  PUBLIC occ_scenes occ_render occ_analysis occ_exports occ_views occ_studio_protocol
   PRIVATE PkgConfig::IMGUI PkgConfig::TURBOJPEG PkgConfig::GLFW Boost::headers Threads::Threads nlohmann_json::nlohmann_json
           occ_warnings)
 # Tests include the ImGui-facing headers (ui.h, input.h) to drive the UI with synthetic input.

@@ -3,11 +3,12 @@
 # replay test over its committed seeds and regression inputs (replay_main.cpp).
 set(occ_fuzz_targets
   npy npz dataset_info forecast_manifest forecast_archive safetensors tokenizer_config qa
-  token_cache world_model_config)
+  token_cache world_model_config studio_messages)
 set(occ_fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
 
 function(occ_fuzz_libs name)
-  target_link_libraries(${name} PRIVATE occ_scenes occ_analysis occ_model_io occ_warnings)
+  target_link_libraries(${name} PRIVATE occ_scenes occ_analysis occ_model_io occ_studio_protocol
+                                        occ_warnings)
 endfunction()
 
 foreach(t ${occ_fuzz_targets})

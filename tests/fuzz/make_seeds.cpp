@@ -298,6 +298,21 @@ void qa_seeds() {
       std::string(R"([{"sample_token": "b", "question": "What is it?", "answer": "Car"}])"));
 }
 
+// The page's messages (studio/messages.h), one of each type and a few the studio must refuse.
+void studio_message_seeds() {
+  put("studio_messages", "resize.json", std::string(R"({"t":"resize","w":1280,"h":720,"dpr":2})"));
+  put("studio_messages", "move.json", std::string(R"({"t":"move","x":640.5,"y":-3})"));
+  put("studio_messages", "down.json", std::string(R"({"t":"down","x":10,"y":20,"b":2})"));
+  put("studio_messages", "up.json", std::string(R"({"t":"up","x":10,"y":20,"b":0})"));
+  put("studio_messages", "wheel.json", std::string(R"({"t":"wheel","dx":0,"dy":-3.5})"));
+  put("studio_messages", "key.json",
+      std::string(R"({"t":"key","code":"ArrowLeft","down":true,"ctrl":false,"shift":true,"alt":false,"meta":false})"));
+  put("studio_messages", "text.json", std::string(R"({"t":"text","s":"how many cars? \u00e9"})"));
+  put("studio_messages", "leave.json", std::string(R"({"t":"leave"})"));
+  put("studio_messages", "bad_range.json", std::string(R"({"t":"resize","w":1e308,"h":-1})"));
+  put("studio_messages", "unknown.json", std::string(R"({"t":"paste","s":"x"})"));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -315,6 +330,7 @@ int main(int argc, char** argv) {
     dataset_seeds(tmp);
     model_seeds(tmp);
     qa_seeds();
+    studio_message_seeds();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_seeds: %s\n", e.what());
     fs::remove_all(tmp);

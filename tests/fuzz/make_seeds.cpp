@@ -306,7 +306,8 @@ void studio_message_seeds() {
   put("studio_messages", "up.json", std::string(R"({"t":"up","x":10,"y":20,"b":0})"));
   put("studio_messages", "wheel.json", std::string(R"({"t":"wheel","dx":0,"dy":-3.5})"));
   put("studio_messages", "key.json",
-      std::string(R"({"t":"key","code":"ArrowLeft","down":true,"ctrl":false,"shift":true,"alt":false,"meta":false})"));
+      std::string(
+          R"({"t":"key","code":"ArrowLeft","down":true,"ctrl":false,"shift":true,"alt":false,"meta":false})"));
   put("studio_messages", "text.json", std::string(R"({"t":"text","s":"how many cars? \u00e9"})"));
   put("studio_messages", "leave.json", std::string(R"({"t":"leave"})"));
   put("studio_messages", "bad_range.json", std::string(R"({"t":"resize","w":1e308,"h":-1})"));

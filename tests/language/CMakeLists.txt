@@ -11,6 +11,12 @@ add_dependencies(test_language_text_tokenizer_process occ_text_tokenizer_exe)
 # A 32000-piece model with LLaMA-2's settings, loaded like LLaMA-2's tokenizer.model (label slow: every
 # test process trains it, ~17 s CPU).
 occ_add_test(test_language_llama2_tokenizer SOURCES test_llama2_tokenizer.cpp LIBS occ_text_tokenizer LABEL slow TIMEOUT 300)
+# The real LLaMA-2 tokenizer.model check exists only where a file is named at configure time.
+set(OCC_LLAMA2_TOKENIZER "" CACHE FILEPATH "LLaMA-2's tokenizer.model, checked by test_language_llama2_tokenizer")
+if(OCC_LLAMA2_TOKENIZER)
+  target_compile_definitions(test_language_llama2_tokenizer PRIVATE
+    OCC_LLAMA2_TOKENIZER_PATH="${OCC_LLAMA2_TOKENIZER}")
+endif()
 
 occ_add_test(test_language_qa_program SOURCES test_qa_program.cpp LIBS occ_language TIMEOUT 60)
 occ_add_test(test_language_qa_generate SOURCES test_qa_generate.cpp LIBS occ_language TIMEOUT 120)

@@ -157,7 +157,7 @@ TEST_F(Llama2Tokenizer, ByteFallbackDigitsPrefixNormalisationWhitespace) {
   EXPECT_EQ(std::count(ids.begin(), ids.end(), tok.unk()), 0);
   EXPECT_EQ(tok.decode(ids), emoji);
   // Characters outside the vocabulary in several scripts, and control bytes.
-  for (const std::string text :
+  for (const std::string& text :
        {std::string("caf\xc3\xa9 \xe6\x97\xa5\xe6\x9c\xac"), std::string("line one\nline two\ttab"),
         std::string("\xd0\x9f\xd1\x80\xd0\xb8\xd0\xb2\xd0\xb5\xd1\x82")}) {
     const std::vector<int> t = tok.encode(text);
@@ -239,11 +239,11 @@ TEST_F(Llama2Tokenizer, VocabularyLaysOutTheLlama2TextIdsFirst) {
 // A real LLaMA-2 tokenizer.model, when one is given: the same loader, and ids the released file
 // is known to produce (dotnet/machinelearning's LlamaTests on hf-internal-testing/llama-tokenizer,
 // LLaMA-1/2's shared vocabulary).
+// Compiled only when CMake is configured with -DOCC_LLAMA2_TOKENIZER=PATH (the file is not
+// available offline; docs/LANGUAGE.md); then a missing or wrong file fails, it never skips.
+#ifdef OCC_LLAMA2_TOKENIZER_PATH
 TEST(Llama2TokenizerFile, RealFileWhenGiven) {
-  const char* path = std::getenv("OCC_LLAMA2_TOKENIZER");
-  if (!path || !*path)
-    GTEST_SKIP() << "set OCC_LLAMA2_TOKENIZER to LLaMA-2's tokenizer.model to check the real file "
-                    "(not available offline; docs/LANGUAGE.md)";
+  const char* path = OCC_LLAMA2_TOKENIZER_PATH;
   const TextTokenizer tok = TextTokenizer::load(path);
   EXPECT_TRUE(differences_from_llama2(tok.settings(), true).empty())
       << ::testing::PrintToString(differences_from_llama2(tok.settings(), true));
@@ -255,6 +255,7 @@ TEST(Llama2TokenizerFile, RealFileWhenGiven) {
   EXPECT_EQ(tok.piece(29871), kSpace);
   EXPECT_EQ(tok.piece_id("<0x0A>"), 13);
 }
+#endif  // OCC_LLAMA2_TOKENIZER_PATH
 
 }  // namespace
 }  // namespace occ::language
